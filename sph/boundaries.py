@@ -1,0 +1,107 @@
+"""Per-particle boundary treatments: walls (section 2.3) and periodic sides.
+
+Wall treatments, chosen per scene by name (``walls.treatment``):
+
+``wall_layer`` (the paper's)
+    A layer of thickness h_b = h lines every wall.  Inside it the normal
+    velocity is not taken from (8) but from incompressible continuity with
+    zero normal velocity on the wall, discretised as
+
+        v_n(r_n) = - r_n (div v - n.(grad v).n)            (div of v_t, from (16))
+
+    and the tangential velocity obeys (8) with the wall-law shear as a body
+    force (17):  F_a/rho = -C_D v_t |v_a| / r0,  C_D = (u*/|v_a|)^2, i.e.
+    -u*^2 v_t/|v_t| / r0 with u* from the three-layer law at r_n (in the
+    sublayer this is the laminar shear nu v_t / (r_n r0)).  |v_t| replaces
+    |v_a| because the normal part is fixed kinematically.
+    Plus the pressure support of ``walls`` (truncated kernel sums restored).
+``free_slip``
+    The same normal-velocity condition and pressure support, no wall shear
+    (the paper's foil: slip walls, paired with large artificial viscosity).
+``repulsive``
+    Monaghan's (1994) Lennard-Jones wall force per unit mass,
+    f = D [(r0/r_n)^12 - (r0/r_n)^4] / r_n along n for r_n < r0, with D of the
+    order of the squared largest speed (Monaghan: D = 5 g H).  No layer, no
+    support: water is kept out by the force alone.
+"""
+import math
+
+from . import wall_law
+from .jit import jit_parallel, prange
+
+NONE, WALL_LAYER, FREE_SLIP, REPULSIVE = 0, 1, 2, 3
+TREATMENTS = {"none": NONE, "wall_layer": WALL_LAYER, "free_slip": FREE_SLIP, "repulsive": REPULSIVE}
+
+REPULSIVE_P1 = 12  # Monaghan (1994) exponents
+REPULSIVE_P2 = 4
+
+
+@jit_parallel
+def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
+                hb, r0, D_repulsive, ax, ay, az, drho):
+    """Add the wall terms to the accelerations and density rates."""
+    for i in prange(u.shape[0]):
+        ui = u[i]
+        vi = v[i]
+        wi = 0.0
+        n2 = 0.0
+        if w is not None:
+            wi = w[i]
+            n2 = nzw[i]
+        if treatment == WALL_LAYER or treatment == FREE_SLIP:
+            f = 2.0 * p[i] / rho[i]
+            ax[i] += f * sx[i]
+            ay[i] += f * sy[i]
+            vs = ui * sx[i] + vi * sy[i]
+            if w is not None:
+                az[i] += f * sz[i]
+                vs += wi * sz[i]
+            drho[i] -= rho[i] * vs
+            if treatment == WALL_LAYER and rn[i] < hb:
+                vn = ui * nxw[i] + vi * nyw[i] + wi * n2
+                tx = ui - vn * nxw[i]
+                ty = vi - vn * nyw[i]
+                tz = wi - vn * n2
+                U = math.sqrt(tx * tx + ty * ty + tz * tz)
+                if U > 0.0:
+                    us = wall_law.u_star(U, rn[i], phase_nu[phase[i]])
+                    g = us * us / (U * r0)                                    # (17)
+                    ax[i] -= g * tx
+                    ay[i] -= g * ty
+                    if w is not None:
+                        az[i] -= g * tz
+        elif treatment == REPULSIVE:
+            d = rn[i]
+            if 0.0 < d < r0:
+                s = r0 / d
+                f = D_repulsive * (s**REPULSIVE_P1 - s**REPULSIVE_P2) / d
+                ax[i] += f * nxw[i]
+                ay[i] += f * nyw[i]
+                if w is not None:
+                    az[i] += f * n2
+
+
+@jit_parallel
+def wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb):
+    """Set v_n = -r_n div_t for every particle inside the wall layer."""
+    for i in prange(u.shape[0]):
+        if rn[i] < hb:
+            n2 = 0.0
+            wi = 0.0
+            if w is not None:
+                n2 = nzw[i]
+                wi = w[i]
+            vn = u[i] * nxw[i] + v[i] * nyw[i] + wi * n2
+            dv = -rn[i] * div_t[i] - vn
+            u[i] += dv * nxw[i]
+            v[i] += dv * nyw[i]
+            if w is not None:
+                w[i] += dv * n2
+
+
+@jit_parallel
+def wrap_periodic(a, lo, length):
+    """Bring coordinates back into [lo, lo + length) along one periodic axis."""
+    for i in prange(a.shape[0]):
+        s = (a[i] - lo) % length
+        a[i] = lo + s

@@ -1,0 +1,172 @@
+"""The neighbour passes: the only loops over particle pairs.
+
+Every pass is a gather over link cells (see ``neighbours``): particle i
+visits the index ranges of its cell's neighbourhood and accumulates into
+its own entries only, so the loop over i runs in parallel (prange) without
+atomics.  A pass receives the pair geometry (r_ab, r^2, grad_a W_ab = F r_ab)
+once per pair and hands it to the physics terms of the other modules.
+
+- ``velocity_gradient``: (16), then per particle the Smagorinsky viscosity
+  (15) and, inside the wall layer, the tangential divergence that the
+  normal-velocity condition needs.  Run only when LES or the wall layer is on.
+- ``momentum_continuity``: (8) with the symmetric pressure term, the
+  Kajtar-Monaghan viscosity (7)/(14), optionally Monaghan's artificial
+  viscosity, and continuity (9), fused in one pass.
+
+Optional terms are arguments that are either an array/number or ``None``;
+Numba compiles a separate specialisation for each combination and prunes
+``if arg is not None`` branches at compile time, so a disabled term costs
+nothing per pair.  2D is the case ``z is None``.
+
+Pair counting: every ordered pair (i, j) with |r_ij| < 2h visited by a pass
+counts once (``pairs[i]`` per particle).
+"""
+import math
+
+from . import kernel, turbulence, viscosity
+from .jit import jit_parallel, prange
+
+
+@jit_parallel
+def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, h, sigma_d,
+                      C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, pairs):
+    """grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b and ``div_t`` is given."""
+    dim = 2 if z is None else 3
+    coef = sigma_d / h ** (dim + 2)
+    s2 = (kernel.SUPPORT * h) ** 2
+    for i in prange(x.shape[0]):
+        in_layer = False
+        if div_t is not None:
+            in_layer = rn[i] < hb
+            div_t[i] = 0.0
+        if nu_t is None and not in_layer:
+            continue
+        c = cell[i]
+        xi = x[i]
+        yi = y[i]
+        ui = u[i]
+        vi = v[i]
+        zi = 0.0
+        wi = 0.0
+        if z is not None:
+            zi = z[i]
+            wi = w[i]
+        g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        npair = 0
+        for k in range(count[c]):
+            shx = shifts[c, k, 0]
+            shy = shifts[c, k, 1]
+            shz = shifts[c, k, 2]
+            for j in range(ranges[c, k, 0], ranges[c, k, 1]):
+                dx = xi - x[j] - shx
+                dy = yi - y[j] - shy
+                r2 = dx * dx + dy * dy
+                dz = 0.0
+                if z is not None:
+                    dz = zi - z[j] - shz
+                    r2 += dz * dz
+                if r2 >= s2:
+                    continue
+                npair += 1
+                F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) / h) * mass[j] / rho[j]
+                # (v_b - v_a) (x) grad_a W_ab, grad_a W_ab = F r_ab
+                du = u[j] - ui
+                dv = v[j] - vi
+                g00 += du * F * dx
+                g01 += du * F * dy
+                g10 += dv * F * dx
+                g11 += dv * F * dy
+                if z is not None:
+                    dw = w[j] - wi
+                    g02 += du * F * dz
+                    g12 += dv * F * dz
+                    g20 += dw * F * dx
+                    g21 += dw * F * dy
+                    g22 += dw * F * dz
+        pairs[i] += npair
+        if nu_t is not None:
+            if z is None:
+                S = turbulence.strain_rate_norm_2d(g00, g01, g10, g11)
+            else:
+                S = turbulence.strain_rate_norm_3d(g00, g01, g02, g10, g11, g12, g20, g21, g22)
+            nu_t[i] = turbulence.smagorinsky_nu_t(C_S, h, S)
+        if in_layer:
+            # tangential divergence = div v - n.(grad v).n
+            n0 = nxw[i]
+            n1 = nyw[i]
+            if z is None:
+                nGn = n0 * (g00 * n0 + g01 * n1) + n1 * (g10 * n0 + g11 * n1)
+                div_t[i] = g00 + g11 - nGn
+            else:
+                n2 = nzw[i]
+                nGn = (n0 * (g00 * n0 + g01 * n1 + g02 * n2) + n1 * (g10 * n0 + g11 * n1 + g12 * n2)
+                       + n2 * (g20 * n0 + g21 * n1 + g22 * n2))
+                div_t[i] = g00 + g11 + g22 - nGn
+
+
+@jit_parallel
+def momentum_continuity(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, ranges, shifts, count,
+                        h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, drho, pairs):
+    """(8) without body forces and (9): ax, ay, (az), drho for every particle.
+
+    ``av_alpha``: None, or the alpha of Monaghan's artificial viscosity with
+    ``c_ab`` the sound speed it uses.
+    """
+    dim = 2 if z is None else 3
+    coef = sigma_d / h ** (dim + 2)
+    s2 = (kernel.SUPPORT * h) ** 2
+    for i in prange(x.shape[0]):
+        c = cell[i]
+        xi = x[i]
+        yi = y[i]
+        ui = u[i]
+        vi = v[i]
+        zi = 0.0
+        wi = 0.0
+        if z is not None:
+            zi = z[i]
+            wi = w[i]
+        rhoi = rho[i]
+        pi_rho2 = p[i] / (rhoi * rhoi)
+        mui = mu_eff[i]
+        accx = 0.0
+        accy = 0.0
+        accz = 0.0
+        drhoi = 0.0
+        npair = 0
+        for k in range(count[c]):
+            shx = shifts[c, k, 0]
+            shy = shifts[c, k, 1]
+            shz = shifts[c, k, 2]
+            for j in range(ranges[c, k, 0], ranges[c, k, 1]):
+                dx = xi - x[j] - shx
+                dy = yi - y[j] - shy
+                r2 = dx * dx + dy * dy
+                dz = 0.0
+                if z is not None:
+                    dz = zi - z[j] - shz
+                    r2 += dz * dz
+                if r2 >= s2:
+                    continue
+                npair += 1
+                F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) / h)
+                vdotr = (ui - u[j]) * dx + (vi - v[j]) * dy
+                if z is not None:
+                    vdotr += (wi - w[j]) * dz
+                mj = mass[j]
+                rhoj = rho[j]
+                drhoi += mj * F * vdotr                                     # (9)
+                Pi = viscosity.kajtar_monaghan(mui, mu_eff[j], rhoi, rhoj, vdotr, r2, h, C_mu)
+                if av_alpha is not None:
+                    Pi += viscosity.monaghan_artificial(av_alpha, c_ab, 0.5 * (rhoi + rhoj), vdotr, r2, h)
+                fac = -mj * (pi_rho2 + p[j] / (rhoj * rhoj) + Pi) * F      # (8)
+                accx += fac * dx
+                accy += fac * dy
+                if z is not None:
+                    accz += fac * dz
+        ax[i] = accx
+        ay[i] = accy
+        if z is not None:
+            az[i] = accz
+        drho[i] = drhoi
+        pairs[i] += npair

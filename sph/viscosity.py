@@ -1,0 +1,114 @@
+"""Kajtar-Monaghan viscosity, the paper's (7), with sub-filter viscosity (14).
+
+    Pi_ab = - C_mu  mu_ab / (rho_a rho_b)
+            * (v_a - v_b).(r_a - r_b) / (h sqrt(|r_a - r_b|^2 + 0.01 h^2))
+
+Convention settled here: mu_ab is the *harmonic mean* of the effective
+viscosities, mu_ab = 2 mu_a mu_b / (mu_a + mu_b) with mu = mu_molecular +
+mu_t (14), which equals mu for one fluid.  (The paper prints
+mu_a mu_b / (mu_a + mu_b), half of this, which would double every C_mu.)
+
+C_mu from the continuum limit (second-order Taylor expansion of v, isotropic
+fourth moment of the kernel gradient, divergence-free v):
+
+    C_mu = 2 d (d + 2) / ((d + 1) <q>),   <q> = integral of q W over the support
+
+For the cubic spline <q> = 5/7 (2D) and 31/35 (3D): C_mu = 112/15 in 2D (the
+value Kajtar & Monaghan 2008 quote) and 525/62 ~ 8.47 in 3D.
+
+Discrete correction.  On a regular lattice at h = 1.3 r0 the particle sums
+fall short of the continuum integral (about 96 % in 2D, 95 % in 3D; the
+0.01 h^2 regulariser contributes too).  ``constant(..., lattice_correction=True)``
+divides C_mu by the ratio that the discrete operator achieves on the
+lattice of the scene's own spacing for the shear field u = y^2, so the
+operator returns nu laplacian(v) exactly on that lattice.  This is derived
+from the discrete sums, not fitted to any benchmark; tests/test_viscosity.py
+checks both the raw ratio and the corrected operator.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from . import kernel
+from .jit import jit
+
+REGULARISER = 0.01  # the + 0.01 h^2 of (7): avoids the singularity at r_a = r_b
+
+MEAN_Q = {2: 5.0 / 7.0, 3: 31.0 / 35.0}  # <q> = int q W dV for the cubic spline
+
+
+def continuum_constant(dim: int) -> float:
+    """C_mu of the continuum limit, for the harmonic-mean convention."""
+    if dim not in MEAN_Q:
+        raise ValueError(f"dimension must be 2 or 3, got {dim}")
+    return 2.0 * dim * (dim + 2) / ((dim + 1) * MEAN_Q[dim])
+
+
+def lattice_offsets(dim: int, h_over_r0: float) -> np.ndarray:
+    """Lattice points (units of r0) within the kernel support of the origin."""
+    n = int(math.ceil(kernel.SUPPORT * h_over_r0)) + 1
+    axes = [np.arange(-n, n + 1, dtype=float)] * dim
+    pts = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+    r = np.linalg.norm(pts, axis=1)
+    return pts[(r < kernel.SUPPORT * h_over_r0) & (r > 0)]
+
+
+def operator_on_lattice(dim: int, h_over_r0: float, C_mu: float, nu: float = 1.0) -> np.ndarray:
+    """The viscous acceleration of (7)/(8) at a lattice particle for u_x = y^2.
+
+    Unit spacing, unit density, m_b/rho_b = 1.  The exact answer is
+    nu laplacian(v) = (2 nu, 0[, 0]).
+    """
+    h = h_over_r0
+    rb = lattice_offsets(dim, h_over_r0)
+    r_ab = -rb                                   # r_a - r_b with a at the origin
+    v_ab = np.zeros_like(rb)
+    v_ab[:, 0] = -rb[:, 1] ** 2                  # v_a - v_b, v_a = 0
+    r2 = np.sum(r_ab**2, axis=1)
+    F = np.array([kernel.gradient_factor(math.sqrt(s), h, kernel.sigma(dim), dim) for s in r2])
+    vdotr = np.sum(v_ab * r_ab, axis=1)
+    Pi = -C_mu * nu * vdotr / (h * np.sqrt(r2 + REGULARISER * h * h))
+    return -np.sum((Pi * F)[:, None] * r_ab, axis=0)
+
+
+@functools.lru_cache(maxsize=None)
+def lattice_ratio(dim: int, h_over_r0: float) -> float:
+    """What fraction of nu laplacian(v) the discrete sums deliver with the continuum C_mu."""
+    a = operator_on_lattice(dim, h_over_r0, continuum_constant(dim))
+    return float(a[0] / 2.0)
+
+
+def constant(dim: int, h_over_r0: float, lattice_correction: bool = True) -> float:
+    """The C_mu a scene uses: continuum value, optionally corrected for the lattice sums."""
+    C = continuum_constant(dim)
+    return C / lattice_ratio(dim, h_over_r0) if lattice_correction else C
+
+
+@jit
+def harmonic_mean(mu_a, mu_b):
+    """mu_ab = 2 mu_a mu_b / (mu_a + mu_b), the mean viscosity of (7)."""
+    return 2.0 * mu_a * mu_b / (mu_a + mu_b)
+
+
+@jit
+def kajtar_monaghan(mu_a, mu_b, rho_a, rho_b, vdotr, r2, h, C_mu):
+    """Pi_ab of (7)/(14) for effective viscosities mu_a, mu_b (molecular + sub-filter)."""
+    return -C_mu * harmonic_mean(mu_a, mu_b) / (rho_a * rho_b) * vdotr / (
+        h * math.sqrt(r2 + REGULARISER * h * h)
+    )
+
+
+@jit
+def monaghan_artificial(alpha, c_ab, rho_ab, vdotr, r2, h):
+    """Monaghan (1992) artificial viscosity, alpha term only, for approaching pairs.
+
+    Used only by the free-slip comparison variant of the dam break, where the
+    paper contrasts its wall model with 'large artificial viscosity'.
+    """
+    if vdotr >= 0.0:
+        return 0.0
+    mu_ab = h * vdotr / (r2 + REGULARISER * h * h)
+    return -alpha * c_ab * mu_ab / rho_ab

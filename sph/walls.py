@@ -1,0 +1,214 @@
+"""Walls as geometry: every particle's distance r_n and normal to the nearest wall.
+
+The method keeps walls as shapes, not layers of dummy particles
+(section 2.3).  Three primitives, packed into plain arrays for the kernels:
+
+- ``segment`` [x0, y0, x1, y1]: a wall line in the x-y plane (extruded along
+  z in 3D), fluid on its *left* (walk from (x0, y0) to (x1, y1)); a tank is
+  a counter-clockwise polyline, a stepped chute a sequence of segments;
+- ``plane`` [px, py, pz, nx, ny, nz]: an infinite wall through p with unit
+  normal n pointing into the fluid;
+- ``box`` [lox, loy, loz, hix, hiy, hiz]: a solid axis-aligned obstacle,
+  fluid outside.
+
+Signed distance < 0 means a particle is inside a wall (a blow-up check).
+
+Pressure support.  Without wall particles the kernel sums of (8) and (9)
+are truncated at a wall.  ``support`` returns, per particle, the vector
+S = sum over walls of phi(d) n, with
+
+    phi(d) = integral over the wall plane at distance d of W  dA,
+
+which by the divergence theorem equals -n . integral of grad_a W over the
+half-space beyond the wall.  The boundary treatment adds the missing part of
+(8) and (9) with the particle's own pressure and zero wall velocity (a
+mirror-state approximation, as in the semi-analytical walls of Kulasegaram
+et al. 2004 and Ferrand et al. 2013).  Only walls whose foot point lies
+inside the primitive (not at an end or edge) contribute, so collinear
+joints are not counted twice; corners are approximated by the sum of their
+two faces.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from . import kernel
+from .jit import jit, jit_parallel, prange
+
+TABLE_POINTS = 401
+
+
+@functools.lru_cache(maxsize=None)
+def support_table(dim: int) -> np.ndarray:
+    """phi_hat(delta) for delta = d/h on [0, 2] (TABLE_POINTS values), h = 1.
+
+    phi(d) = phi_hat(d/h) / h.  2D: sigma int w(sqrt(delta^2 + t^2)) dt;
+    3D: sigma int 2 pi t w(sqrt(delta^2 + t^2)) dt.
+    """
+    deltas = np.linspace(0.0, kernel.SUPPORT, TABLE_POINTS)
+    t = np.linspace(0.0, kernel.SUPPORT, 4001)
+    sig = kernel.sigma(dim)
+    table = np.empty_like(deltas)
+    for k, d in enumerate(deltas):
+        w = np.array([kernel.shape(math.sqrt(d * d + s * s)) for s in t])
+        integrand = 2.0 * w if dim == 2 else 2.0 * math.pi * t * w
+        table[k] = sig * np.trapezoid(integrand, t)
+    return table
+
+
+def pack(walls: list[dict], dim: int):
+    """Scene wall entries -> (segments (n,4), planes (n,6), boxes (n,6)) arrays."""
+    segs, planes, boxes = [], [], []
+    for w in walls:
+        kind = w["type"]
+        if kind == "segment":
+            segs.append([*w["start"], *w["end"]])
+        elif kind == "polyline":
+            pts = w["points"]
+            segs.extend([*pts[k], *pts[k + 1]] for k in range(len(pts) - 1))
+        elif kind == "plane":
+            p = np.zeros(3)
+            n = np.zeros(3)
+            p[:dim] = w["point"]
+            n[:dim] = w["normal"]
+            planes.append([*p, *(n / np.linalg.norm(n))])
+        elif kind == "box":
+            lo = np.full(3, -np.inf)
+            hi = np.full(3, np.inf)
+            lo[:dim] = w["lo"]
+            hi[:dim] = w["hi"]
+            boxes.append([*lo, *hi])
+        else:  # the scene schema rejects other types first
+            raise ValueError(f"unknown wall type {kind!r}; allowed: segment, polyline, plane, box")
+    as_array = lambda rows, width: np.array(rows, float).reshape(-1, width)
+    return as_array(segs, 4), as_array(planes, 6), as_array(boxes, 6)
+
+
+@jit
+def _phi(d, h, table):
+    """phi(d) = phi_hat(d/h)/h by linear interpolation in the table."""
+    q = d / h
+    if q >= kernel.SUPPORT or q < 0.0:
+        return 0.0
+    s = q / kernel.SUPPORT * (table.shape[0] - 1)
+    k = int(s)
+    f = s - k
+    return ((1.0 - f) * table[k] + f * table[k + 1]) / h
+
+
+@jit_parallel
+def geometry(x, y, z, segments, planes, boxes, h, table, rn, nx, ny, nz, sx, sy, sz, signed):
+    """Distance, normal (into the fluid), signed distance and pressure support S per particle."""
+    for i in prange(x.shape[0]):
+        px = x[i]
+        py = y[i]
+        pz = 0.0
+        if z is not None:
+            pz = z[i]
+        best = np.inf
+        bnx = 0.0
+        bny = 0.0
+        bnz = 0.0
+        bsigned = np.inf
+        accx = 0.0
+        accy = 0.0
+        accz = 0.0
+        for k in range(segments.shape[0]):
+            x0 = segments[k, 0]
+            y0 = segments[k, 1]
+            dx = segments[k, 2] - x0
+            dy = segments[k, 3] - y0
+            L2 = dx * dx + dy * dy
+            t = ((px - x0) * dx + (py - y0) * dy) / L2
+            interior = 0.0 < t < 1.0
+            t = min(max(t, 0.0), 1.0)
+            qx = px - (x0 + t * dx)
+            qy = py - (y0 + t * dy)
+            dist = math.sqrt(qx * qx + qy * qy)
+            L = math.sqrt(L2)
+            lnx = -dy / L
+            lny = dx / L
+            side = (px - x0) * lnx + (py - y0) * lny
+            if interior and side >= 0.0:
+                phi = _phi(side, h, table)
+                accx += phi * lnx
+                accy += phi * lny
+            if dist < best:
+                best = dist
+                if interior or dist == 0.0:
+                    bnx, bny = lnx, lny
+                else:
+                    sgn = 1.0 if side >= 0.0 else -1.0
+                    bnx, bny = sgn * qx / dist, sgn * qy / dist
+                bnz = 0.0
+                bsigned = dist if side >= 0.0 else -dist
+        for k in range(planes.shape[0]):
+            d = (px - planes[k, 0]) * planes[k, 3] + (py - planes[k, 1]) * planes[k, 4]
+            if z is not None:
+                d += (pz - planes[k, 2]) * planes[k, 5]
+            if d >= 0.0:
+                phi = _phi(d, h, table)
+                accx += phi * planes[k, 3]
+                accy += phi * planes[k, 4]
+                accz += phi * planes[k, 5]
+            if abs(d) < best:
+                best = abs(d)
+                bnx, bny, bnz = planes[k, 3], planes[k, 4], planes[k, 5]
+                bsigned = d
+        for k in range(boxes.shape[0]):
+            # outward offsets beyond each face (0 when within the slab)
+            ox = max(boxes[k, 0] - px, 0.0, px - boxes[k, 3])
+            oy = max(boxes[k, 1] - py, 0.0, py - boxes[k, 4])
+            oz = 0.0
+            if z is not None:
+                oz = max(boxes[k, 2] - pz, 0.0, pz - boxes[k, 5])
+            dist = math.sqrt(ox * ox + oy * oy + oz * oz)
+            if dist > 0.0:
+                gx = ox if px > boxes[k, 3] else -ox
+                gy = oy if py > boxes[k, 4] else -oy
+                gz = oz if pz > boxes[k, 5] else -oz
+                gx, gy, gz = gx / dist, gy / dist, gz / dist
+                faces = (ox > 0.0) + (oy > 0.0) + (oz > 0.0)
+                if faces == 1:
+                    phi = _phi(dist, h, table)
+                    accx += phi * gx
+                    accy += phi * gy
+                    accz += phi * gz
+                if dist < best:
+                    best, bsigned = dist, dist
+                    bnx, bny, bnz = gx, gy, gz
+            else:
+                # inside: depth to the nearest face, normal out of that face
+                depth = np.inf
+                fx = 0.0
+                fy = 0.0
+                fz = 0.0
+                for a in range(3 if z is not None else 2):
+                    pa = px if a == 0 else (py if a == 1 else pz)
+                    for s in range(2):
+                        dd = (pa - boxes[k, a]) if s == 0 else (boxes[k, a + 3] - pa)
+                        if dd < depth:
+                            depth = dd
+                            fx = fy = fz = 0.0
+                            sg = -1.0 if s == 0 else 1.0
+                            if a == 0:
+                                fx = sg
+                            elif a == 1:
+                                fy = sg
+                            else:
+                                fz = sg
+                if depth < best:
+                    best, bsigned = depth, -depth
+                    bnx, bny, bnz = fx, fy, fz
+        rn[i] = best
+        nx[i] = bnx
+        ny[i] = bny
+        signed[i] = bsigned
+        sx[i] = accx
+        sy[i] = accy
+        if z is not None:
+            nz[i] = bnz
+            sz[i] = accz
