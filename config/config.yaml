@@ -1,0 +1,224 @@
+# Default profile: what `snakemake validate` runs (meaningful resolutions,
+# meant to finish in under about 45 minutes on 2 cores).
+# Profiles: config/smoke.yaml (CI, minutes), config/paper.yaml (the paper's
+# particle counts). Pass one with --configfile; it replaces the keys it sets.
+# Schema: workflow/schemas/config.schema.yaml.
+#
+# Every threshold names its source. "project choice" means no published
+# tolerance exists for this comparison; the reason is given.
+profile: default
+results: results/default
+report_dir: reports/html
+pdf: reports/validation.pdf
+sph_command: sph
+fail_on_solver_error: false
+
+benchmarks:
+  laminar_channel:
+    enabled: true
+    title: "Laminar open channel on a 15 degree slope"
+    description: >
+      Paper case 1: half plane Poiseuille flow of depth H down a slope,
+      u(y) = (g sin(theta)/nu)(H y - y^2/2), v = 0, hydrostatic p.
+    parameters: {depth: 0.02, nu: 5.0e-3, slope_deg: 15.0, g: 9.81, rho0: 1000.0}
+    sph:
+      scene: laminar_channel
+      set: {time.end: 0.4, time.output_interval: 0.02}
+      spacings: [0.002, 0.00125, 0.0008]
+    foam:
+      case: laminar_channel
+      set: {endTime: 0.4, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.002, set: {ny: 10}}
+        - {dx: 0.001, set: {ny: 20}}
+        - {dx: 0.0005, set: {ny: 40}}
+    grid: {x: [0.0, 0.04, 8], y: [0.0, 0.02, 20]}
+    # linear: near the bed u grows linearly from 0, which Shepard alone biases
+    normalisation: linear
+    statistics: {start: 0.3, interval: 0.0}
+    snapshot_times: [0.4]
+    metrics:
+      - name: u_profile_rel_l2
+        kind: laminar_u_profile
+        threshold: 0.05
+        source: >
+          project choice: method.md notes the discrete viscous sum at h = 1.3 r0
+          gives ~96% of nu laplacian(v) (profile ~4% fast) unless corrected; 5% allows that
+      - name: v_max_over_u_max
+        kind: laminar_v_max
+        threshold: 0.02
+        source: "project choice: v = 0 analytically; 2% of u_max is weakly-compressible noise level"
+      - name: p_hydrostatic_rel_l2
+        kind: hydrostatic_p
+        threshold: 0.05
+        source: "project choice: WCSPH pressure noise of a few per cent of rho0 g H (paper plots p/(rho0 g H))"
+      - name: mass_drift
+        kind: mass_drift
+        threshold: 1.0e-6
+        source: "SPH particles carry constant mass; VOF conserves alpha to solver tolerance"
+    trade_metric: u_profile_rel_l2
+
+  turbulent_channel:
+    enabled: true
+    title: "Fully developed turbulent open channel, Re_tau ~ 800"
+    description: >
+      Paper case 2: box 4H x H x H, periodic streamwise and spanwise, wall
+      model at the bed; u+(y+) against the log law, RMS intensities against
+      Nezu & Nakagawa (1993).
+    parameters: {depth: 0.1, nu: 1.0e-6, u_star: 0.008, kappa: 0.41, B: 5.2}
+    sph:
+      scene: turbulent_channel
+      set: {time.end: 10.0, time.output_interval: 0.25}
+      spacings: [0.01, 0.0075, 0.005]
+    foam:
+      case: turbulent_channel
+      set: {endTime: 10.0, writeInterval: 0.25}
+      resolutions:
+        - {dx: 0.01, set: {nx: 40, ny: 10, nz: 10}}
+        - {dx: 0.0075, set: {nx: 54, ny: 14, nz: 14}}
+        - {dx: 0.005, set: {nx: 80, ny: 20, nz: 20}}
+    grid: {x: [0.0, 0.4, 60], y: [0.0, 0.1, 20], z: [0.0, 0.1, 20]}
+    normalisation: shepard
+    statistics: {start: 5.0, interval: 0.25}
+    snapshot_times: [10.0]
+    metrics:
+      - name: u_plus_log_law_rel_l2
+        kind: log_law_u_plus
+        threshold: 0.1
+        options: {y_plus_min: 30.0, y_over_h_max: 0.6}
+        source: >
+          project choice: log law kappa = 0.41, B = 5.2; open-channel DNS finds kappa 0.36-0.38
+          (Yao, Chen & Hussain 2022), a ~10% spread in u+ over the log layer
+      - name: u_rms_rel_l2
+        kind: rms_intensity
+        threshold: 0.25
+        options: {component: u, y_over_h: [0.1, 0.6]}
+        source: >
+          Nezu & Nakagawa (1993) u'/u* = 2.30 exp(-y/h) for 0.1 < y/h < 0.6; 25% is project choice
+          for LES with unresolved buffer layer (particle spacing ~30 wall units, as in the paper)
+      - name: v_rms_rel_l2
+        kind: rms_intensity
+        threshold: 0.25
+        options: {component: v, y_over_h: [0.1, 0.6]}
+        source: "Nezu & Nakagawa (1993) v'/u* = 1.27 exp(-y/h); 25% project choice as for u'"
+      - name: w_rms_rel_l2
+        kind: rms_intensity
+        threshold: 0.25
+        options: {component: w, y_over_h: [0.1, 0.6]}
+        source: "Nezu & Nakagawa (1993) w'/u* = 1.63 exp(-y/h); 25% project choice as for u'"
+    trade_metric: u_plus_log_law_rel_l2
+
+  dam_break:
+    enabled: true
+    title: "Dam break (Koshizuka et al. 1995)"
+    description: >
+      Paper case 3: water column L = 0.146 m wide, 2L high, in a tank 4L long,
+      released at t = 0; surge front against the experiment.
+    parameters: {L: 0.146, g: 9.81, front_band: 0.02}
+    sph:
+      scene: dam_break
+      set: {time.end: 0.6, time.output_interval: 0.02}
+      spacings: [0.0146, 0.0097, 0.0073]
+    foam:
+      case: dam_break
+      set: {endTime: 0.6, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.0146, set: {nx: 40, ny: 40}}
+        - {dx: 0.0097, set: {nx: 60, ny: 60}}
+        - {dx: 0.0073, set: {nx: 80, ny: 80}}
+    grid: {x: [0.0, 0.584, 146], y: [0.0, 0.4, 100]}
+    normalisation: none
+    statistics: {start: 0.0, interval: 0.0}
+    snapshot_times: [0.2, 0.4]
+    metrics:
+      - name: front_vs_experiment_rel_rms
+        kind: front_vs_experiment
+        threshold: 0.1
+        options: {reference: dam_break/koshizuka_1995_surge_front_digitised_a.csv}
+        source: >
+          project choice: digitised experiment (a few per cent scatter on both axes); MPS and
+          SOLA-VOF fronts in Koshizuka & Oka (1996) lie within ~10% of it for T < 3
+      - name: front_vs_openfoam_rel_rms
+        kind: front_vs_foam
+        threshold: 0.1
+        source: "project choice: same band as against the experiment"
+      - name: surface_distance_vs_openfoam_over_L
+        kind: surface_distance_vs_foam
+        threshold: 0.1
+        options: {times: [0.2, 0.4]}
+        source: "project choice: mean SPH-VOF interface distance under 10% of L"
+      - name: mass_drift
+        kind: mass_drift
+        threshold: 0.01
+        source: "project choice: SPH mass is exact; VOF alpha bounded to ~1%"
+    trade_metric: front_vs_experiment_rel_rms
+
+  dam_break_obstacle:
+    enabled: true
+    title: "Dam break with an obstacle (interFoam damBreak geometry)"
+    description: >
+      Paper case 4: tank 0.584 x 0.584 m, water 0.1461 x 0.292 m, obstacle
+      x = 0.292 ... 0.316 m, 0.048 m high; no experimental series, compared with
+      the interFoam twin.
+    parameters: {L: 0.146, g: 9.81, front_band: 0.02}
+    sph:
+      scene: dam_break_obstacle
+      set: {time.end: 0.6, time.output_interval: 0.02}
+      spacings: [0.0146, 0.0097, 0.0073]
+    foam:
+      case: dam_break_obstacle
+      set: {endTime: 0.6, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.0146, set: {nx: 40, ny: 40}}
+        - {dx: 0.0097, set: {nx: 60, ny: 60}}
+        - {dx: 0.0073, set: {nx: 80, ny: 80}}
+    grid: {x: [0.0, 0.584, 146], y: [0.0, 0.584, 146]}
+    normalisation: none
+    statistics: {start: 0.0, interval: 0.0}
+    snapshot_times: [0.2, 0.3, 0.4]
+    metrics:
+      - name: surface_distance_vs_openfoam_over_L
+        kind: surface_distance_vs_foam
+        threshold: 0.1
+        options: {times: [0.2, 0.3]}
+        source: "paper: single phase agrees with the experiment until ~0.3 s; 10% of L is project choice"
+      - name: mass_drift
+        kind: mass_drift
+        threshold: 0.01
+        source: "project choice: SPH mass is exact; VOF alpha bounded to ~1%"
+    trade_metric: surface_distance_vs_openfoam_over_L
+
+  stepped_spillway:
+    enabled: true
+    title: "Stepped spillway, skimming flow (Yasuda et al. 2004)"
+    description: >
+      Paper case 5: 15 degree slope, 4 steps, log-law inflow (u* = 0.2 m/s),
+      air above the water, outflow buffer. No tabulated profiles exist; the
+      interFoam twin is the reference.
+    parameters: {L: 0.1, g: 9.81}
+    sph:
+      scene: stepped_spillway
+      set: {time.end: 1.0, time.output_interval: 0.05}
+      spacings: [0.01, 0.0075, 0.005]
+    foam:
+      case: stepped_spillway
+      set: {endTime: 1.0, writeInterval: 0.05}
+      resolutions:
+        - {dx: 0.01, set: {cellSize: 0.01}}
+        - {dx: 0.0075, set: {cellSize: 0.0075}}
+        - {dx: 0.005, set: {cellSize: 0.005}}
+    grid: {x: [0.0, 1.0, 100], y: [0.0, 0.5, 50]}
+    normalisation: shepard
+    statistics: {start: 0.5, interval: 0.05}
+    snapshot_times: [0.5, 1.0]
+    metrics:
+      - name: surface_distance_vs_openfoam_over_L
+        kind: surface_distance_vs_foam
+        threshold: 0.2
+        options: {times: [1.0]}
+        source: "project choice: no measured profiles (reference_data README); 20% of the step height"
+      - name: mass_drift
+        kind: mass_drift
+        threshold: null
+        source: "reported only: inflow and outflow change the water mass by design"
+    trade_metric: surface_distance_vs_openfoam_over_L

@@ -1,0 +1,63 @@
+# Paper profile: the particle counts of Nakayama & Hisasue (hours, not minutes).
+#   snakemake validate --cores N --configfile config/paper.yaml
+# turbulent_channel: 112 x 28 x 20 particles in 4H x H x H (r0 = H/28) is the finest level.
+profile: paper
+results: results/paper
+report_dir: reports/html/paper
+pdf: reports/validation_paper.pdf
+
+benchmarks:
+  laminar_channel:
+    sph:
+      set: {time.end: 0.5, time.output_interval: 0.02}
+      spacings: [0.001, 0.0005, 0.00025]
+    foam:
+      set: {endTime: 0.5, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.001, set: {ny: 20}}
+        - {dx: 0.0005, set: {ny: 40}}
+        - {dx: 0.00025, set: {ny: 80}}
+    statistics: {start: 0.4, interval: 0.0}
+    snapshot_times: [0.5]
+  turbulent_channel:
+    sph:
+      set: {time.end: 40.0, time.output_interval: 0.25}
+      spacings: [0.00714, 0.005, 0.003571]
+    foam:
+      set: {endTime: 40.0, writeInterval: 0.25}
+      resolutions:
+        - {dx: 0.00714, set: {nx: 56, ny: 14, nz: 14}}
+        - {dx: 0.005, set: {nx: 80, ny: 20, nz: 20}}
+        - {dx: 0.003571, set: {nx: 112, ny: 28, nz: 28}}
+    statistics: {start: 20.0, interval: 0.25}
+  dam_break:
+    sph:
+      set: {time.end: 1.0, time.output_interval: 0.02}
+      spacings: [0.0073, 0.00487, 0.00365]
+    foam:
+      set: {endTime: 1.0, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.0073, set: {nx: 80, ny: 80}}
+        - {dx: 0.00487, set: {nx: 120, ny: 120}}
+        - {dx: 0.00365, set: {nx: 160, ny: 160}}
+  dam_break_obstacle:
+    sph:
+      set: {time.end: 1.0, time.output_interval: 0.02}
+      spacings: [0.0073, 0.00487, 0.00365]
+    foam:
+      set: {endTime: 1.0, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.0073, set: {nx: 80, ny: 80}}
+        - {dx: 0.00487, set: {nx: 120, ny: 120}}
+        - {dx: 0.00365, set: {nx: 160, ny: 160}}
+  stepped_spillway:
+    sph:
+      set: {time.end: 3.0, time.output_interval: 0.05}
+      spacings: [0.005, 0.0035, 0.0025]
+    foam:
+      set: {endTime: 3.0, writeInterval: 0.05}
+      resolutions:
+        - {dx: 0.005, set: {cellSize: 0.005}}
+        - {dx: 0.0035, set: {cellSize: 0.0035}}
+        - {dx: 0.0025, set: {cellSize: 0.0025}}
+    statistics: {start: 1.5, interval: 0.05}

@@ -1,0 +1,71 @@
+# Smoke profile (CI): every benchmark, tiny resolutions, a few minutes in all.
+#   snakemake validate --cores 2 --configfile config/smoke.yaml
+# Keys set here replace those of config/config.yaml; the rest is kept.
+profile: smoke
+results: results/smoke
+report_dir: reports/html/smoke
+pdf: reports/validation_smoke.pdf
+
+benchmarks:
+  laminar_channel:
+    sph:
+      set: {time.end: 0.2, time.output_interval: 0.02}
+      spacings: [0.004, 0.0025, 0.002]
+    foam:
+      set: {endTime: 0.2, writeInterval: 0.02}
+      resolutions:
+        - {dx: 0.004, set: {ny: 5}}
+        - {dx: 0.0025, set: {ny: 8}}
+        - {dx: 0.002, set: {ny: 10}}
+    statistics: {start: 0.16, interval: 0.0}
+    snapshot_times: [0.2]
+  turbulent_channel:
+    sph:
+      set: {time.end: 0.5, time.output_interval: 0.1}
+      spacings: [0.025, 0.02, 0.0167]
+    foam:
+      set: {endTime: 0.5, writeInterval: 0.1}
+      resolutions:
+        - {dx: 0.025, set: {nx: 16, ny: 4, nz: 4}}
+        - {dx: 0.02, set: {nx: 20, ny: 5, nz: 5}}
+        - {dx: 0.0167, set: {nx: 24, ny: 6, nz: 6}}
+    grid: {x: [0.0, 0.4, 16], y: [0.0, 0.1, 8], z: [0.0, 0.1, 4]}
+    statistics: {start: 0.2, interval: 0.1}
+    snapshot_times: [0.5]
+  dam_break:
+    sph:
+      set: {time.end: 0.3, time.output_interval: 0.05}
+      spacings: [0.0292, 0.0209, 0.0146]
+    foam:
+      set: {endTime: 0.3, writeInterval: 0.05}
+      resolutions:
+        - {dx: 0.0292, set: {nx: 20, ny: 20}}
+        - {dx: 0.0209, set: {nx: 28, ny: 28}}
+        - {dx: 0.0146, set: {nx: 40, ny: 40}}
+    grid: {x: [0.0, 0.584, 58], y: [0.0, 0.4, 40]}
+    snapshot_times: [0.2]
+  dam_break_obstacle:
+    sph:
+      set: {time.end: 0.3, time.output_interval: 0.05}
+      spacings: [0.0292, 0.0209, 0.0146]
+    foam:
+      set: {endTime: 0.3, writeInterval: 0.05}
+      resolutions:
+        - {dx: 0.0292, set: {nx: 20, ny: 20}}
+        - {dx: 0.0209, set: {nx: 28, ny: 28}}
+        - {dx: 0.0146, set: {nx: 40, ny: 40}}
+    grid: {x: [0.0, 0.584, 58], y: [0.0, 0.584, 58]}
+    snapshot_times: [0.2, 0.3]
+  stepped_spillway:
+    sph:
+      set: {time.end: 0.2, time.output_interval: 0.05}
+      spacings: [0.025, 0.02, 0.0167]
+    foam:
+      set: {endTime: 0.2, writeInterval: 0.05}
+      resolutions:
+        - {dx: 0.025, set: {cellSize: 0.025}}
+        - {dx: 0.02, set: {cellSize: 0.02}}
+        - {dx: 0.0167, set: {cellSize: 0.0167}}
+    grid: {x: [0.0, 1.0, 40], y: [0.0, 0.5, 20]}
+    statistics: {start: 0.1, interval: 0.05}
+    snapshot_times: [0.2]

@@ -1,0 +1,366 @@
+"""Evaluate a benchmark's metrics for every run of both solvers.
+
+The workflow's ``compare`` rule hands this module the gridded outputs of
+every resolution; it returns one JSON-able record: each run's cost and
+metric values, the summary (finest run of each solver against threshold),
+and the observed order of convergence of the trade metric.
+
+Metric kinds (config ``metrics[].kind``) and what they compare:
+
+=========================  ==========================================================
+laminar_u_profile          x-mean of u_mean(y) against u(y) = g sin(theta)/nu (H y - y^2/2)
+laminar_v_max              max |v_mean| / u_max (analytically 0)
+hydrostatic_p              p_mean(y) against rho0 g cos(theta) (H - y)
+log_law_u_plus             u+(y+) against ln(y+)/kappa + B for y+ >= y_plus_min
+rms_intensity              u', v' or w' / u* against Nezu & Nakagawa (1993)
+front_vs_experiment        surge front Z(T) against the digitised experiment
+front_vs_foam              SPH surge front against the finest OpenFOAM run's
+surface_distance_vs_foam   mean distance of the 0.5 surfaces (over L) against the finest OpenFOAM run
+mass_drift                 max |m(t) - m(0)| / m(0)
+=========================  ==========================================================
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from validation import metrics as M
+from validation import surface as S
+
+SPACE = ("x", "y", "z")
+
+
+@dataclass
+class Run:
+    """One solver run at one resolution, as the compare rule sees it."""
+
+    solver: str  # "sph" | "foam"
+    res: str
+    dx: float
+    fields: xr.Dataset
+    statistics: xr.Dataset
+    series: xr.Dataset
+    info: dict = field(default_factory=dict)  # run.json / foam_run.json
+    cost: dict = field(default_factory=dict)  # snakemake benchmark record
+    ok: bool = True
+
+    @property
+    def size(self) -> float:
+        """Particles (SPH) or cells (OpenFOAM)."""
+        for key in ("particles", "cells", "n_cells"):
+            if key in self.info:
+                return float(self.info[key])
+        return float("nan")
+
+    @property
+    def wall_time(self) -> float:
+        return float(self.cost.get("s", self.info.get("wall_time_s", float("nan"))))
+
+
+def _open(path) -> xr.Dataset:
+    if path is None or not Path(path).exists():
+        return xr.Dataset(attrs={"status": "missing"})
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def _json(path) -> dict:
+    p = Path(path) if path else None
+    return json.loads(p.read_text()) if p and p.exists() else {}
+
+
+def foam_statistics(fields: xr.Dataset, start: float) -> xr.Dataset:
+    """The reader's _mean/_rms variables if present, else time statistics of its fields."""
+    have = [v for v in fields.data_vars if v.endswith(("_mean", "_rms"))]
+    if have:
+        return fields[have]
+    if "time" not in fields.dims:
+        return xr.Dataset()
+    window = fields.sel(time=fields["time"] >= start - 1e-12)
+    if window.sizes.get("time", 0) == 0:
+        window = fields.isel(time=[-1])
+    out = {}
+    for v in ("u", "v", "w", "p", "rho", "alpha_water"):
+        if v in window:
+            out[f"{v}_mean"] = window[v].mean("time")
+            out[f"{v}_rms"] = window[v].std("time")
+    if "u" in window and "v" in window:
+        out["uv_mean"] = ((window["u"] - window["u"].mean("time")) * (window["v"] - window["v"].mean("time"))).mean("time")
+    return xr.Dataset(out)
+
+
+def foam_series(fields: xr.Dataset, params: dict) -> xr.Dataset:
+    """Surge front, column height and water volume from the VOF alpha on the grid."""
+    if "alpha_water" not in fields or "time" not in fields.dims:
+        return xr.Dataset()
+    alpha = fields["alpha_water"]
+    if "z" in alpha.dims:
+        alpha = alpha.mean("z")
+    return xr.Dataset({
+        "front_x": S.front_position(alpha),
+        "column_height": S.column_height(alpha),
+        "water_mass": S.water_volume(alpha) * float(params.get("rho0", 1000.0)),
+    })
+
+
+def load_runs(inputs: dict, bench: dict) -> list[Run]:
+    """Runs from the compare rule's named inputs (lists, one entry per resolution)."""
+    runs = []
+    for i, path in enumerate(inputs.get("sph_fields", [])):
+        run_dir = Path(inputs["sph_runs"][i])
+        info = _json(run_dir / "run.json")
+        status = _json(run_dir / "workflow_status.json")
+        cost = _record(inputs.get("sph_costs", [None] * (i + 1))[i])
+        runs.append(Run("sph", f"r{i}", float(bench["sph"]["spacings"][i]), _open(path),
+                        _open(inputs["sph_statistics"][i]), _open(inputs["sph_series"][i]),
+                        info, cost, ok=status.get("ok", bool(info)) and info.get("status", "finished") == "finished"))
+    start = float(bench.get("statistics", {}).get("start", 0.0))
+    for i, path in enumerate(inputs.get("foam_fields", [])):
+        case = Path(inputs["foam_cases"][i])
+        info = _json(case / "foam_run.json")
+        status = _json(case / "workflow_status.json")
+        fields = _open(path)
+        cost = _record(inputs.get("foam_costs", [None] * (i + 1))[i])
+        runs.append(Run("foam", f"r{i}", float(bench["foam"]["resolutions"][i]["dx"]), fields,
+                        foam_statistics(fields, start), foam_series(fields, bench.get("parameters", {})),
+                        info, cost, ok=status.get("ok", True) and fields.attrs.get("status") != "failed"))
+    return runs
+
+
+def _record(path) -> dict:
+    if not path or not Path(path).exists():
+        return {}
+    lines = Path(path).read_text().splitlines()
+    if len(lines) < 2:
+        return {}
+    out = {}
+    for k, v in zip(lines[0].split("\t"), lines[1].split("\t")):
+        try:
+            out[k] = float(v)
+        except ValueError:
+            out[k] = v
+    return out
+
+
+# ------------------------------------------------------------------ profiles
+
+def profile(ds: xr.Dataset, name: str) -> xr.DataArray | None:
+    """A statistic averaged over x (and z): a profile in y."""
+    if name not in ds:
+        return None
+    da = ds[name]
+    return da.mean([d for d in da.dims if d in ("x", "z")])
+
+
+def rms_profile(ds: xr.Dataset, comp: str) -> xr.DataArray | None:
+    """sqrt of the x(z)-mean variance."""
+    if f"{comp}_rms" not in ds:
+        return None
+    da = ds[f"{comp}_rms"] ** 2
+    return np.sqrt(da.mean([d for d in da.dims if d in ("x", "z")]))
+
+
+# ------------------------------------------------------------------ metric kinds
+
+def _laminar_reference(y, par):
+    return M.laminar_open_channel_u(y, par["depth"], par["nu"], par.get("g", 9.81), par.get("slope_deg", 15.0))
+
+
+def m_laminar_u_profile(run, par, opt, ctx):
+    u = profile(run.statistics, "u_mean")
+    if u is None:
+        return float("nan")
+    y = u["y"].values
+    inside = (y > 0) & (y < par["depth"])
+    return M.relative_l2(u.values[inside], _laminar_reference(y[inside], par))
+
+
+def m_laminar_v_max(run, par, opt, ctx):
+    v = profile(run.statistics, "v_mean")
+    if v is None:
+        return float("nan")
+    u_max = float(_laminar_reference(par["depth"], par))
+    return float(np.nanmax(np.abs(v.values)) / u_max)
+
+
+def m_hydrostatic_p(run, par, opt, ctx):
+    p = profile(run.statistics, "p_mean")
+    if p is None:
+        return float("nan")
+    y = p["y"].values
+    inside = y < par["depth"]
+    ref = M.hydrostatic_p(y[inside], par["depth"], par.get("rho0", 1000.0), par.get("g", 9.81), par.get("slope_deg", 15.0))
+    return M.relative_l2(p.values[inside], ref)
+
+
+def m_log_law_u_plus(run, par, opt, ctx):
+    u = profile(run.statistics, "u_mean")
+    if u is None:
+        return float("nan")
+    y = u["y"].values
+    sel = y / par["depth"] <= opt.get("y_over_h_max", 1.0)
+    return M.u_plus_error(y[sel], u.values[sel], par["u_star"], par["nu"], (opt.get("y_plus_min", 30.0), np.inf),
+                          par.get("kappa", 0.41), par.get("B", 5.2))
+
+
+def m_rms_intensity(run, par, opt, ctx):
+    comp = opt.get("component", "u")
+    r = rms_profile(run.statistics, comp)
+    if r is None:
+        return float("nan")
+    eta = r["y"].values / par["depth"]
+    lo, hi = opt.get("y_over_h", [0.1, 0.6])
+    sel = (eta >= lo) & (eta <= hi)
+    return M.relative_l2(r.values[sel] / par["u_star"], M.nezu_nakagawa_rms(eta[sel])[comp])
+
+
+def experiment_front(refdir, opt):
+    data = np.genfromtxt(Path(refdir) / opt["reference"], delimiter="," if opt["reference"].endswith(".csv") else None,
+                         comments="#", names=None, skip_header=1 if opt["reference"].endswith(".csv") else 0)
+    return data[:, 0], data[:, 1]
+
+
+def _front(run):
+    s = run.series
+    if "front_x" not in s or s.sizes.get("time", 0) == 0:
+        return None, None
+    return s["time"].values, s["front_x"].values
+
+
+def m_front_vs_experiment(run, par, opt, ctx):
+    t, x = _front(run)
+    if t is None:
+        return float("nan")
+    T_ref, Z_ref = experiment_front(ctx["reference_data"], opt)
+    tf, lf = M.koshizuka_scaling(par.get("L", 0.146), par.get("g", 9.81))
+    return M.series_error(t * tf, x * lf, T_ref, Z_ref)["rel_rms"]
+
+
+def m_front_vs_foam(run, par, opt, ctx):
+    ref = ctx.get("foam_reference")
+    if ref is None or run is ref:
+        return float("nan")
+    t, x = _front(run)
+    tr, xr_ = _front(ref)
+    if t is None or tr is None:
+        return float("nan")
+    return M.series_error(t, x, tr, xr_)["rel_rms"]
+
+
+def _surface(run, t):
+    f = run.fields
+    if "alpha_water" not in f or f.sizes.get("time", 0) == 0:
+        return None
+    snap = f["alpha_water"].sel(time=t, method="nearest")
+    if abs(float(snap["time"]) - t) > 1e-6 + 0.51 * _dt(f):
+        return None
+    if "z" in snap.dims:
+        snap = snap.mean("z")
+    return S.contour(snap, 0.5)
+
+
+def _dt(f):
+    t = f["time"].values
+    return float(np.min(np.diff(t))) if len(t) > 1 else 0.0
+
+
+def m_surface_distance_vs_foam(run, par, opt, ctx):
+    ref = ctx.get("foam_reference")
+    if ref is None or run is ref:
+        return float("nan")
+    d = []
+    for t in opt.get("times", []):
+        a, b = _surface(run, t), _surface(ref, t)
+        if a is not None and b is not None:
+            d.append(M.surface_distance(a, b))
+    return float(np.nanmean(d) / par.get("L", 1.0)) if d else float("nan")
+
+
+def m_mass_drift(run, par, opt, ctx):
+    s = run.series
+    if "water_mass" not in s:
+        return float("nan")
+    return M.mass_drift(s["water_mass"].values)
+
+
+KINDS = {
+    "laminar_u_profile": (m_laminar_u_profile, "analytic u(y)"),
+    "laminar_v_max": (m_laminar_v_max, "v = 0"),
+    "hydrostatic_p": (m_hydrostatic_p, "hydrostatic p(y)"),
+    "log_law_u_plus": (m_log_law_u_plus, "log law"),
+    "rms_intensity": (m_rms_intensity, "Nezu & Nakagawa (1993)"),
+    "front_vs_experiment": (m_front_vs_experiment, "experiment (Koshizuka et al. 1995)"),
+    "front_vs_foam": (m_front_vs_foam, "finest OpenFOAM run"),
+    "surface_distance_vs_foam": (m_surface_distance_vs_foam, "finest OpenFOAM run"),
+    "mass_drift": (m_mass_drift, "initial mass"),
+}
+
+
+def finest_ok(runs, solver):
+    """The finest run of a solver that finished (else the finest at all), or None."""
+    mine = sorted([r for r in runs if r.solver == solver], key=lambda r: r.dx)
+    good = [r for r in mine if r.ok]
+    return (good or mine or [None])[0]
+
+
+def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
+    """Every metric for every run, the summary rows and the observed orders."""
+    par = bench.get("parameters", {})
+    ctx = {"reference_data": reference_data, "foam_reference": finest_ok(runs, "foam")}
+    records = []
+    for run in runs:
+        values = {}
+        for m in bench["metrics"]:
+            fn, _ = KINDS[m["kind"]]
+            try:
+                values[m["name"]] = float(fn(run, par, m.get("options", {}), ctx)) if run.ok else float("nan")
+            except Exception as err:  # a metric that cannot be computed is reported, not fatal
+                values[m["name"]] = float("nan")
+                values.setdefault("_errors", {})[m["name"]] = f"{type(err).__name__}: {err}"
+        records.append({
+            "solver": run.solver, "res": run.res, "dx": run.dx, "size": run.size,
+            "wall_time_s": run.wall_time, "max_rss_mb": run.cost.get("max_rss", float("nan")),
+            "solver_wall_time_s": float(run.info.get("wall_time_s", float("nan"))),
+            "status": run.info.get("status", "finished" if run.ok else "failed"), "ok": run.ok,
+            "metrics": values,
+        })
+    summary = []
+    for m in bench["metrics"]:
+        row = {"name": m["name"], "kind": m["kind"], "reference": KINDS[m["kind"]][1],
+               "threshold": m.get("threshold"), "sense": m.get("sense", "max"), "source": m["source"]}
+        for solver in ("sph", "foam"):
+            fin = finest_ok(runs, solver)
+            rec = next((r for r in records if fin is not None and r["solver"] == solver and r["res"] == fin.res), None)
+            value = rec["metrics"][m["name"]] if rec else None
+            row[solver] = value
+            row[f"{solver}_pass"] = M.passes(value, m.get("threshold"), row["sense"])
+            row[f"{solver}_cost_s"] = rec["wall_time_s"] if rec else None
+            row[f"{solver}_size"] = rec["size"] if rec else None
+        summary.append(row)
+    order = {}
+    for solver in ("sph", "foam"):
+        mine = [r for r in records if r["solver"] == solver and r["ok"]]
+        order[solver] = M.observed_order([r["dx"] for r in mine], [r["metrics"].get(bench["trade_metric"], np.nan) for r in mine])
+    return {"runs": records, "summary": summary, "observed_order": order, "trade_metric": bench["trade_metric"]}
+
+
+def _clean(obj):
+    """JSON without NaN (null instead)."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    return obj
+
+
+def dump(record: dict, path) -> None:
+    Path(path).write_text(json.dumps(_clean(record), indent=1))

@@ -1,0 +1,118 @@
+# Which benchmarks run, at which resolutions, and the paths they write.
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+RESULTS = config["results"]
+REPORT = config["report_dir"]
+BENCHMARKS = config["benchmarks"]
+
+
+def sph_command():
+    """The `sph` CLI: config sph_command on PATH, else beside this Python."""
+    cmd = config.get("sph_command", "sph")
+    found = shutil.which(cmd) or shutil.which(str(Path(sys.executable).parent / cmd))
+    return found
+
+
+def _sph_scenes():
+    """Built-in scenes listed by `sph scenes` (empty if the CLI is missing or fails)."""
+    cmd = sph_command()
+    if cmd is None:
+        return "", "the sph command is not installed"
+    try:
+        out = subprocess.run([cmd, "scenes"], capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.TimeoutExpired) as err:
+        return "", f"`sph scenes` failed: {err}"
+    if out.returncode != 0:
+        return "", f"`sph scenes` failed: {out.stderr.strip()[-300:]}"
+    return out.stdout, ""
+
+
+def _availability():
+    """Per enabled benchmark: which solver sides can run, and why not."""
+    import re
+
+    listing, why_sph = _sph_scenes()
+    foam_module = Path("validation/foam.py").exists()
+    result = {}
+    for name, b in BENCHMARKS.items():
+        if not b["enabled"]:
+            continue
+        scene = b["sph"]["scene"]
+        case = b["foam"]["case"]
+        sph_ok = bool(re.search(rf"(?<![\w-]){re.escape(scene)}(?![\w-])", listing))
+        foam_ok = foam_module and Path(f"foam_cases/{case}/Allrun").exists()
+        notes = []
+        if not sph_ok:
+            notes.append(why_sph or f"SPH scene '{scene}' is not among `sph scenes` yet")
+        if not foam_ok:
+            notes.append("validation/foam.py is missing" if not foam_module else f"foam_cases/{case}/Allrun does not exist yet")
+        result[name] = {"sph": sph_ok, "foam": foam_ok, "notes": notes}
+    return result
+
+
+AVAILABLE = _availability()
+# a benchmark with neither side runs nothing and gets a "skipped" note in the report;
+# one with a single side is compared with its reference alone
+RUNNABLE = [b for b, a in AVAILABLE.items() if a["sph"] or a["foam"]]
+
+
+def resolutions(benchmark, solver):
+    """Labels r0, r1, ... (coarse to fine) of a benchmark's resolutions."""
+    b = BENCHMARKS[benchmark]
+    n = len(b["sph"]["spacings"]) if solver == "sph" else len(b["foam"]["resolutions"])
+    return [f"r{i}" for i in range(n)]
+
+
+def _index(res):
+    return int(res.lstrip("r"))
+
+
+def sph_settings(wildcards):
+    b = BENCHMARKS[wildcards.benchmark]
+    settings = dict(b["sph"].get("set", {}))
+    settings["particles.spacing"] = b["sph"]["spacings"][_index(wildcards.res)]
+    return settings
+
+
+def foam_settings(wildcards):
+    b = BENCHMARKS[wildcards.benchmark]
+    settings = dict(b["foam"].get("set", {}))
+    settings.update(b["foam"]["resolutions"][_index(wildcards.res)]["set"])
+    return settings
+
+
+def solver_outputs(benchmark, solver, what):
+    """Paths of one kind of output for every resolution of a solver side that can run."""
+    if not AVAILABLE.get(benchmark, {}).get(solver):
+        return []
+    return [f"{RESULTS}/{benchmark}/{solver}/{r}/{what}" for r in resolutions(benchmark, solver)]
+
+
+def benchmark_records(benchmark, solver):
+    if not AVAILABLE.get(benchmark, {}).get(solver):
+        return []
+    rule_name = "sph_run" if solver == "sph" else "foam_run"
+    return [f"{RESULTS}/benchmarks/{benchmark}/{rule_name}_{r}.tsv" for r in resolutions(benchmark, solver)]
+
+
+wildcard_constraints:
+    benchmark="|".join(BENCHMARKS) or "none",
+    res=r"r\d+",
+
+
+def compare_inputs(wildcards):
+    b = wildcards.benchmark
+    return {
+        "sph_fields": solver_outputs(b, "sph", "fields.nc"),
+        "sph_statistics": solver_outputs(b, "sph", "statistics.nc"),
+        "sph_series": solver_outputs(b, "sph", "series.nc"),
+        "sph_runs": solver_outputs(b, "sph", "run"),
+        "sph_costs": benchmark_records(b, "sph"),
+        "foam_fields": solver_outputs(b, "foam", "fields.nc"),
+        "foam_cases": solver_outputs(b, "foam", "case"),
+        "foam_costs": benchmark_records(b, "foam"),
+    }

@@ -1,0 +1,37 @@
+# Stage 2: run the OpenFOAM twin case of a benchmark at one resolution, and
+# sample it on the shared grid (validation/foam.py does both).
+
+
+rule foam_run:
+    output:
+        case=directory(f"{RESULTS}/{{benchmark}}/foam/{{res}}/case"),
+    log:
+        f"{RESULTS}/logs/{{benchmark}}/foam_run_{{res}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/{{benchmark}}/foam_run_{{res}}.tsv"
+    params:
+        case=lambda w: BENCHMARKS[w.benchmark]["foam"]["case"],
+        settings=foam_settings,
+        fail_on_error=config.get("fail_on_solver_error", False),
+    threads: 1
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/foam_run.py"
+
+
+rule foam_sample:
+    input:
+        case=rules.foam_run.output.case,
+    output:
+        fields=f"{RESULTS}/{{benchmark}}/foam/{{res}}/fields.nc",
+    log:
+        f"{RESULTS}/logs/{{benchmark}}/foam_sample_{{res}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/{{benchmark}}/foam_sample_{{res}}.tsv"
+    params:
+        grid=lambda w: BENCHMARKS[w.benchmark]["grid"],
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/foam_sample.py"

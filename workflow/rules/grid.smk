@@ -1,0 +1,25 @@
+# Stage 3: SPH particles to the shared grid (eq. 18), time statistics on the
+# grid, and particle series (surge front, column height, water mass).
+
+
+rule sph_grid:
+    input:
+        run=rules.sph_run.output.run,
+    output:
+        fields=f"{RESULTS}/{{benchmark}}/sph/{{res}}/fields.nc",
+        statistics=f"{RESULTS}/{{benchmark}}/sph/{{res}}/statistics.nc",
+        series=f"{RESULTS}/{{benchmark}}/sph/{{res}}/series.nc",
+    log:
+        f"{RESULTS}/logs/{{benchmark}}/sph_grid_{{res}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/{{benchmark}}/sph_grid_{{res}}.tsv"
+    params:
+        grid=lambda w: BENCHMARKS[w.benchmark]["grid"],
+        normalisation=lambda w: BENCHMARKS[w.benchmark].get("normalisation", "shepard"),
+        statistics=lambda w: BENCHMARKS[w.benchmark].get("statistics", {}),
+        parameters=lambda w: BENCHMARKS[w.benchmark].get("parameters", {}),
+    threads: 2
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/sph_grid.py"

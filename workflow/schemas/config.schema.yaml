@@ -1,0 +1,95 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Configuration of the validation workflow (config/config.yaml and the
+  smoke / paper profiles passed with --configfile).
+type: object
+required: [profile, results, report_dir, pdf, benchmarks]
+properties:
+  profile: {type: string, description: "name of the profile (smoke, default, paper)"}
+  results: {type: string, description: "folder of all run outputs of this profile"}
+  report_dir: {type: string, description: "folder of the HTML report"}
+  pdf: {type: string, description: "path of the PDF report"}
+  sph_command: {type: string, default: "sph", description: "the solver's CLI; found beside the Python running snakemake if not on PATH"}
+  fail_on_solver_error:
+    type: boolean
+    default: false
+    description: "true: a failed or blown-up run fails its rule; false: the report shows it as failed"
+  benchmarks:
+    type: object
+    propertyNames: {enum: [laminar_channel, turbulent_channel, dam_break, dam_break_obstacle, stepped_spillway]}
+    additionalProperties: {$ref: "#/$defs/benchmark"}
+$defs:
+  axis:
+    type: array
+    description: "[lo, hi, n]: n cell-centred points from lo to hi (m)"
+    prefixItems: [{type: number}, {type: number}, {type: integer, minimum: 1}]
+    minItems: 3
+    maxItems: 3
+  settings:
+    type: object
+    description: "key.path: value overrides passed as --set"
+    additionalProperties: {type: [string, number, boolean, array]}
+  benchmark:
+    type: object
+    required: [enabled, title, sph, foam, grid, metrics, trade_metric]
+    properties:
+      enabled: {type: boolean}
+      title: {type: string}
+      description: {type: string}
+      parameters: {type: object, description: "physical constants the metrics use (SI units)"}
+      sph:
+        type: object
+        required: [scene, spacings]
+        properties:
+          scene: {type: string}
+          set: {$ref: "#/$defs/settings"}
+          spacings:
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0}
+            description: "particles.spacing r0 (m) of each resolution, coarse to fine"
+      foam:
+        type: object
+        required: [case, resolutions]
+        properties:
+          case: {type: string}
+          set: {$ref: "#/$defs/settings"}
+          resolutions:
+            type: array
+            minItems: 1
+            items:
+              type: object
+              required: [dx, set]
+              properties:
+                dx: {type: number, exclusiveMinimum: 0, description: "characteristic cell size (m)"}
+                set: {$ref: "#/$defs/settings"}
+      grid:
+        type: object
+        required: [x, y]
+        properties:
+          x: {$ref: "#/$defs/axis"}
+          y: {$ref: "#/$defs/axis"}
+          z: {$ref: "#/$defs/axis"}
+        additionalProperties: false
+      normalisation: {enum: [none, shepard, linear], default: shepard}
+      statistics:
+        type: object
+        properties:
+          start: {type: number, minimum: 0, description: "first sample time (s)"}
+          interval: {type: number, minimum: 0, description: "least time between samples (s)"}
+      snapshot_times: {type: array, items: {type: number}, description: "times (s) shown as particles beside the VOF interface"}
+      metrics:
+        type: array
+        items:
+          type: object
+          required: [name, kind, threshold, source]
+          properties:
+            name: {type: string}
+            kind:
+              enum: [laminar_u_profile, laminar_v_max, hydrostatic_p, log_law_u_plus, rms_intensity,
+                     front_vs_experiment, front_vs_foam, surface_distance_vs_foam, mass_drift]
+            threshold: {type: [number, "null"]}
+            sense: {enum: [max, min], default: max}
+            source: {type: string, description: "where the threshold comes from"}
+            options: {type: object}
+      trade_metric: {type: string, description: "the metric plotted against cost"}

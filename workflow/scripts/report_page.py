@@ -1,0 +1,46 @@
+"""Rule report_page: the figures and the HTML page of one benchmark."""
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from validation.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
+from validation import report as R  # noqa: E402
+
+log = setup_logging(snakemake)  # noqa: F821
+sm = snakemake  # noqa: F821
+bench = sm.params.benchmark
+record = json.loads(Path(sm.input.metrics).read_text())
+inputs = {k: list(v) for k, v in sm.input.items() if k != "metrics"}
+runs = load_runs(inputs, bench)
+fig_dir = Path(sm.output.figures)
+fig_dir.mkdir(parents=True, exist_ok=True)
+
+stats = {(r.solver, r.res): r.statistics for r in runs if r.ok}
+series = {(r.solver, r.res): r.series for r in runs if r.ok}
+sph_fin, foam_fin = finest_ok(runs, "sph"), finest_ok(runs, "foam")
+sph_dir = None
+if sph_fin is not None and sph_fin.ok:
+    sph_dir = inputs["sph_runs"][int(sph_fin.res[1:])]
+foam_fields = foam_fin.fields if foam_fin is not None and foam_fin.ok else None
+
+figures = []
+for make in (
+    lambda: R.fig_trade(record, fig_dir / "trade.png"),
+    lambda: R.fig_profiles(record, bench, stats, fig_dir / "profiles.png"),
+    lambda: R.fig_front(record, bench, series, sm.params.reference_data, fig_dir / "front.png"),
+    lambda: R.fig_snapshots(record, bench, sph_dir, foam_fields, fig_dir / "snapshots.png"),
+):
+    try:
+        f = make()
+    except Exception:  # one broken figure must not lose the page
+        log.exception("figure failed")
+        f = None
+    if f is not None:
+        figures.append(f)
+if not figures:  # keep the directory non-empty for snakemake's report
+    (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
+R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name)
+log.info("page %s with %d figures", sm.output.page, len(figures))
