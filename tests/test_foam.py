@@ -1,0 +1,202 @@
+"""The OpenFOAM twins: every case runs for real (tiny mesh, short end time),
+the reader puts it on the grid with the right names, units and shapes, the
+derived series find a known front, and failures say what failed and where.
+
+The whole file takes some 15 s on two cores.
+"""
+import json
+import shutil
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from validation import foam_run
+from validation.foam import (
+    CASE_NAMES,
+    FoamRunError,
+    OpenFOAMNotFound,
+    column_height,
+    main,
+    run_case,
+    sample_case,
+    surge_front,
+    write_netcdf,
+)
+
+requires_openfoam = pytest.mark.skipif(
+    shutil.which("blockMesh") is None,
+    reason="OpenFOAM is not installed (blockMesh absent): sudo apt-get install openfoam, or make setup",
+)
+
+# Tiny runs: seconds each on two cores.
+TINY = {
+    "laminar_channel": {"nx": 2, "ny": 10, "endTime": 0.5, "writeInterval": 0.25},
+    "turbulent_channel": {"nx": 12, "ny": 6, "nz": 6, "endTime": 0.2, "averageStart": 0.05,
+                          "writeInterval": 0.1},
+    "dam_break": {"nx": 24, "ny": 24, "endTime": 0.1, "writeInterval": 0.05},
+    "dam_break_obstacle": {"nx": 46, "ny": 50, "endTime": 0.05, "writeInterval": 0.025},
+    "stepped_spillway": {"nx": 62, "ny": 16, "endTime": 0.02, "writeInterval": 0.01},
+}
+GRIDS = {
+    "laminar_channel": {"x": [0, 0.04, 2], "y": [0, 0.02, 10]},
+    "turbulent_channel": {"x": [0, 0.4, 6], "y": [0, 0.1, 4], "z": [0, 0.1, 3]},
+    "dam_break": {"x": [0, 0.584, 20], "y": [0, 0.584, 20]},
+    "dam_break_obstacle": {"x": [0, 0.584, 73], "y": [0, 0.584, 73]},
+    "stepped_spillway": {"x": [0, 1.2464, 40], "y": [0, 0.3, 12]},
+}
+EXPECTED = {
+    "laminar_channel": {"u", "v", "p"},
+    "turbulent_channel": {"u", "v", "w", "p", "u_mean", "v_mean", "w_mean",
+                          "u_rms", "v_rms", "w_rms", "uv_mean"},
+    "dam_break": {"u", "v", "p", "alpha_water"},
+    "dam_break_obstacle": {"u", "v", "p", "alpha_water"},
+    "stepped_spillway": {"u", "v", "p", "alpha_water"},
+}
+UNITS = {"u": "m s-1", "v": "m s-1", "w": "m s-1", "p": "Pa", "alpha_water": "1",
+         "u_mean": "m s-1", "u_rms": "m s-1", "uv_mean": "m2 s-2"}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Run each case once (lazily) and sample it: {case: (record, dataset)}."""
+    done = {}
+
+    def get(case):
+        if case not in done:
+            workdir = tmp_path_factory.mktemp(case)
+            record = run_case(case, workdir, TINY[case])
+            done[case] = (record, sample_case(workdir, GRIDS[case]))
+        return done[case]
+
+    return get
+
+
+@requires_openfoam
+@pytest.mark.parametrize("case", CASE_NAMES)
+def test_case_runs_and_reads_onto_the_grid(runs, case):
+    record, ds = runs(case)
+    assert record["cells"] > 0 and record["time_steps"] > 0
+    assert record["openfoam_version"] == "v1912"
+    assert record["parameters"]["endTime"] == TINY[case]["endTime"]
+    assert set(ds.data_vars) == EXPECTED[case]
+    axes = [a for a in ("x", "y", "z") if a in GRIDS[case]]
+    shape = (len(record["times"]),) + tuple(GRIDS[case][a][2] for a in axes)
+    for name, var in ds.data_vars.items():
+        assert var.dims == ("time", *axes)
+        assert var.shape == shape
+        assert var.attrs["long_name"]
+        assert var.attrs["units"] == UNITS.get(name, var.attrs["units"])
+    for a in axes:
+        assert ds[a].attrs["units"] == "m"
+    assert ds["time"].attrs["units"] == "s"
+    np.testing.assert_allclose(ds["time"][-1], TINY[case]["endTime"])
+
+
+@requires_openfoam
+def test_laminar_channel_accelerates_down_the_slope_and_p_is_hydrostatic(runs):
+    _, ds = runs("laminar_channel")
+    u = ds["u"].isel(time=-1, x=0).values
+    assert np.all(u > 0) and np.all(np.diff(u) > 0)  # no slip at the bed, slip surface on top
+    # hydrostatic away from the two cells at each boundary, where the explicit
+    # body force and fixedFluxPressure leave a small discretisation error
+    p, y = ds["p"].isel(time=-1, x=0).values, ds["y"].values
+    np.testing.assert_allclose((p[2] - p[-3]) / (y[-3] - y[2]), 1000 * 9.81, rtol=0.01)
+
+
+@requires_openfoam
+def test_turbulent_channel_statistics_are_sane(runs):
+    _, ds = runs("turbulent_channel")
+    last = ds.isel(time=-1)
+    assert np.isnan(ds["u_mean"].isel(time=0)).all()  # before averaging starts
+    assert float(last["u_mean"].mean()) == pytest.approx(0.16, rel=0.3)
+    assert (last[["u_rms", "v_rms", "w_rms"]].to_array() >= 0).all()
+
+
+@requires_openfoam
+def test_dam_break_front_advances_and_column_falls(runs):
+    _, ds = runs("dam_break")
+    front, height = surge_front(ds), column_height(ds)
+    assert front.attrs["units"] == "m" and height.attrs["units"] == "m"
+    assert front[0] == pytest.approx(0.146, abs=0.015)
+    assert height[0] == pytest.approx(0.292, abs=0.015)
+    assert np.all(np.diff(front) > 0) and np.all(np.diff(height) < 0)
+
+
+@requires_openfoam
+def test_obstacle_and_steps_are_outside_the_mesh(runs):
+    _, ds = runs("dam_break_obstacle")
+    assert np.isnan(ds["alpha_water"].sel(x=0.304, y=0.024, method="nearest")).all()
+    assert not np.isnan(ds["alpha_water"].sel(x=0.304, y=0.1, method="nearest")).any()
+    _, ds = runs("stepped_spillway")
+    assert np.isnan(ds["u"].sel(x=0.1, y=0.1, method="nearest")).all()  # under the crest
+    inflow = ds["alpha_water"].isel(time=-1).sel(x=0.02, y=0.205, method="nearest")
+    assert float(inflow) > 0.5  # water enters over the crest
+
+
+def test_front_detector_on_a_synthetic_field():
+    x = (np.arange(100) + 0.5) * 0.01  # 0.005 .. 0.995 m
+    y = (np.arange(50) + 0.5) * 0.01
+    t = np.array([0.0, 0.1, 0.2])
+    fronts, heights = np.array([0.2, 0.45, 0.8]), np.array([0.4, 0.3, 0.2])
+    alpha = np.zeros((3, 100, 50))
+    for k in range(3):
+        # a smooth interface in x along the floor, and one in y at the wall
+        alpha[k] = np.clip(0.5 - (x[:, None] - fronts[k]) / 0.02, 0, 1)
+        alpha[k, 0, :] = np.clip(0.5 - (y - heights[k]) / 0.02, 0, 1)
+    alpha[2, 5:10, 0] = 0.0  # a dry patch behind the front must not matter
+    ds = xr.Dataset({"alpha_water": (("time", "x", "y"), alpha)}, coords={"time": t, "x": x, "y": y})
+    np.testing.assert_allclose(surge_front(ds), fronts, atol=1e-9)
+    np.testing.assert_allclose(column_height(ds), heights, atol=1e-9)
+    dry = ds.assign(alpha_water=ds.alpha_water * 0)
+    assert np.isnan(surge_front(dry)).all()
+    full = ds.assign(alpha_water=ds.alpha_water * 0 + 1)
+    np.testing.assert_allclose(surge_front(full), x[-1])
+
+
+@requires_openfoam
+def test_a_broken_case_names_the_failed_utility_and_its_log(tmp_path, monkeypatch):
+    cases = tmp_path / "cases"
+    shutil.copytree(foam_run.CASES_DIR / "dam_break", cases / "dam_break")
+    (cases / "dam_break" / "system" / "setFieldsDict").unlink()
+    monkeypatch.setattr(foam_run, "CASES_DIR", cases)
+    with pytest.raises(FoamRunError, match=r"'setFields' failed; see its log .*log\.setFields") as error:
+        run_case("dam_break", tmp_path / "run", TINY["dam_break"])
+    assert error.value.utility == "setFields"
+    assert "FOAM FATAL" in error.value.log.read_text()
+    assert "setFieldsDict" in str(error.value)
+
+
+@requires_openfoam
+def test_bad_parameters_list_the_supported_ones(tmp_path):
+    with pytest.raises(ValueError, match="its parameters are: .*nx"):
+        run_case("dam_break", tmp_path / "a", {"cellSize": 0.01})
+    with pytest.raises(ValueError, match="Smagorinsky, WALE"):
+        run_case("turbulent_channel", tmp_path / "b", {"LESModel": "kEqn"})
+    with pytest.raises(ValueError, match="the cases are"):
+        run_case("dam_brake", tmp_path / "c")
+
+
+def test_missing_openfoam_says_how_to_install_it(monkeypatch, capsys):
+    monkeypatch.setattr(foam_run.shutil, "which", lambda name: None)
+    with pytest.raises(OpenFOAMNotFound, match="apt-get install openfoam"):
+        run_case("dam_break", "/nonexistent")
+    assert main(["sample", "/nonexistent", "--grid", "{}", "--out", "x.nc"]) == 1
+    assert "make setup" in capsys.readouterr().err
+
+
+@requires_openfoam
+def test_command_line_runs_then_samples_to_netcdf(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["run", "laminar_channel", "--out", str(out), "--set", "ny=6", "--set", "endTime=0.1",
+            "--set", "writeInterval=0.1", "--set", "nu=2e-4"]
+    assert main(args) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["parameters"]["nu"] == 2e-4 and record["cells"] == 4 * 6
+    assert json.loads((out / "foam_run.json").read_text()) == record
+    nc = tmp_path / "lc.nc"
+    grid = json.dumps({"x": [0, 0.04, 1], "y": [0, 0.02, 6]})
+    assert main(["sample", str(out), "--grid", grid, "--out", str(nc), "--time", "latest"]) == 0
+    with xr.open_dataset(nc) as ds:
+        assert ds["u"].shape == (1, 1, 6) and ds["p"].attrs["units"] == "Pa"
+    write_netcdf(ds, tmp_path / "again" / "lc.nc")
