@@ -200,3 +200,13 @@ def test_command_line_runs_then_samples_to_netcdf(tmp_path, capsys):
     with xr.open_dataset(nc) as ds:
         assert ds["u"].shape == (1, 1, 6) and ds["p"].attrs["units"] == "Pa"
     write_netcdf(ds, tmp_path / "again" / "lc.nc")
+
+
+@requires_openfoam
+def test_parallel_run_decomposes_and_reconstructs(tmp_path):
+    record = run_case("dam_break", tmp_path / "run", TINY["dam_break"], parallel=2)
+    assert {"log.decomposePar", "log.reconstructPar"} <= set(record["logs"])
+    assert record["parallel"] == 2 and record["parameters"]["nProcs"] == 2
+    np.testing.assert_allclose(record["times"], [0, 0.05, 0.1])
+    ds = sample_case(tmp_path / "run", GRIDS["dam_break"], times="latest")
+    assert ds["alpha_water"].shape == (1, 20, 20) and not np.isnan(ds["alpha_water"]).any()
