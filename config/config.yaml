@@ -27,7 +27,9 @@ benchmarks:
       spacings: [0.002, 0.00125, 0.0008]
     foam:
       case: laminar_channel
-      set: {endTime: 0.4, writeInterval: 0.02}
+      # the twin's own defaults are a different fluid (nu = 1e-4); match the SPH scene:
+      # gx = g sin(15 deg), gy = -g cos(15 deg)
+      set: {H: 0.02, nu: 5.0e-3, gx: 2.539, gy: -9.476, nx: 4, endTime: 0.4, writeInterval: 0.02}
       resolutions:
         - {dx: 0.002, set: {ny: 10}}
         - {dx: 0.001, set: {ny: 20}}
@@ -72,7 +74,7 @@ benchmarks:
       spacings: [0.01, 0.0075, 0.005]
     foam:
       case: turbulent_channel
-      set: {endTime: 10.0, writeInterval: 0.25}
+      set: {endTime: 10.0, writeInterval: 2.5, averageStart: 5.0}
       resolutions:
         - {dx: 0.01, set: {nx: 40, ny: 10, nz: 10}}
         - {dx: 0.0075, set: {nx: 54, ny: 14, nz: 14}}
@@ -169,9 +171,9 @@ benchmarks:
       case: dam_break_obstacle
       set: {endTime: 0.6, writeInterval: 0.02}
       resolutions:
-        - {dx: 0.0146, set: {nx: 40, ny: 40}}
-        - {dx: 0.0097, set: {nx: 60, ny: 60}}
-        - {dx: 0.0073, set: {nx: 80, ny: 80}}
+        - {dx: 0.0127, set: {nx: 46, ny: 50}}
+        - {dx: 0.0085, set: {nx: 69, ny: 75}}
+        - {dx: 0.00635, set: {nx: 92, ny: 100}}
     grid: {x: [0.0, 0.584, 146], y: [0.0, 0.584, 146]}
     normalisation: none
     statistics: {start: 0.0, interval: 0.0}
@@ -195,7 +197,7 @@ benchmarks:
       Paper case 5: 15 degree slope, 4 steps, log-law inflow (u* = 0.2 m/s),
       air above the water, outflow buffer. No tabulated profiles exist; the
       interFoam twin is the reference.
-    parameters: {L: 0.1, g: 9.81}
+    parameters: {L: 0.05, g: 9.81}
     sph:
       scene: stepped_spillway
       set: {time.end: 1.0, time.output_interval: 0.05}
@@ -204,10 +206,10 @@ benchmarks:
       case: stepped_spillway
       set: {endTime: 1.0, writeInterval: 0.05}
       resolutions:
-        - {dx: 0.01, set: {cellSize: 0.01}}
-        - {dx: 0.0075, set: {cellSize: 0.0075}}
-        - {dx: 0.005, set: {cellSize: 0.005}}
-    grid: {x: [0.0, 1.0, 100], y: [0.0, 0.5, 50]}
+        - {dx: 0.012, set: {nx: 104, ny: 25}}
+        - {dx: 0.008, set: {nx: 156, ny: 38}}
+        - {dx: 0.006, set: {nx: 208, ny: 50}}
+    grid: {x: [0.0, 1.246, 125], y: [0.0, 0.3, 30]}
     normalisation: shepard
     statistics: {start: 0.5, interval: 0.05}
     snapshot_times: [0.5, 1.0]
@@ -216,7 +218,7 @@ benchmarks:
         kind: surface_distance_vs_foam
         threshold: 0.2
         options: {times: [1.0]}
-        source: "project choice: no measured profiles (reference_data README); 20% of the step height"
+        source: "project choice: no measured profiles (reference_data README); 20% of the step height L = 0.05 m"
       - name: mass_drift
         kind: mass_drift
         threshold: null

@@ -24,7 +24,7 @@ benchmarks:
       set: {time.end: 40.0, time.output_interval: 0.25}
       spacings: [0.00714, 0.005, 0.003571]
     foam:
-      set: {endTime: 40.0, writeInterval: 0.25}
+      set: {endTime: 40.0, writeInterval: 5.0, averageStart: 20.0}
       resolutions:
         - {dx: 0.00714, set: {nx: 56, ny: 14, nz: 14}}
         - {dx: 0.005, set: {nx: 80, ny: 20, nz: 20}}
@@ -47,9 +47,9 @@ benchmarks:
     foam:
       set: {endTime: 1.0, writeInterval: 0.02}
       resolutions:
-        - {dx: 0.0073, set: {nx: 80, ny: 80}}
-        - {dx: 0.00487, set: {nx: 120, ny: 120}}
-        - {dx: 0.00365, set: {nx: 160, ny: 160}}
+        - {dx: 0.00635, set: {nx: 92, ny: 100}}
+        - {dx: 0.00423, set: {nx: 138, ny: 150}}
+        - {dx: 0.00318, set: {nx: 184, ny: 200}}
   stepped_spillway:
     sph:
       set: {time.end: 3.0, time.output_interval: 0.05}
@@ -57,7 +57,7 @@ benchmarks:
     foam:
       set: {endTime: 3.0, writeInterval: 0.05}
       resolutions:
-        - {dx: 0.005, set: {cellSize: 0.005}}
-        - {dx: 0.0035, set: {cellSize: 0.0035}}
-        - {dx: 0.0025, set: {cellSize: 0.0025}}
+        - {dx: 0.004, set: {nx: 312, ny: 75}}
+        - {dx: 0.003, set: {nx: 416, ny: 100}}
+        - {dx: 0.002, set: {nx: 624, ny: 150}}
     statistics: {start: 1.5, interval: 0.05}

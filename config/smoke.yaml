@@ -24,7 +24,7 @@ benchmarks:
       set: {time.end: 0.5, time.output_interval: 0.1}
       spacings: [0.025, 0.02, 0.0167]
     foam:
-      set: {endTime: 0.5, writeInterval: 0.1}
+      set: {endTime: 0.5, writeInterval: 0.1, averageStart: 0.2}
       resolutions:
         - {dx: 0.025, set: {nx: 16, ny: 4, nz: 4}}
         - {dx: 0.02, set: {nx: 20, ny: 5, nz: 5}}
@@ -51,9 +51,9 @@ benchmarks:
     foam:
       set: {endTime: 0.3, writeInterval: 0.05}
       resolutions:
-        - {dx: 0.0292, set: {nx: 20, ny: 20}}
-        - {dx: 0.0209, set: {nx: 28, ny: 28}}
-        - {dx: 0.0146, set: {nx: 40, ny: 40}}
+        - {dx: 0.0254, set: {nx: 23, ny: 25}}
+        - {dx: 0.0169, set: {nx: 35, ny: 38}}
+        - {dx: 0.0127, set: {nx: 46, ny: 50}}
     grid: {x: [0.0, 0.584, 58], y: [0.0, 0.584, 58]}
     snapshot_times: [0.2, 0.3]
   stepped_spillway:
@@ -63,9 +63,9 @@ benchmarks:
     foam:
       set: {endTime: 0.2, writeInterval: 0.05}
       resolutions:
-        - {dx: 0.025, set: {cellSize: 0.025}}
-        - {dx: 0.02, set: {cellSize: 0.02}}
-        - {dx: 0.0167, set: {cellSize: 0.0167}}
-    grid: {x: [0.0, 1.0, 40], y: [0.0, 0.5, 20]}
+        - {dx: 0.024, set: {nx: 52, ny: 13}}
+        - {dx: 0.016, set: {nx: 78, ny: 19}}
+        - {dx: 0.012, set: {nx: 104, ny: 25}}
+    grid: {x: [0.0, 1.246, 50], y: [0.0, 0.3, 12]}
     statistics: {start: 0.1, interval: 0.05}
     snapshot_times: [0.2]

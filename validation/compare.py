@@ -10,7 +10,7 @@ Metric kinds (config ``metrics[].kind``) and what they compare:
 =========================  ==========================================================
 laminar_u_profile          x-mean of u_mean(y) against u(y) = g sin(theta)/nu (H y - y^2/2)
 laminar_v_max              max |v_mean| / u_max (analytically 0)
-hydrostatic_p              p_mean(y) against rho0 g cos(theta) (H - y)
+hydrostatic_p              p_mean(y) against rho0 g cos(theta) (H - y), up to a constant
 log_law_u_plus             u+(y+) against ln(y+)/kappa + B for y+ >= y_plus_min
 rms_intensity              u', v' or w' / u* against Nezu & Nakagawa (1993)
 front_vs_experiment        surge front Z(T) against the digitised experiment
@@ -77,8 +77,9 @@ def _json(path) -> dict:
 def foam_statistics(fields: xr.Dataset, start: float) -> xr.Dataset:
     """The reader's _mean/_rms variables if present, else time statistics of its fields."""
     have = [v for v in fields.data_vars if v.endswith(("_mean", "_rms"))]
-    if have:
-        return fields[have]
+    if have:  # OpenFOAM's fieldAverage: running averages, the last written time holds them all
+        stats = fields[have]
+        return stats.isel(time=-1) if "time" in stats.dims else stats
     if "time" not in fields.dims:
         return xr.Dataset()
     window = fields.sel(time=fields["time"] >= start - 1e-12)
@@ -195,7 +196,9 @@ def m_hydrostatic_p(run, par, opt, ctx):
     y = p["y"].values
     inside = y < par["depth"]
     ref = M.hydrostatic_p(y[inside], par["depth"], par.get("rho0", 1000.0), par.get("g", 9.81), par.get("slope_deg", 15.0))
-    return M.relative_l2(p.values[inside], ref)
+    # up to a constant: an incompressible solver's pressure level is arbitrary
+    sim = p.values[inside]
+    return M.relative_l2(sim - np.nanmean(sim), ref - np.mean(ref)) * np.linalg.norm(ref - np.mean(ref)) / np.linalg.norm(ref)
 
 
 def m_log_law_u_plus(run, par, opt, ctx):

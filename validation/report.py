@@ -187,6 +187,8 @@ def _read_front_reference(path):
 
 def fig_front(record, bench, series: dict, reference_data, path) -> Path | None:
     """Surge front Z = x/L against T = t sqrt(2g/L) with the experimental band."""
+    if not {m["kind"] for m in bench["metrics"]} & {"front_vs_experiment", "front_vs_foam"}:
+        return None
     if not any("front_x" in s and s.sizes.get("time", 0) for s in series.values()):
         return None
     par = bench.get("parameters", {})
@@ -245,7 +247,7 @@ def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
             sc = ax.scatter(snap["x"].values[water], snap["y"].values[water], c=speed[water], s=2, cmap="viridis")
             if (~water).any():
                 ax.scatter(snap["x"].values[~water], snap["y"].values[~water], c="0.7", s=1)
-            fig.colorbar(sc, ax=ax, label="|u| (m/s), SPH water")
+            fig.colorbar(sc, ax=ax, label="|u| (m/s), SPH water", shrink=0.6)
             ts = float(snap.attrs.get("time", np.nan))
         else:
             ts = np.nan
