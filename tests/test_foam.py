@@ -36,14 +36,14 @@ TINY = {
                           "writeInterval": 0.1},
     "dam_break": {"nx": 24, "ny": 24, "endTime": 0.1, "writeInterval": 0.05},
     "dam_break_obstacle": {"nx": 46, "ny": 50, "endTime": 0.05, "writeInterval": 0.025},
-    "stepped_spillway": {"nx": 62, "ny": 16, "endTime": 0.02, "writeInterval": 0.01},
+    "stepped_spillway": {"nx": 52, "ny": 16, "endTime": 0.02, "writeInterval": 0.01},
 }
 GRIDS = {
     "laminar_channel": {"x": [0, 0.04, 2], "y": [0, 0.02, 10]},
     "turbulent_channel": {"x": [0, 0.4, 6], "y": [0, 0.1, 4], "z": [0, 0.1, 3]},
     "dam_break": {"x": [0, 0.584, 20], "y": [0, 0.584, 20]},
     "dam_break_obstacle": {"x": [0, 0.584, 73], "y": [0, 0.584, 73]},
-    "stepped_spillway": {"x": [0, 1.2464, 40], "y": [0, 0.3, 12]},
+    "stepped_spillway": {"x": [0, 1.046, 40], "y": [0, 0.3, 12]},
 }
 EXPECTED = {
     "laminar_channel": {"u", "v", "p"},
@@ -129,7 +129,7 @@ def test_obstacle_and_steps_are_outside_the_mesh(runs):
     assert np.isnan(ds["alpha_water"].sel(x=0.304, y=0.024, method="nearest")).all()
     assert not np.isnan(ds["alpha_water"].sel(x=0.304, y=0.1, method="nearest")).any()
     _, ds = runs("stepped_spillway")
-    assert np.isnan(ds["u"].sel(x=0.1, y=0.1, method="nearest")).all()  # under the crest
+    assert np.isnan(ds["u"].sel(x=0.1, y=0.1, method="nearest")).all()  # under the first tread
     inflow = ds["alpha_water"].isel(time=-1).sel(x=0.02, y=0.205, method="nearest")
     assert float(inflow) > 0.5  # water enters over the crest
 
