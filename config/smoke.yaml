@@ -8,17 +8,18 @@ pdf: reports/validation_smoke.pdf
 
 benchmarks:
   laminar_channel:
+    # spin-up decays as exp(-pi^2 nu t / (4 H^2)) = exp(-31 t): by t = 0.25 s to 5e-4
     sph:
-      set: {time.end: 0.2, time.output_interval: 0.02}
+      set: {time.end: 0.3, time.output_interval: 0.025}
       spacings: [0.004, 0.0025, 0.002]
     foam:
-      set: {endTime: 0.2, writeInterval: 0.02}
+      set: {endTime: 0.3, writeInterval: 0.025}
       resolutions:
         - {dx: 0.004, set: {ny: 5}}
         - {dx: 0.0025, set: {ny: 8}}
         - {dx: 0.002, set: {ny: 10}}
-    statistics: {start: 0.16, interval: 0.0}
-    snapshot_times: [0.2]
+    statistics: {start: 0.25, interval: 0.0}
+    snapshot_times: [0.3]
   turbulent_channel:
     sph:
       set: {time.end: 0.5, time.output_interval: 0.1}

@@ -291,9 +291,11 @@ def summary_rows(record, link=False) -> str:
         cost = " / ".join(
             f"{SOLVER_NAME[s]} {_fmt(m.get(f'{s}_cost_s'))} s ({_fmt(m.get(f'{s}_size'))})"
             for s in ("sph", "foam") if m.get(f"{s}_cost_s") is not None)
+        against_foam = m["kind"] in ("front_vs_foam", "surface_distance_vs_foam")
+        foam_value = "(the reference)" if against_foam and m["foam"] is None else _fmt(m["foam"])
         rows.append(
             f"<tr><td>{bname}</td><td title='{html.escape(m['source'])}'>{m['name']}</td>"
-            f"<td>{_fmt(m['sph'])}</td>{_cell_pass(m['sph_pass'])}<td>{_fmt(m['foam'])}</td>{_cell_pass(m['foam_pass'])}"
+            f"<td>{_fmt(m['sph'])}</td>{_cell_pass(m['sph_pass'])}<td>{foam_value}</td>{_cell_pass(m['foam_pass'])}"
             f"<td>{html.escape(m['reference'])}</td><td>{'≤' if m['sense'] == 'max' else '≥'} {_fmt(m['threshold'])}</td>"
             f"<td>{cost or '–'}</td></tr>")
     return "\n".join(rows)

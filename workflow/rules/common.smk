@@ -8,6 +8,10 @@ from pathlib import Path
 RESULTS = config["results"]
 REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
+# the library code a stage runs: a change to it re-runs the stage (not the solvers)
+GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
+COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/surface.py"]
+REPORT_CODE = ["validation/report.py"]
 
 
 def sph_command():

@@ -5,6 +5,7 @@
 rule compare:
     input:
         unpack(compare_inputs),
+        code=COMPARE_CODE,
     output:
         metrics=f"{RESULTS}/{{benchmark}}/metrics.json",
     log:

@@ -5,6 +5,7 @@
 rule sph_grid:
     input:
         run=rules.sph_run.output.run,
+        code=GRID_CODE,
     output:
         fields=f"{RESULTS}/{{benchmark}}/sph/{{res}}/fields.nc",
         statistics=f"{RESULTS}/{{benchmark}}/sph/{{res}}/statistics.nc",

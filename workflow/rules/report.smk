@@ -6,6 +6,7 @@ rule report_page:
     input:
         unpack(compare_inputs),
         metrics=rules.compare.output.metrics,
+        code=REPORT_CODE,
     output:
         page=f"{REPORT}/{{benchmark}}.html",
         figures=report(
@@ -33,6 +34,7 @@ rule report_index:
         metrics=expand(f"{RESULTS}/{{benchmark}}/metrics.json", benchmark=RUNNABLE),
         pages=expand(f"{REPORT}/{{benchmark}}.html", benchmark=RUNNABLE),
         figures=expand(f"{REPORT}/{{benchmark}}_figures", benchmark=RUNNABLE),
+        code=REPORT_CODE,
     output:
         index=report(f"{REPORT}/index.html", category="index", caption="../report/index.rst"),
         pdf=config["pdf"],
