@@ -38,8 +38,8 @@ REPULSIVE_P2 = 4
 
 @jit_parallel
 def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                hb, r0, D_repulsive, ax, ay, az, drho):
-    """Add the wall terms to the accelerations and density rates."""
+                hb, r0, D_repulsive, ax, ay, az):
+    """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force."""
     for i in prange(u.shape[0]):
         ui = u[i]
         vi = v[i]
@@ -52,11 +52,8 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
             f = 2.0 * p[i] / rho[i]
             ax[i] += f * sx[i]
             ay[i] += f * sy[i]
-            vs = ui * sx[i] + vi * sy[i]
             if w is not None:
                 az[i] += f * sz[i]
-                vs += wi * sz[i]
-            drho[i] -= rho[i] * vs
             if treatment == WALL_LAYER and rn[i] < hb:
                 vn = ui * nxw[i] + vi * nyw[i] + wi * n2
                 tx = ui - vn * nxw[i]
@@ -79,6 +76,32 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
                 ay[i] += f * nyw[i]
                 if w is not None:
                     az[i] += f * n2
+
+
+@jit_parallel
+def wall_continuity(treatment, u, v, w, rho, sx, sy, sz, drho):
+    """The truncated part of (9) at a wall: -rho v.S, the wall at rest (see ``walls``)."""
+    if treatment != WALL_LAYER and treatment != FREE_SLIP:
+        return
+    for i in prange(u.shape[0]):
+        vs = u[i] * sx[i] + v[i] * sy[i]
+        if w is not None:
+            vs += w[i] * sz[i]
+        drho[i] -= rho[i] * vs
+
+
+@jit_parallel
+def remove_normal_acceleration(ax, ay, az, rn, nxw, nyw, nzw, hb):
+    """Inside the wall layer the normal velocity is kinematic: drop a_n there."""
+    for i in prange(ax.shape[0]):
+        if rn[i] < hb:
+            an = ax[i] * nxw[i] + ay[i] * nyw[i]
+            if az is not None:
+                an += az[i] * nzw[i]
+            ax[i] -= an * nxw[i]
+            ay[i] -= an * nyw[i]
+            if az is not None:
+                az[i] -= an * nzw[i]
 
 
 @jit_parallel

@@ -6,12 +6,15 @@ its own entries only, so the loop over i runs in parallel (prange) without
 atomics.  A pass receives the pair geometry (r_ab, r^2, grad_a W_ab = F r_ab)
 once per pair and hands it to the physics terms of the other modules.
 
-- ``velocity_gradient``: (16), then per particle the Smagorinsky viscosity
-  (15) and, inside the wall layer, the tangential divergence that the
-  normal-velocity condition needs.  Run only when LES or the wall layer is on.
-- ``momentum_continuity``: (8) with the symmetric pressure term, the
-  Kajtar-Monaghan viscosity (7)/(14), optionally Monaghan's artificial
-  viscosity, and continuity (9), fused in one pass.
+- ``continuity_gradient``: continuity (9) and, where needed, the velocity
+  gradient (16), from which per particle the Smagorinsky viscosity (15)
+  and, inside the wall layer, the tangential divergence that the
+  normal-velocity condition needs;
+- ``momentum``: (8) with the symmetric pressure term, the Kajtar-Monaghan
+  viscosity (7)/(14) and optionally Monaghan's artificial viscosity.
+
+Two passes, because the density must be updated before the pressure that
+drives the velocity (see ``integrators``).
 
 Optional terms are arguments that are either an array/number or ``None``;
 Numba compiles a separate specialisation for each combination and prunes
@@ -28,9 +31,10 @@ from .jit import jit_parallel, prange
 
 
 @jit_parallel
-def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, h, sigma_d,
-                      C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, pairs):
-    """grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b and ``div_t`` is given."""
+def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
+                        C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, drho, pairs):
+    """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
+    and ``div_t`` is given."""
     dim = 2 if z is None else 3
     coef = sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
@@ -39,8 +43,9 @@ def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, 
         if div_t is not None:
             in_layer = rn[i] < hb
             div_t[i] = 0.0
-        if nu_t is None and not in_layer:
-            continue
+        gradient = in_layer
+        if nu_t is not None:
+            gradient = True
         c = cell[i]
         xi = x[i]
         yi = y[i]
@@ -52,12 +57,13 @@ def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, 
             zi = z[i]
             wi = w[i]
         g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        drhoi = 0.0
         npair = 0
-        for k in range(count[c]):
-            shx = shifts[c, k, 0]
-            shy = shifts[c, k, 1]
-            shz = shifts[c, k, 2]
-            for j in range(ranges[c, k, 0], ranges[c, k, 1]):
+        for r in range(first[c], first[c + 1]):
+            shx = shift[r, 0]
+            shy = shift[r, 1]
+            shz = shift[r, 2]
+            for j in range(rlo[r], rhi[r]):
                 dx = xi - x[j] - shx
                 dy = yi - y[j] - shy
                 r2 = dx * dx + dy * dy
@@ -68,10 +74,17 @@ def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, 
                 if r2 >= s2:
                     continue
                 npair += 1
-                F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) / h) * mass[j] / rho[j]
-                # (v_b - v_a) (x) grad_a W_ab, grad_a W_ab = F r_ab
+                mF = mass[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) / h)
+                # v_b - v_a; grad_a W_ab = F r_ab
                 du = u[j] - ui
                 dv = v[j] - vi
+                vdotr = du * dx + dv * dy
+                if z is not None:
+                    vdotr += (w[j] - wi) * dz
+                drhoi -= mF * vdotr                                        # (9)
+                if not gradient:
+                    continue
+                F = mF / rho[j]                                            # (16)
                 g00 += du * F * dx
                 g01 += du * F * dy
                 g10 += dv * F * dx
@@ -84,6 +97,7 @@ def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, 
                     g21 += dw * F * dy
                     g22 += dw * F * dz
         pairs[i] += npair
+        drho[i] = drhoi
         if nu_t is not None:
             if z is None:
                 S = turbulence.strain_rate_norm_2d(g00, g01, g10, g11)
@@ -105,9 +119,9 @@ def velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, 
 
 
 @jit_parallel
-def momentum_continuity(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, ranges, shifts, count,
-                        h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, drho, pairs):
-    """(8) without body forces and (9): ax, ay, (az), drho for every particle.
+def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shift,
+             h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, pairs):
+    """(8) without body forces: ax, ay, (az) for every particle.
 
     ``av_alpha``: None, or the alpha of Monaghan's artificial viscosity with
     ``c_ab`` the sound speed it uses.
@@ -132,13 +146,12 @@ def momentum_continuity(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, ranges, sh
         accx = 0.0
         accy = 0.0
         accz = 0.0
-        drhoi = 0.0
         npair = 0
-        for k in range(count[c]):
-            shx = shifts[c, k, 0]
-            shy = shifts[c, k, 1]
-            shz = shifts[c, k, 2]
-            for j in range(ranges[c, k, 0], ranges[c, k, 1]):
+        for r in range(first[c], first[c + 1]):
+            shx = shift[r, 0]
+            shy = shift[r, 1]
+            shz = shift[r, 2]
+            for j in range(rlo[r], rhi[r]):
                 dx = xi - x[j] - shx
                 dy = yi - y[j] - shy
                 r2 = dx * dx + dy * dy
@@ -155,7 +168,6 @@ def momentum_continuity(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, ranges, sh
                     vdotr += (wi - w[j]) * dz
                 mj = mass[j]
                 rhoj = rho[j]
-                drhoi += mj * F * vdotr                                     # (9)
                 Pi = viscosity.kajtar_monaghan(mui, mu_eff[j], rhoi, rhoj, vdotr, r2, h, C_mu)
                 if av_alpha is not None:
                     Pi += viscosity.monaghan_artificial(av_alpha, c_ab, 0.5 * (rhoi + rhoj), vdotr, r2, h)
@@ -168,5 +180,4 @@ def momentum_continuity(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, ranges, sh
         ay[i] = accy
         if z is not None:
             az[i] = accz
-        drho[i] = drhoi
         pairs[i] += npair

@@ -1,20 +1,38 @@
-"""Time integration: one evaluation of all rates, and the two schemes.
+"""Time integration: the two halves of the right-hand side, and the two schemes.
 
-``evaluate`` is the whole right-hand side of (8)-(10) for the current
-state: periodic wrap, link-cell sort, wall geometry, pressures (11), the
-velocity-gradient pass (16) when LES (15) or the wall layer needs it, the
-momentum/continuity pass (7)-(9), the wall terms (17) and gravity.
+The right-hand side of (8)-(10) is evaluated in two halves, each one
+neighbour pass:
+
+``rates_density`` (pass A, at positions x and velocities v)
+    periodic wrap, link-cell sort, wall geometry, continuity (9) with the
+    wall's share, and the velocity gradient (16) where LES (15) or the wall
+    layer needs it;
+``rates_velocity`` (pass B, at x, v and the *updated* density)
+    pressures (11), effective viscosities (14), momentum (7)-(8), the wall
+    terms (17) and gravity.
+
+The density is advanced before the pressure that accelerates the velocity.
+Updating both from the same old state (forward Euler on the acoustic pair
+rho-v) amplifies every sound wave by sqrt(1 + (omega dt)^2) per step and
+blows up an inviscid tank at rest within a few hundred steps; the staggered
+order is the symplectic Euler of the acoustic system and is neutrally
+stable for omega dt < 2.
 
 Schemes (``numerics.integrator``):
 
-``euler``  (the paper's first-order scheme)
-    v^{n+1} = v^n + dt a^n,  r^{n+1} = r^n + dt v^{n+1},  rho^{n+1} = rho^n + dt Drho^n
-    (the symplectic form of explicit Euler: positions move with the new velocity).
-``predictor_corrector``  (second order, two evaluations per step)
-    midpoint rule: the rates at t + dt/2 from a half Euler step advance the
-    state from t (the "symplectic" scheme of DualSPHysics in kick-drift form).
+``euler``  (the paper's first-order explicit Euler, in its symplectic form)
+    rho^{n+1} = rho^n + dt D(x^n, v^n)
+    v^{n+1}   = v^n + dt a(x^n, v^n, rho^{n+1})
+    x^{n+1}   = x^n + dt v^{n+1}
+``symplectic``  (second order: velocity Verlet, kick-drift-kick, two passes per step)
+    v' = v^n + dt/2 a^n;  x^{n+1/2} = x^n + dt/2 v';  rho^{n+1} = rho^n + dt D(x^{n+1/2}, v')
+    x^{n+1} = x^{n+1/2} + dt/2 v';  v^{n+1} = v' + dt/2 a(x^{n+1}, v', rho^{n+1})
+    The link cells of pass A serve pass B half a drift later, so they are
+    built with a skin of 0.25 h dt_factor (the farthest a pair can close in
+    half a step under the CFL limit); no pair is lost.
 
-Time step, recomputed every step from the current state, times ``dt_factor``:
+Time step, times ``dt_factor``, from the state at the start of the step
+(the accelerations of the step before for the force limit):
 
     dt = min( C_CFL h / (c0_max + |v|_max),   C_CFL = 0.25   Monaghan (1992); Morris et al. (1997)
               C_VISC h^2 / nu_max,           C_VISC = 0.125 Morris, Fox & Zhu (1997)
@@ -30,8 +48,9 @@ import numpy as np
 from . import boundaries, eos, forces, neighbours, walls
 from .jit import jit
 
-EULER, PREDICTOR_CORRECTOR = 0, 1
-INTEGRATORS = {"euler": EULER, "predictor_corrector": PREDICTOR_CORRECTOR}
+EULER, SYMPLECTIC = 0, 1
+INTEGRATORS = {"euler": EULER, "symplectic": SYMPLECTIC}
+SKIN = {"euler": 0.0, "symplectic": 0.25}  # link-cell skin in units of h * dt_factor
 
 C_CFL = 0.25
 C_VISC = 0.125
@@ -43,67 +62,75 @@ RUNNING, REACHED, NON_FINITE, DENSITY, INSIDE_WALL, DT_COLLAPSED = 0, 1, 2, 3, 4
 
 
 @jit
-def _sort(x, y, z, u, v, w, rho, mass, phase, pid, extra, tmpf, tmpi, lo, width, n):
+def _sort(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, tmpf, tmpi, lo, width, n):
     order, start = neighbours.bin_and_sort(x, y, z, lo, width, n)
-    for a in (x, y, u, v, rho, mass):
+    for a in (x, y, u, v, rho, mass, ax, ay):
         neighbours.permute(a, order, tmpf)
     if z is not None:
         neighbours.permute(z, order, tmpf)
         neighbours.permute(w, order, tmpf)
-    for r in range(extra.shape[0]):
-        neighbours.permute(extra[r], order, tmpf)
+        neighbours.permute(az, order, tmpf)
     neighbours.permute(phase, order, tmpi)
     neighbours.permute(pid, order, tmpi)
     return start
 
 
 @jit
-def evaluate(x, y, z, u, v, w, rho, mass, phase, pid, extra,
-             ax, ay, az, drho, p, mu_eff, nu_t, rn, nxw, nyw, nzw, sx, sy, sz, signed, div_t,
-             pairs, tmpf, tmpi,
-             lo, width, n, periodic, length, max_ranges,
-             treatment, segments, planes, boxes, table, hb, r0, D_repulsive,
-             h, sigma_d, C_mu, av_alpha, c_av, C_S, gravity,
-             phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu):
-    """All rates for the current state; returns the index of a particle inside a wall or -1."""
+def _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed):
+    """Wall geometry; returns the index of a particle inside a wall, or -1."""
+    if segments.shape[0] + planes.shape[0] + boxes.shape[0] == 0:
+        return -1
+    walls.geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
+    for i in range(x.shape[0]):
+        if signed[i] < 0.0:
+            return i
+    return -1
+
+
+@jit
+def rates_density(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
+                  sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
+                  treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S):
+    """Pass A.  Returns (cell, first, rlo, rhi, shift, inside)."""
     dim = 2 if z is None else 3
-    for a, pos in enumerate((x, y)):
-        if periodic[a]:
-            boundaries.wrap_periodic(pos, lo[a], length[a])
+    if periodic[0]:
+        boundaries.wrap_periodic(x, lo[0], length[0])
+    if periodic[1]:
+        boundaries.wrap_periodic(y, lo[1], length[1])
     if z is not None and periodic[2]:
         boundaries.wrap_periodic(z, lo[2], length[2])
-    start = _sort(x, y, z, u, v, w, rho, mass, phase, pid, extra, tmpf, tmpi, lo, width, n)
+    start = _sort(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, tmpf, tmpi, lo, width, n)
     cell = neighbours.sorted_cells(start)
-    ranges, shifts, count = neighbours.cell_ranges(start, n, periodic, length, dim, max_ranges)
+    first, rlo, rhi, shift = neighbours.cell_ranges(start, n, periodic, length, dim, k_cells)
+    inside = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
+    forces.continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
+                               C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, drho, pairs)
+    if segments.shape[0] + planes.shape[0] + boxes.shape[0] > 0:
+        boundaries.wall_continuity(treatment, u, v, w, rho, sx, sy, sz, drho)
+    return cell, first, rlo, rhi, shift, inside
 
-    has_walls = segments.shape[0] + planes.shape[0] + boxes.shape[0] > 0
-    inside = -1
-    if has_walls:
-        walls.geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
-        for i in range(x.shape[0]):
-            if signed[i] < 0.0:
-                inside = i
-                break
+
+@jit
+def rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
+                   sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
+                   treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
+                   phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls):
+    """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity."""
     eos.pressures(rho, phase, phase_rho0, phase_B, phase_gamma, p)
-
-    if nu_t is not None or div_t is not None:
-        forces.velocity_gradient(x, y, z, u, v, w, rho, mass, cell, ranges, shifts, count, h, sigma_d,
-                                 C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, pairs)
     for i in range(x.shape[0]):
         mu_eff[i] = phase_mu[phase[i]]
         if nu_t is not None:
             mu_eff[i] += rho[i] * nu_t[i]
-    forces.momentum_continuity(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, ranges, shifts, count,
-                               h, sigma_d, C_mu, av_alpha, c_av, ax, ay, az, drho, pairs)
+    forces.momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shift,
+                    h, sigma_d, C_mu, av_alpha, c_av, ax, ay, az, pairs)
     if has_walls:
         boundaries.wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
-                               sx, sy, sz, hb, r0, D_repulsive, ax, ay, az, drho)
+                               sx, sy, sz, hb, r0, D_repulsive, ax, ay, az)
     for i in range(x.shape[0]):
         ax[i] += gravity[0]
         ay[i] += gravity[1]
         if z is not None:
             az[i] += gravity[2]
-    return inside
 
 
 @jit
@@ -139,22 +166,12 @@ def _kick(u, v, w, ax, ay, az, dt):
 
 
 @jit
-def _save(x, y, z, u, v, w, rho, extra):
-    """Copy the state into ``extra``: rows x y u v rho (2D) or x y z u v w rho (3D)."""
-    if z is None:
-        extra[0, :] = x
-        extra[1, :] = y
-        extra[2, :] = u
-        extra[3, :] = v
-        extra[4, :] = rho
-    else:
-        extra[0, :] = x
-        extra[1, :] = y
-        extra[2, :] = z
-        extra[3, :] = u
-        extra[4, :] = v
-        extra[5, :] = w
-        extra[6, :] = rho
+def _drift(x, y, z, u, v, w, dt):
+    for i in range(x.shape[0]):
+        x[i] += dt * u[i]
+        y[i] += dt * v[i]
+        if z is not None:
+            z[i] += dt * w[i]
 
 
 @jit
@@ -173,32 +190,52 @@ def _check(x, y, z, u, v, w, rho, phase, phase_rho0, density_band):
 
 
 @jit
-def advance(x, y, z, u, v, w, rho, mass, phase, pid, extra,
+def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             ax, ay, az, drho, p, mu_eff, nu_t, rn, nxw, nyw, nzw, sx, sy, sz, signed, div_t,
             pairs, tmpf, tmpi,
-            lo, width, n, periodic, length, max_ranges,
+            lo, width, n, periodic, length, k_cells,
             treatment, segments, planes, boxes, table, hb, r0, D_repulsive,
             h, sigma_d, C_mu, av_alpha, c_av, C_S, gravity,
             phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu,
             integrator, c_max, dt_factor, density_band, dt_ref,
-            t, t_stop, max_steps):
+            t, t_stop, max_steps, initialise):
     """Take up to ``max_steps`` steps, landing exactly on ``t_stop``.
 
+    ``initialise``: compute the accelerations of the initial state first
+    (the symplectic scheme's first kick needs them); a fresh run only.
     Returns (t, steps, status, particle, dt_ref): status is REACHED when
     t_stop was reached, RUNNING when max_steps ran out first, else the
     failure code with the offending particle's current index.
     """
     layer = treatment == boundaries.WALL_LAYER or treatment == boundaries.FREE_SLIP
+    has_walls = segments.shape[0] + planes.shape[0] + boxes.shape[0] > 0
+    # the wall geometry is a pure function of the positions: recompute it so
+    # that a resumed run starts from exactly the state an uninterrupted one had
+    bad = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
+    if bad >= 0:
+        return t, 0, INSIDE_WALL, bad, dt_ref
+    if initialise:
+        cell, first, rlo, rhi, shift, bad = rates_density(
+            x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
+            sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
+            treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S)
+        rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
+                       sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
+                       treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
+                       phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls)
     steps = 0
     while steps < max_steps:
-        bad = evaluate(x, y, z, u, v, w, rho, mass, phase, pid, extra,
-                       ax, ay, az, drho, p, mu_eff, nu_t, rn, nxw, nyw, nzw, sx, sy, sz, signed, div_t,
-                       pairs, tmpf, tmpi, lo, width, n, periodic, length, max_ranges,
-                       treatment, segments, planes, boxes, table, hb, r0, D_repulsive,
-                       h, sigma_d, C_mu, av_alpha, c_av, C_S, gravity,
-                       phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu)
-        if bad >= 0:
-            return t, steps, INSIDE_WALL, bad, dt_ref
+        if integrator == EULER:
+            cell, first, rlo, rhi, shift, bad = rates_density(
+                x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
+                sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
+                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S)
+            if bad >= 0:
+                return t, steps, INSIDE_WALL, bad, dt_ref
+            for i in range(x.shape[0]):  # nu_t may have changed: the viscous limit sees it
+                mu_eff[i] = phase_mu[phase[i]]
+                if nu_t is not None:
+                    mu_eff[i] += rho[i] * nu_t[i]
         dt = time_step(u, v, w, ax, ay, az, rho, mu_eff, h, c_max, dt_factor)
         if dt_ref <= 0.0:
             dt_ref = dt
@@ -208,51 +245,40 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid, extra,
         if last:
             dt = t_stop - t
         if integrator == EULER:
-            _kick(u, v, w, ax, ay, az, dt)
-            if layer and div_t is not None:
-                boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
             for i in range(x.shape[0]):
-                x[i] += dt * u[i]
-                y[i] += dt * v[i]
-                if z is not None:
-                    z[i] += dt * w[i]
                 rho[i] += dt * drho[i]
-        else:
-            _save(x, y, z, u, v, w, rho, extra)
-            _kick(u, v, w, ax, ay, az, 0.5 * dt)
-            if layer and div_t is not None:
+            rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
+                           sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
+                           treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
+                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls)
+            _kick(u, v, w, ax, ay, az, dt)
+            if layer and has_walls:
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
-            for i in range(x.shape[0]):
-                x[i] += 0.5 * dt * extra[2 if z is None else 3, i]
-                y[i] += 0.5 * dt * extra[3 if z is None else 4, i]
-                if z is not None:
-                    z[i] += 0.5 * dt * extra[5, i]
-                rho[i] += 0.5 * dt * drho[i]
-            bad = evaluate(x, y, z, u, v, w, rho, mass, phase, pid, extra,
-                           ax, ay, az, drho, p, mu_eff, nu_t, rn, nxw, nyw, nzw, sx, sy, sz, signed, div_t,
-                           pairs, tmpf, tmpi, lo, width, n, periodic, length, max_ranges,
-                           treatment, segments, planes, boxes, table, hb, r0, D_repulsive,
-                           h, sigma_d, C_mu, av_alpha, c_av, C_S, gravity,
-                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu)
+            _drift(x, y, z, u, v, w, dt)
+        else:
+            if layer and has_walls:
+                boundaries.remove_normal_acceleration(ax, ay, az, rn, nxw, nyw, nzw, hb)
+            _kick(u, v, w, ax, ay, az, 0.5 * dt)
+            _drift(x, y, z, u, v, w, 0.5 * dt)
+            cell, first, rlo, rhi, shift, bad = rates_density(
+                x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
+                sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
+                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
-            if z is None:
-                x0, y0, u0, v0, rho0 = extra[0], extra[1], extra[2], extra[3], extra[4]
-            else:
-                x0, y0, u0, v0, rho0 = extra[0], extra[1], extra[3], extra[4], extra[6]
             for i in range(x.shape[0]):
-                u[i] = u0[i] + dt * ax[i]
-                v[i] = v0[i] + dt * ay[i]
-                if z is not None:
-                    w[i] = extra[5, i] + dt * az[i]
-            if layer and div_t is not None:
+                rho[i] += dt * drho[i]
+            _drift(x, y, z, u, v, w, 0.5 * dt)
+            bad = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
+            if bad >= 0:
+                return t, steps, INSIDE_WALL, bad, dt_ref
+            rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
+                           sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
+                           treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
+                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls)
+            _kick(u, v, w, ax, ay, az, 0.5 * dt)
+            if layer and has_walls:
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
-            for i in range(x.shape[0]):
-                x[i] = x0[i] + 0.5 * dt * (u0[i] + u[i])
-                y[i] = y0[i] + 0.5 * dt * (v0[i] + v[i])
-                if z is not None:
-                    z[i] = extra[2, i] + 0.5 * dt * (extra[5, i] + w[i])
-                rho[i] = rho0[i] + dt * drho[i]
         steps += 1
         t = t_stop if last else t + dt
         status, bad = _check(x, y, z, u, v, w, rho, phase, phase_rho0, density_band)

@@ -1,39 +1,46 @@
 """Link-cell neighbour search (Hockney & Eastwood 1988), section 2.4.
 
-Cells have width >= 2h (the kernel support), so every neighbour of a
-particle lies in its own cell or an adjacent one.  Each step:
+The paper uses cells of width 2h (the kernel support), so every neighbour
+lies in the own or an adjacent cell.  Here cells have width >= 2h/k with
+k = ``numerics.cell_divisions`` (k = 1 is the paper's 2h); a particle then
+visits the cells within +-k.  The candidates checked per particle fall
+from (3 * 2h)^d to ((2k+1)/k * 2h)^d: with k = 2 in 3D, 58 % of the k = 1
+work, which `sph bench` measures as the faster choice (k = 2 is the default).
+
+Each step:
 
 1. ``bin_and_sort``: a counting sort by cell index (x fastest), O(N); the
    caller permutes every particle array with the returned order, so
    particles of one cell are contiguous in memory ("plain arrays sorted by
    cell");
-2. ``cell_ranges``: for every cell, the list of particle index ranges
-   [start, end) to visit and the periodic shift of each range.  Adjacent
-   cells along x are contiguous after the sort, so a row of up to three
+2. ``cell_ranges``: for every cell, the particle index ranges [start, end)
+   to visit and the periodic shift of each, in compressed rows (CSR).
+   Adjacent cells along x are contiguous after the sort, so a row of 2k+1
    cells is one range; a periodic side splits it and carries the shift
-   (-L, 0 or +L) to add to the neighbour's coordinate.
+   (a multiple of the period) to add to the neighbour's coordinate.
 
-A periodic axis needs L >= 2h (one cell); with one or two cells along it,
-the three offsets -1, 0, +1 reach distinct periodic images, which is what a
-box narrower than twice the support needs.  Particles beyond a
-non-periodic side are clamped into the edge cell: clamping never separates
-two particles closer than 2h by more than one cell, so no pair is lost.
+A periodic axis needs L >= 2h; with fewer cells than 2k+1 along it, the
+offsets reach distinct periodic images (each unwrapped cell index is one
+cell and one image), which is what a box narrower than twice the support
+needs.  Particles beyond a non-periodic side are clamped into the edge
+cell: clamping never separates two particles closer than 2h by more than k
+cells, so no pair is lost.
 """
 import numpy as np
 
 from .jit import jit
 
-MAX_RANGES_2D = 9
-MAX_RANGES_3D = 27
+DEFAULT_CELL_DIVISIONS = 2
 
 
 class CellGrid:
     """Link-cell layout of a box: origin, cell counts and widths per axis."""
 
-    def __init__(self, lo, hi, periodic, h):
+    def __init__(self, lo, hi, periodic, h, divisions=DEFAULT_CELL_DIVISIONS, skin=0.0):
         lo = np.asarray(lo, float)
         hi = np.asarray(hi, float)
         self.dim = lo.size
+        self.k = int(divisions)
         self.lo = np.zeros(3)
         self.lo[: self.dim] = lo
         self.length = np.ones(3)
@@ -41,16 +48,16 @@ class CellGrid:
         self.periodic = np.zeros(3, np.bool_)
         self.periodic[: self.dim] = periodic
         support = 2.0 * h
-        n = np.ones(3, np.int64)
-        n[: self.dim] = np.maximum(1, np.floor(self.length[: self.dim] / support)).astype(np.int64)
         short = [a for a in range(self.dim) if self.periodic[a] and self.length[a] < support]
+        support += skin
         if short:
             names = ", ".join("xyz"[a] for a in short)
             raise ValueError(f"periodic axis {names} is shorter than the kernel support 2h = {support:g} m")
+        n = np.ones(3, np.int64)
+        n[: self.dim] = np.maximum(1, np.floor(self.length[: self.dim] * self.k / support)).astype(np.int64)
         self.n = n
         self.width = self.length / n
         self.ncells = int(np.prod(n))
-        self.max_ranges = MAX_RANGES_2D if self.dim == 2 else MAX_RANGES_3D
 
 
 @jit
@@ -97,65 +104,74 @@ def bin_and_sort(x, y, z, lo, width, n):
 def _axis_neighbour(c, offset, n, periodic, length):
     """Neighbour cell along one axis: (index, shift, valid)."""
     cc = c + offset
-    if cc < 0:
-        if periodic:
-            return cc + n, -length, True
+    if 0 <= cc < n:
+        return cc, 0.0, True
+    if not periodic:
         return 0, 0.0, False
-    if cc >= n:
-        if periodic:
-            return cc - n, length, True
-        return 0, 0.0, False
-    return cc, 0.0, True
+    q = cc // n
+    return cc - q * n, q * length, True
 
 
 @jit
-def cell_ranges(start, n, periodic, length, dim, max_ranges):
-    """Index ranges and periodic shifts each cell's particles must visit.
+def _cell_rows(c, start, n, periodic, length, dim, k, lo_out, hi_out, shift_out, write, base):
+    """Ranges of one cell (written from index ``base`` when ``write``); returns their number."""
+    cx = c % n[0]
+    cy = (c // n[0]) % n[1]
+    cz = c // (n[0] * n[1])
+    m = 0
+    zk = k if dim == 3 else 0
+    for oz in range(-zk, zk + 1):
+        nz, sz, okz = _axis_neighbour(cz, oz, n[2], periodic[2], length[2])
+        if not okz:
+            continue
+        for oy in range(-k, k + 1):
+            ny, sy, oky = _axis_neighbour(cy, oy, n[1], periodic[1], length[1])
+            if not oky:
+                continue
+            row = n[0] * (ny + n[1] * nz)
+            last = -10
+            last_sx = np.nan
+            for ox in range(-k, k + 1):
+                nx, sx, okx = _axis_neighbour(cx, ox, n[0], periodic[0], length[0])
+                if not okx:
+                    continue
+                if m > 0 and nx == last + 1 and sx == last_sx:
+                    if write:
+                        hi_out[base + m - 1] = start[row + nx + 1]
+                else:
+                    if write:
+                        lo_out[base + m] = start[row + nx]
+                        hi_out[base + m] = start[row + nx + 1]
+                        shift_out[base + m, 0] = sx
+                        shift_out[base + m, 1] = sy
+                        shift_out[base + m, 2] = sz
+                    m += 1
+                last = nx
+                last_sx = sx
+    return m
 
-    Returns (ranges[ncells, max_ranges, 2], shifts[ncells, max_ranges, 3], count[ncells]).
+
+@jit
+def cell_ranges(start, n, periodic, length, dim, k):
+    """Index ranges each cell's particles visit, compressed by cell.
+
+    Returns (first[ncells + 1], lo[R], hi[R], shift[R, 3]): cell c visits the
+    particles lo[r] <= j < hi[r] shifted by shift[r] for first[c] <= r < first[c + 1].
     """
     ncells = n[0] * n[1] * n[2]
-    ranges = np.zeros((ncells, max_ranges, 2), np.int64)
-    shifts = np.zeros((ncells, max_ranges, 3))
-    count = np.zeros(ncells, np.int64)
-    zoffsets = 3 if dim == 3 else 1
+    first = np.zeros(ncells + 1, np.int64)
+    dummy_i = np.zeros(1, np.int64)
+    dummy_f = np.zeros((1, 3))
     for c in range(ncells):
-        cx = c % n[0]
-        cy = (c // n[0]) % n[1]
-        cz = c // (n[0] * n[1])
-        k = 0
-        for oz in range(zoffsets):
-            if dim == 3:
-                nz, sz, okz = _axis_neighbour(cz, oz - 1, n[2], periodic[2], length[2])
-                if not okz:
-                    continue
-            else:
-                nz, sz = 0, 0.0
-            for oy in range(3):
-                ny, sy, oky = _axis_neighbour(cy, oy - 1, n[1], periodic[1], length[1])
-                if not oky:
-                    continue
-                row = n[0] * (ny + n[1] * nz)
-                # walk the row, merging consecutive unshifted cells into one range
-                open_range = False
-                last = -10
-                for ox in range(3):
-                    nx, sx, okx = _axis_neighbour(cx, ox - 1, n[0], periodic[0], length[0])
-                    if not okx:
-                        continue
-                    if open_range and sx == 0.0 and shifts[c, k - 1, 0] == 0.0 and nx == last + 1:
-                        ranges[c, k - 1, 1] = start[row + nx + 1]
-                    else:
-                        ranges[c, k, 0] = start[row + nx]
-                        ranges[c, k, 1] = start[row + nx + 1]
-                        shifts[c, k, 0] = sx
-                        shifts[c, k, 1] = sy
-                        shifts[c, k, 2] = sz
-                        k += 1
-                        open_range = True
-                    last = nx
-        count[c] = k
-    return ranges, shifts, count
+        first[c + 1] = first[c] + _cell_rows(c, start, n, periodic, length, dim, k,
+                                             dummy_i, dummy_i, dummy_f, False, 0)
+    total = first[ncells]
+    lo = np.empty(total, np.int64)
+    hi = np.empty(total, np.int64)
+    shift = np.empty((total, 3))
+    for c in range(ncells):
+        _cell_rows(c, start, n, periodic, length, dim, k, lo, hi, shift, True, first[c])
+    return first, lo, hi, shift
 
 
 @jit

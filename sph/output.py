@@ -28,6 +28,10 @@ VARIABLES = {
     "mass": ("kg", "particle mass (kg per metre of depth in 2D)"),
     "phase": ("1", "phase index (0 = water, 1 = air)"),
     "id": ("1", "particle identifier, constant over a run"),
+    "ax": ("m s-2", "x acceleration of the last step"),
+    "ay": ("m s-2", "y acceleration of the last step"),
+    "az": ("m s-2", "z acceleration of the last step"),
+    "nu_t": ("m2 s-1", "Smagorinsky sub-filter viscosity (15)"),
 }
 
 

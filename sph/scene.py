@@ -93,7 +93,8 @@ SCHEMA = _object(
         "numerics": _object(
             {"integrator": {"enum": list(integrators.INTEGRATORS)},
              "dt_factor": {"type": "number", "exclusiveMinimum": 0, "maximum": 4},
-             "density_band": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1}},
+             "density_band": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
+             "cell_divisions": {"type": "integer", "minimum": 1, "maximum": 4}},
         ),
         "time": _object({"end": POSITIVE, "output_interval": POSITIVE}, ["end", "output_interval"]),
         "statistics": {"type": "object"},
@@ -107,7 +108,7 @@ DEFAULTS = {
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
     "walls": {"treatment": "wall_layer", "geometry": []},
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": True},
-    "numerics": {"integrator": "euler", "dt_factor": 1.0, "density_band": 0.3},
+    "numerics": {"integrator": "euler", "dt_factor": 1.0, "density_band": 0.3, "cell_divisions": 2},
 }
 PHASE_DEFAULTS = {"gamma": 7.0}
 

@@ -86,7 +86,9 @@ class Simulation:
         self.phase_B = np.array([eos.tait_B(r, c, g) for r, c, g in zip(self.phase_rho0, self.phase_c0, self.phase_gamma)])
         self.gravity = gravity_vector(scene)
         dom = scene["domain"]
-        self.grid = CellGrid(dom["lo"], dom["hi"], dom["periodic"], self.h)
+        num = scene["numerics"]
+        skin = integrators.SKIN[num["integrator"]] * num["dt_factor"] * self.h
+        self.grid = CellGrid(dom["lo"], dom["hi"], dom["periodic"], self.h, num["cell_divisions"], skin)
         self.segments, self.planes, self.boxes = walls.pack(scene["walls"]["geometry"], d)
         self.treatment = boundaries.TREATMENTS[scene["walls"]["treatment"]]
         if self.segments.size + self.planes.size + self.boxes.size == 0:
@@ -169,8 +171,12 @@ class Simulation:
         self.pairs = np.zeros(n, np.int64)
         self.tmpf = f()
         self.tmpi = np.zeros(n, np.int64)
-        rows = 0 if self.scene["numerics"]["integrator"] == "euler" else (5 if d == 2 else 7)
-        self.extra = np.zeros((rows, n))
+        # accelerations of the previous step (the force limit of dt; the
+        # symplectic scheme's first kick); gravity before the first step
+        for comp, g in zip((self.ax, self.ay, self.az), self.gravity):
+            if comp is not None:
+                comp[:] = g
+        self.needs_initial_rates = self.scene["numerics"]["integrator"] == "symplectic"
 
     @property
     def n(self) -> int:
@@ -186,6 +192,12 @@ class Simulation:
         if self.dim == 3:
             out["w"] = self.w
         out.update(rho=self.rho, p=self.p, mass=self.mass, phase=self.phase, id=self.pid)
+        # extensions: what a resumed run needs to continue exactly
+        out.update(ax=self.ax, ay=self.ay)
+        if self.dim == 3:
+            out["az"] = self.az
+        if self.nu_t is not None:
+            out["nu_t"] = self.nu_t
         return out
 
     def load_state(self, ds) -> None:
@@ -204,25 +216,31 @@ class Simulation:
         self.step = int(ds.attrs["step"])
         self.dt_ref = float(ds.attrs["dt_ref"])
         self._allocate()
+        self.needs_initial_rates = False
+        for name, arr in (("ax", self.ax), ("ay", self.ay), ("az", self.az), ("nu_t", self.nu_t)):
+            if arr is not None:
+                arr[:] = ds[name].values
 
     # --------------------------------------------------------------- stepping
     def advance(self, t_stop: float, max_steps: int):
-        """Up to max_steps Numba steps toward t_stop; returns (status, particle)."""
+        """Up to max_steps Numba steps toward t_stop; returns (status, particle, steps)."""
+        initialise = self.needs_initial_rates
+        self.needs_initial_rates = False
         g = self.grid
         hb = self.h  # wall-layer thickness h_b = h = 1.3 r0 (the paper)
         D_rep = float(self.scene["walls"].get("repulsive_strength", 0.0))
         t, steps, status, bad, self.dt_ref = integrators.advance(
-            self.x, self.y, self.z, self.u, self.v, self.w, self.rho, self.mass, self.phase, self.pid, self.extra,
+            self.x, self.y, self.z, self.u, self.v, self.w, self.rho, self.mass, self.phase, self.pid,
             self.ax, self.ay, self.az, self.drho, self.p, self.mu_eff, self.nu_t,
             self.rn, self.nxw, self.nyw, self.nzw, self.sx, self.sy, self.sz, self.signed, self.div_t,
             self.pairs, self.tmpf, self.tmpi,
-            g.lo, g.width, g.n, g.periodic, g.length, g.max_ranges,
+            g.lo, g.width, g.n, g.periodic, g.length, g.k,
             self.treatment, self.segments, self.planes, self.boxes, self.table, hb, self.r0, D_rep,
             self.h, kernel.sigma(self.dim), self.C_mu, self.av_alpha, self.c_max, self.C_S, self.gravity,
             self.phase_rho0, self.phase_B, self.phase_gamma, self.phase_mu, self.phase_nu,
             integrators.INTEGRATORS[self.scene["numerics"]["integrator"]], self.c_max,
             float(self.scene["numerics"]["dt_factor"]), float(self.scene["numerics"]["density_band"]),
-            self.dt_ref, self.t, t_stop, max_steps)
+            self.dt_ref, self.t, t_stop, max_steps, initialise)
         self.t = t
         self.step += steps
         return status, bad, steps

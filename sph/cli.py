@@ -1,0 +1,107 @@
+"""The ``sph`` command: run, scenes, bench, export.
+
+Errors a user can fix (a bad scene, a bad --set) print one line and exit
+with status 2, without a traceback.  A blown-up run exits 1, an interrupted
+one 130.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .scene import SceneError
+
+
+def _fail(msg: str, code: int = 2):
+    print(f"sph: error: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def cmd_run(args) -> int:
+    from . import scene, simulation
+
+    try:
+        s = scene.load(args.scene, args.set or [])
+        out = Path(args.out or Path("runs") / s["name"])
+        record = simulation.run(s, out, resume=args.resume, progress=None if not args.quiet else False,
+                                log=(lambda *a: None) if args.quiet else print)
+    except (SceneError, ValueError) as e:
+        _fail(str(e))
+    if record["status"] == "blown_up":
+        print(f"sph: {record['message']}", file=sys.stderr)
+        print(f"sph: last good snapshot kept in {out / 'snapshots'}; bad state in {out / 'failed_state.nc'}",
+              file=sys.stderr)
+        return 1
+    if record["status"] == "interrupted":
+        print(f"sph: {record['message']}", file=sys.stderr)
+        return 130
+    if not args.quiet:
+        print(f"{s['name']}: {record['particles']} particles, {record['steps']} steps, t = {record['time']:.6g} s, "
+              f"{record['wall_time_s']:.1f} s wall, {record['pair_interactions_per_second']:.3g} pair interactions/s "
+              f"-> {out}")
+    return 0
+
+
+def cmd_scenes(args) -> int:
+    from . import scene, simulation
+
+    for name in scene.builtin_names():
+        s = scene.load(name)
+        n = simulation.Simulation(s).n
+        what = " ".join(s["description"].split())
+        what = what.split(". ")[0].rstrip(".")
+        print(f"{name:24s} {s['dimension']}D {n:>9d} particles  {what}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import run_bench
+
+    print(json.dumps(run_bench(args.dim, args.particles, args.steps), indent=2))
+    return 0
+
+
+def cmd_export(args) -> int:
+    try:
+        from .export import export_vtk
+    except ImportError:
+        _fail("VTK export is not available in this installation")
+    if not args.vtk:
+        _fail("choose an export format: --vtk")
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "snapshots").is_dir():
+        _fail(f"{run_dir}: not a run folder (no snapshots/ inside)")
+    for path in export_vtk(run_dir):
+        print(path)
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="sph", description="SPH-LES solver of the validation workbench")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scene (built-in name or YAML file)")
+    r.add_argument("scene")
+    r.add_argument("--out", help="run folder (default runs/SCENE)")
+    r.add_argument("--set", action="append", metavar="KEY.PATH=VALUE", help="override a scene value (repeatable)")
+    r.add_argument("--resume", action="store_true", help="continue from the newest snapshot in --out")
+    r.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    r.set_defaults(func=cmd_run)
+    s = sub.add_parser("scenes", help="list the built-in scenes")
+    s.set_defaults(func=cmd_scenes)
+    b = sub.add_parser("bench", help="time the full step; prints JSON")
+    b.add_argument("--dim", type=int, choices=(2, 3), default=3)
+    b.add_argument("--particles", type=int, default=100_000)
+    b.add_argument("--steps", type=int, default=10)
+    b.set_defaults(func=cmd_bench)
+    e = sub.add_parser("export", help="export a run folder for ParaView")
+    e.add_argument("run_dir")
+    e.add_argument("--vtk", action="store_true", help="VTK files with a .pvd time series")
+    e.set_defaults(func=cmd_export)
+    args = p.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
