@@ -128,7 +128,7 @@ benchmarks:
         - {dx: 0.0146, set: {nx: 40, ny: 40}}
         - {dx: 0.0097, set: {nx: 60, ny: 60}}
         - {dx: 0.0073, set: {nx: 80, ny: 80}}
-    grid: {x: [0.0, 0.584, 146], y: [0.0, 0.4, 100]}
+    grid: {x: [0.0, 0.584, 146], y: [0.0, 0.584, 146]}  # the whole tank: water volume is conserved on it
     normalisation: none
     statistics: {start: 0.0, interval: 0.0}
     snapshot_times: [0.2, 0.4]

@@ -43,7 +43,7 @@ benchmarks:
         - {dx: 0.0292, set: {nx: 20, ny: 20}}
         - {dx: 0.0209, set: {nx: 28, ny: 28}}
         - {dx: 0.0146, set: {nx: 40, ny: 40}}
-    grid: {x: [0.0, 0.584, 58], y: [0.0, 0.4, 40]}
+    grid: {x: [0.0, 0.584, 58], y: [0.0, 0.584, 58]}
     snapshot_times: [0.2]
   dam_break_obstacle:
     sph:
