@@ -71,11 +71,13 @@ def time_variant(dim: int, particles: int, steps: int, variant: str) -> dict:
     for comp in (sim.u, sim.v, sim.w):
         if comp is not None:
             comp[:] = 0.1 * rng.standard_normal(sim.n)
-    sim.advance(1e9, 1)  # compile or load from cache, first sort
+    status, _, _ = sim.advance(1e9, 1)  # compile or load from cache, first sort
     sim.pairs[:] = 0
     t0 = time.perf_counter()
-    sim.advance(1e9, steps)
+    status, bad, done = sim.advance(1e9, steps)
     wall = time.perf_counter() - t0
+    if done != steps:
+        raise RuntimeError(f"bench variant {variant!r} stopped early: {sim.failure_message(status, bad)}")
     pairs = int(sim.pairs.sum())
     return {
         "particles": sim.n,

@@ -32,9 +32,15 @@ from .jit import jit_parallel, prange
 
 @jit_parallel
 def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
-                        C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, drho, pairs):
+                        C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs):
     """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
-    and ``div_t`` is given."""
+    and ``div_t`` is given.
+
+    ``volume_form`` None: (9) as printed, sum_b m_b (v_a - v_b).grad_a W_ab.
+    ``volume_form`` True: rho_a sum_b (m_b/rho_b) (v_a - v_b).grad_a W_ab
+    (Colagrossi & Landrini 2003), which two phases need: with m_b, an air
+    particle next to water would see water masses 20-1000 times its own.
+    """
     dim = 2 if z is None else 3
     coef = sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
@@ -57,6 +63,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             zi = z[i]
             wi = w[i]
         g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        rhoi = rho[i]
         drhoi = 0.0
         npair = 0
         for r in range(first[c], first[c + 1]):
@@ -81,7 +88,10 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                 vdotr = du * dx + dv * dy
                 if z is not None:
                     vdotr += (w[j] - wi) * dz
-                drhoi -= mF * vdotr                                        # (9)
+                if volume_form is not None:
+                    drhoi -= mF * vdotr * rhoi / rho[j]                    # (9), volume form
+                else:
+                    drhoi -= mF * vdotr                                    # (9)
                 if not gradient:
                     continue
                 F = mF / rho[j]                                            # (16)

@@ -90,7 +90,7 @@ def _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx,
 @jit
 def rates_density(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                   sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-                  treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S):
+                  treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form):
     """Pass A.  Returns (cell, first, rlo, rhi, shift, inside)."""
     dim = 2 if z is None else 3
     if periodic[0]:
@@ -104,7 +104,7 @@ def rates_density(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_
     first, rlo, rhi, shift = neighbours.cell_ranges(start, n, periodic, length, dim, k_cells)
     inside = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
     forces.continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
-                               C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, drho, pairs)
+                               C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs)
     if segments.shape[0] + planes.shape[0] + boxes.shape[0] > 0:
         boundaries.wall_continuity(treatment, u, v, w, rho, sx, sy, sz, drho)
     return cell, first, rlo, rhi, shift, inside
@@ -198,7 +198,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             h, sigma_d, C_mu, av_alpha, c_av, C_S, gravity,
             phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu,
             integrator, c_max, dt_factor, density_band, dt_ref,
-            t, t_stop, max_steps, initialise):
+            t, t_stop, max_steps, initialise, volume_form):
     """Take up to ``max_steps`` steps, landing exactly on ``t_stop``.
 
     ``initialise``: compute the accelerations of the initial state first
@@ -207,7 +207,6 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
     t_stop was reached, RUNNING when max_steps ran out first, else the
     failure code with the offending particle's current index.
     """
-    layer = treatment == boundaries.WALL_LAYER or treatment == boundaries.FREE_SLIP
     has_walls = segments.shape[0] + planes.shape[0] + boxes.shape[0] > 0
     # the wall geometry is a pure function of the positions: recompute it so
     # that a resumed run starts from exactly the state an uninterrupted one had
@@ -218,7 +217,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
         cell, first, rlo, rhi, shift, bad = rates_density(
             x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
             sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-            treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S)
+            treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form)
         rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                        sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                        treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
@@ -229,7 +228,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             cell, first, rlo, rhi, shift, bad = rates_density(
                 x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                 sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S)
+                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             for i in range(x.shape[0]):  # nu_t may have changed: the viscous limit sees it
@@ -252,18 +251,18 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
                            phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls)
             _kick(u, v, w, ax, ay, az, dt)
-            if layer and has_walls:
+            if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
             _drift(x, y, z, u, v, w, dt)
         else:
-            if layer and has_walls:
+            if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.remove_normal_acceleration(ax, ay, az, rn, nxw, nyw, nzw, hb)
             _kick(u, v, w, ax, ay, az, 0.5 * dt)
             _drift(x, y, z, u, v, w, 0.5 * dt)
             cell, first, rlo, rhi, shift, bad = rates_density(
                 x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                 sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S)
+                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             for i in range(x.shape[0]):
@@ -277,7 +276,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
                            phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls)
             _kick(u, v, w, ax, ay, az, 0.5 * dt)
-            if layer and has_walls:
+            if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
         steps += 1
         t = t_stop if last else t + dt

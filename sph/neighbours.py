@@ -163,14 +163,17 @@ def cell_ranges(start, n, periodic, length, dim, k):
     dummy_i = np.zeros(1, np.int64)
     dummy_f = np.zeros((1, 3))
     for c in range(ncells):
-        first[c + 1] = first[c] + _cell_rows(c, start, n, periodic, length, dim, k,
-                                             dummy_i, dummy_i, dummy_f, False, 0)
+        m = 0
+        if start[c + 1] > start[c]:  # empty cells visit nothing (most of a dam-break tank)
+            m = _cell_rows(c, start, n, periodic, length, dim, k, dummy_i, dummy_i, dummy_f, False, 0)
+        first[c + 1] = first[c] + m
     total = first[ncells]
     lo = np.empty(total, np.int64)
     hi = np.empty(total, np.int64)
     shift = np.empty((total, 3))
     for c in range(ncells):
-        _cell_rows(c, start, n, periodic, length, dim, k, lo, hi, shift, True, first[c])
+        if first[c + 1] > first[c]:
+            _cell_rows(c, start, n, periodic, length, dim, k, lo, hi, shift, True, first[c])
     return first, lo, hi, shift
 
 

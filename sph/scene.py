@@ -88,7 +88,8 @@ SCHEMA = _object(
              "artificial_viscosity": {"oneOf": [{"type": "null"},
                                                 _object({"alpha": {"type": "number", "exclusiveMinimum": 0,
                                                                    "maximum": 10}}, ["alpha"])]},
-             "lattice_correction": {"type": "boolean"}},
+             "lattice_correction": {"type": "boolean"},
+             "continuity": {"enum": [None, "mass", "volume"]}},
         ),
         "numerics": _object(
             {"integrator": {"enum": list(integrators.INTEGRATORS)},
@@ -107,7 +108,9 @@ DEFAULTS = {
     "particles": {"h_over_spacing": 1.3},          # the paper's h = 1.3 r0
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
     "walls": {"treatment": "wall_layer", "geometry": []},
-    "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": True},
+    "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": True,
+                # None: the paper's mass form (9) for one phase, the volume form for two
+                "continuity": None},
     "numerics": {"integrator": "euler", "dt_factor": 1.0, "density_band": 0.3, "cell_divisions": 2},
 }
 PHASE_DEFAULTS = {"gamma": 7.0}

@@ -100,6 +100,8 @@ class Simulation:
         av = phys["artificial_viscosity"]
         self.av_alpha = float(av["alpha"]) if av else None
         self.c_max = float(self.phase_c0.max())
+        form = phys["continuity"] or ("volume" if len(self.phases) > 1 else "mass")
+        self.volume_form = form == "volume"
         self.table = walls.support_table(d)
         self.t = 0.0
         self.step = 0
@@ -240,7 +242,8 @@ class Simulation:
             self.phase_rho0, self.phase_B, self.phase_gamma, self.phase_mu, self.phase_nu,
             integrators.INTEGRATORS[self.scene["numerics"]["integrator"]], self.c_max,
             float(self.scene["numerics"]["dt_factor"]), float(self.scene["numerics"]["density_band"]),
-            self.dt_ref, self.t, t_stop, max_steps, initialise)
+            self.dt_ref, self.t, t_stop, max_steps, initialise,
+            True if self.volume_form else None)
         self.t = t
         self.step += steps
         return status, bad, steps
