@@ -26,7 +26,7 @@ Wall treatments, chosen per scene by name (``walls.treatment``):
 """
 import math
 
-from . import wall_law
+from . import wall_law, walls
 from .jit import jit_parallel, prange
 
 NONE, WALL_LAYER, FREE_SLIP, REPULSIVE = 0, 1, 2, 3
@@ -38,8 +38,14 @@ REPULSIVE_P2 = 4
 
 @jit_parallel
 def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                hb, r0, D_repulsive, ax, ay, az):
-    """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force."""
+                hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t):
+    """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force.
+
+    ``apx..``: the pressure part of the acceleration from the momentum pass;
+    near a wall its normal and tangential components are divided by
+    1 - psi_n(r_n/h) and 1 - psi_t(r_n/h) (see ``walls``), after the mirror
+    support 2 p/rho S has restored the constant part.
+    """
     for i in prange(u.shape[0]):
         ui = u[i]
         vi = v[i]
@@ -50,10 +56,25 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
             n2 = nzw[i]
         if treatment == WALL_LAYER or treatment == FREE_SLIP:
             f = 2.0 * p[i] / rho[i]
-            ax[i] += f * sx[i]
-            ay[i] += f * sy[i]
+            px = apx[i] + f * sx[i]
+            py = apy[i] + f * sy[i]
+            pz = 0.0
             if w is not None:
-                az[i] += f * sz[i]
+                pz = apz[i] + f * sz[i]
+            q = rn[i] / h
+            if q < 2.0:
+                pn = px * nxw[i] + py * nyw[i] + pz * n2
+                cn = 1.0 / (1.0 - walls.lookup(q, psi_n)) - 1.0
+                ct = 1.0 / (1.0 - walls.lookup(q, psi_t)) - 1.0
+                # corrected = p_t/(1-psi_t) + p_n/(1-psi_n): add the excess over p
+                px += ct * (px - pn * nxw[i]) + cn * pn * nxw[i]
+                py += ct * (py - pn * nyw[i]) + cn * pn * nyw[i]
+                if w is not None:
+                    pz += ct * (pz - pn * n2) + cn * pn * n2
+            ax[i] += px - apx[i]
+            ay[i] += py - apy[i]
+            if w is not None:
+                az[i] += pz - apz[i]
             if treatment == WALL_LAYER and rn[i] < hb:
                 vn = ui * nxw[i] + vi * nyw[i] + wi * n2
                 tx = ui - vn * nxw[i]

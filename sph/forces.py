@@ -130,8 +130,11 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
 
 @jit_parallel
 def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shift,
-             h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, pairs):
+             h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, apx, apy, apz, pairs):
     """(8) without body forces: ax, ay, (az) for every particle.
+
+    ``apx, apy, apz``: None, or arrays that receive the pressure part of the
+    acceleration alone (the wall treatment corrects it near walls).
 
     ``av_alpha``: None, or the alpha of Monaghan's artificial viscosity with
     ``c_ab`` the sound speed it uses.
@@ -156,6 +159,9 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
         accx = 0.0
         accy = 0.0
         accz = 0.0
+        pax = 0.0
+        pay = 0.0
+        paz = 0.0
         npair = 0
         for r in range(first[c], first[c + 1]):
             shx = shift[r, 0]
@@ -186,8 +192,19 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
                 accy += fac * dy
                 if z is not None:
                     accz += fac * dz
+                if apx is not None:
+                    fp = -mj * (pi_rho2 + p[j] / (rhoj * rhoj)) * F
+                    pax += fp * dx
+                    pay += fp * dy
+                    if z is not None:
+                        paz += fp * dz
         ax[i] = accx
         ay[i] = accy
         if z is not None:
             az[i] = accz
+        if apx is not None:
+            apx[i] = pax
+            apy[i] = pay
+            if z is not None:
+                apz[i] = paz
         pairs[i] += npair

@@ -103,6 +103,7 @@ class Simulation:
         form = phys["continuity"] or ("volume" if len(self.phases) > 1 else "mass")
         self.volume_form = form == "volume"
         self.table = walls.support_table(d)
+        self.psi_n, self.psi_t = walls.gradient_deficit_tables(d)
         self.t = 0.0
         self.step = 0
         self.dt_ref = 0.0
@@ -170,6 +171,10 @@ class Simulation:
         self.nu_t = f() if self.les else None
         layer = self.treatment in (boundaries.WALL_LAYER, boundaries.FREE_SLIP)
         self.div_t = f() if layer else None
+        # pressure part of the acceleration, for the wall's gradient correction
+        self.apx = f() if layer else None
+        self.apy = f() if layer else None
+        self.apz = f() if layer and d == 3 else None
         self.pairs = np.zeros(n, np.int64)
         self.tmpf = f()
         self.tmpi = np.zeros(n, np.int64)
@@ -243,7 +248,7 @@ class Simulation:
             integrators.INTEGRATORS[self.scene["numerics"]["integrator"]], self.c_max,
             float(self.scene["numerics"]["dt_factor"]), float(self.scene["numerics"]["density_band"]),
             self.dt_ref, self.t, t_stop, max_steps, initialise,
-            True if self.volume_form else None)
+            True if self.volume_form else None, self.apx, self.apy, self.apz, self.psi_n, self.psi_t)
         self.t = t
         self.step += steps
         return status, bad, steps

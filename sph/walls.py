@@ -27,6 +27,21 @@ et al. 2004 and Ferrand et al. 2013).  Only walls whose foot point lies
 inside the primitive (not at an end or edge) contribute, so collinear
 joints are not counted twice; corners are approximated by the sum of their
 two faces.
+
+Gradient deficit.  The mirror state above restores a constant pressure; a
+pressure *gradient* near a wall is still seen only through the fluid side
+of the kernel.  For a flat wall at distance d the truncated sums deliver
+(1 - psi_n(d)) of the normal and (1 - psi_t(d)) of the tangential gradient,
+
+    psi_n(d) = integral beyond the wall of (-w'(s)/s) dx_n^2 dV,
+    psi_t(d) = integral beyond the wall of (-w'(s)/s) dx_t^2 dV
+
+(both 1/2 at d = 0, 0 at d >= 2h; ``gradient_deficit_tables``).  Without
+this, the first row of water along a vertical wall feels only ~75 % of the
+hydrostatic gradient at h = 1.3 r0 and sinks: a tank at rest circulates at
+~0.1 sqrt(g H).  ``boundaries.wall_forces`` divides the pressure
+acceleration's components by these factors near walls, which makes the
+pressure gradient exact for linear pressure fields next to a flat wall.
 """
 from __future__ import annotations
 
@@ -59,6 +74,32 @@ def support_table(dim: int) -> np.ndarray:
     return table
 
 
+@functools.lru_cache(maxsize=None)
+def gradient_deficit_tables(dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """(psi_n, psi_t) for delta = d/h on [0, 2] (TABLE_POINTS values); dimensionless."""
+    deltas = np.linspace(0.0, kernel.SUPPORT, TABLE_POINTS)
+    sig = kernel.sigma(dim)
+    depth = np.linspace(0.0, kernel.SUPPORT, 801)           # distance from the particle along -n
+    if dim == 2:
+        t = np.linspace(-kernel.SUPPORT, kernel.SUPPORT, 1601)
+        X, T = np.meshgrid(depth, t, indexing="ij")
+        weight = np.ones_like(X)
+        tang2 = T**2
+    else:
+        t = np.linspace(0.0, kernel.SUPPORT, 801)              # radius about the normal axis
+        X, T = np.meshgrid(depth, t, indexing="ij")
+        weight = 2.0 * np.pi * T
+        tang2 = 0.5 * T**2                                     # one tangential component, averaged over the angle
+    S = np.sqrt(X**2 + T**2)
+    dw = np.array([kernel.shape_derivative(s) for s in S.ravel()]).reshape(S.shape)
+    g = np.where(S > 0, -sig * dw / np.where(S > 0, S, 1.0), 0.0) * weight
+    inner_n = np.trapezoid(g * X**2, t, axis=1)
+    inner_t = np.trapezoid(g * tang2, t, axis=1)
+    psi_n = np.array([np.trapezoid(np.where(depth >= d, inner_n, 0.0), depth) for d in deltas])
+    psi_t = np.array([np.trapezoid(np.where(depth >= d, inner_t, 0.0), depth) for d in deltas])
+    return psi_n, psi_t
+
+
 def pack(walls: list[dict], dim: int):
     """Scene wall entries -> (segments (n,4), planes (n,6), boxes (n,6)) arrays."""
     segs, planes, boxes = [], [], []
@@ -88,15 +129,20 @@ def pack(walls: list[dict], dim: int):
 
 
 @jit
-def _phi(d, h, table):
-    """phi(d) = phi_hat(d/h)/h by linear interpolation in the table."""
-    q = d / h
+def lookup(q, table):
+    """Linear interpolation of a table on q in [0, 2]; 0 outside."""
     if q >= kernel.SUPPORT or q < 0.0:
         return 0.0
     s = q / kernel.SUPPORT * (table.shape[0] - 1)
     k = int(s)
     f = s - k
-    return ((1.0 - f) * table[k] + f * table[k + 1]) / h
+    return (1.0 - f) * table[k] + f * table[k + 1]
+
+
+@jit
+def _phi(d, h, table):
+    """phi(d) = phi_hat(d/h)/h."""
+    return lookup(d / h, table) / h
 
 
 @jit_parallel
