@@ -27,7 +27,7 @@ benchmarks:
       spacings: [0.002, 0.00125, 0.0008]
     foam:
       case: laminar_channel
-      # the twin's own defaults are a different fluid (nu = 1e-4); match the SPH scene:
+      # the twin's defaults are this fluid; set here too so the profile says what it runs:
       # gx = g sin(15 deg), gy = -g cos(15 deg)
       set: {H: 0.02, nu: 5.0e-3, gx: 2.539, gy: -9.476, nx: 4, endTime: 0.4, writeInterval: 0.02}
       resolutions:

@@ -100,8 +100,33 @@ def test_laminar_channel_accelerates_down_the_slope_and_p_is_hydrostatic(runs):
     assert np.all(u > 0) and np.all(np.diff(u) > 0)  # no slip at the bed, slip surface on top
     # hydrostatic away from the two cells at each boundary, where the explicit
     # body force and fixedFluxPressure leave a small discretisation error
+    record, _ = runs("laminar_channel")
+    rho, gy = record["parameters"]["rho"], record["parameters"]["gy"]
     p, y = ds["p"].isel(time=-1, x=0).values, ds["y"].values
-    np.testing.assert_allclose((p[2] - p[-3]) / (y[-3] - y[2]), 1000 * 9.81, rtol=0.01)
+    np.testing.assert_allclose((p[2] - p[-3]) / (y[-3] - y[2]), -rho * gy, rtol=0.01)
+
+
+@requires_openfoam
+def test_laminar_channel_reaches_the_analytic_profile_on_a_fine_mesh(tmp_path):
+    """The SPH scene's fluid (the case defaults: H = 0.02 m, nu = 5e-3 m2/s,
+    15 degree slope) at ny = 20, where nu dt / dy^2 was 50 with the old fixed
+    dt = 0.01 s and the PISO pressure overshoot grew u to 0.5 m/s (0.10 m/s
+    analytic). The spin-up e-folds in 4 H^2 / (pi^2 nu) = 0.03 s, so 0.2 s is
+    steady to 1e-3. About a second on two cores."""
+    record = run_case("laminar_channel", tmp_path / "run", {"ny": 20, "endTime": 0.2, "writeInterval": 0.2})
+    par = record["parameters"]
+    assert (par["H"], par["nu"]) == (0.02, 5e-3)
+    np.testing.assert_allclose(np.degrees(np.arctan2(par["gx"], -par["gy"])), 15, atol=0.01)
+    H, ny = par["H"], par["ny"]
+    ds = sample_case(tmp_path / "run", {"x": [0, 2 * H, 4], "y": [0, H, ny]}, times="latest",
+                     interpolation="cell")  # the cell centres
+    y = ds["y"].values
+    u_exact = par["gx"] / par["nu"] * (H * y - y**2 / 2)
+    u = ds["u"].isel(time=-1).values  # (x, y)
+    error = np.linalg.norm(u - u_exact, axis=1) / np.linalg.norm(u_exact)
+    assert np.all(error < 0.01), error
+    assert np.abs(u - u_exact).max() < 0.02 * u_exact.max()
+    assert np.abs(ds["v"]).max() < 0.01 * u_exact.max()
 
 
 @requires_openfoam
