@@ -21,6 +21,7 @@ from validation.foam import (
     run_case,
     sample_case,
     surge_front,
+    water_volume,
     write_netcdf,
 )
 
@@ -49,11 +50,11 @@ EXPECTED = {
     "laminar_channel": {"u", "v", "p"},
     "turbulent_channel": {"u", "v", "w", "p", "u_mean", "v_mean", "w_mean",
                           "u_rms", "v_rms", "w_rms", "uv_mean"},
-    "dam_break": {"u", "v", "p", "alpha_water"},
-    "dam_break_obstacle": {"u", "v", "p", "alpha_water"},
-    "stepped_spillway": {"u", "v", "p", "alpha_water"},
+    "dam_break": {"u", "v", "p", "alpha_water", "water_volume"},
+    "dam_break_obstacle": {"u", "v", "p", "alpha_water", "water_volume"},
+    "stepped_spillway": {"u", "v", "p", "alpha_water", "water_volume"},
 }
-UNITS = {"u": "m s-1", "v": "m s-1", "w": "m s-1", "p": "Pa", "alpha_water": "1",
+UNITS = {"u": "m s-1", "v": "m s-1", "w": "m s-1", "p": "Pa", "alpha_water": "1", "water_volume": "m2",
          "u_mean": "m s-1", "u_rms": "m s-1", "uv_mean": "m2 s-2"}
 
 
@@ -83,8 +84,11 @@ def test_case_runs_and_reads_onto_the_grid(runs, case):
     axes = [a for a in ("x", "y", "z") if a in GRIDS[case]]
     shape = (len(record["times"]),) + tuple(GRIDS[case][a][2] for a in axes)
     for name, var in ds.data_vars.items():
-        assert var.dims == ("time", *axes)
-        assert var.shape == shape
+        if name == "water_volume":  # the case's own integral: over time only
+            assert var.dims == ("time",) and var.shape == shape[:1]
+        else:
+            assert var.dims == ("time", *axes)
+            assert var.shape == shape
         assert var.attrs["long_name"]
         assert var.attrs["units"] == UNITS.get(name, var.attrs["units"])
     for a in axes:
@@ -146,6 +150,29 @@ def test_dam_break_front_advances_and_column_falls(runs):
     assert front[0] == pytest.approx(0.146, abs=0.015)
     assert height[0] == pytest.approx(0.292, abs=0.015)
     assert np.all(np.diff(front) > 0) and np.all(np.diff(height) < 0)
+
+
+@requires_openfoam
+def test_dam_break_water_volume_is_the_column_and_is_conserved(runs):
+    """water_volume is OpenFOAM's sum of alpha.water * V, per unit span (2D):
+    at t = 0 exactly the setFields column, 0.146 m x 0.292 m, and conserved by
+    MULES to the 8 digits alpha is written with, where alpha on the grid drifts."""
+    _, ds = runs("dam_break")
+    volume = water_volume(ds.attrs["case_dir"])
+    assert volume.dims == ("time",) and volume.attrs["units"] == "m2"
+    np.testing.assert_allclose(volume["time"], ds["time"])
+    np.testing.assert_allclose(volume, ds["water_volume"], rtol=1e-12)
+    assert float(volume[0]) == pytest.approx(0.146 * 0.292, rel=1e-9)
+    assert float(np.abs(volume - volume[0]).max() / volume[0]) < 1e-6
+    latest = water_volume(ds.attrs["case_dir"], times="latest")
+    assert latest.sizes["time"] == 1 and float(latest[0]) == pytest.approx(float(volume[-1]), rel=1e-12)
+
+
+@requires_openfoam
+def test_water_volume_of_a_single_phase_case_says_why_not(runs):
+    _, ds = runs("laminar_channel")
+    with pytest.raises(ValueError, match="not an interFoam run"):
+        water_volume(ds.attrs["case_dir"])
 
 
 @requires_openfoam
@@ -235,3 +262,20 @@ def test_parallel_run_decomposes_and_reconstructs(tmp_path):
     np.testing.assert_allclose(record["times"], [0, 0.05, 0.1])
     ds = sample_case(tmp_path / "run", GRIDS["dam_break"], times="latest")
     assert ds["alpha_water"].shape == (1, 20, 20) and not np.isnan(ds["alpha_water"]).any()
+
+
+def test_foam_mass_series_uses_the_case_volume_not_the_grid():
+    """compare.foam_series takes the water mass from water_volume when the
+    reader gave it; a coarse grid over a smeared interface would drift."""
+    from validation.compare import foam_series
+
+    x = y = (np.arange(4) + 0.5) * 0.25
+    t = np.array([0.0, 0.5])
+    alpha = np.zeros((2, 4, 4))
+    alpha[0, :2, :2], alpha[1, :3, :1] = 1.0, 0.9  # grid integral: 0.25 then 0.169
+    volume = xr.DataArray([0.25, 0.25], dims=("time",), coords={"time": t})
+    ds = xr.Dataset({"alpha_water": (("time", "x", "y"), alpha)}, coords={"time": t, "x": x, "y": y})
+    on_grid = foam_series(ds, {"rho0": 1000.0})["water_mass"].values
+    np.testing.assert_allclose(on_grid, [250.0, 168.75])
+    own = foam_series(ds.assign(water_volume=volume), {"rho0": 1000.0})["water_mass"].values
+    np.testing.assert_allclose(own, [250.0, 250.0])

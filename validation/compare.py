@@ -96,16 +96,20 @@ def foam_statistics(fields: xr.Dataset, start: float) -> xr.Dataset:
 
 
 def foam_series(fields: xr.Dataset, params: dict) -> xr.Dataset:
-    """Surge front, column height and water volume from the VOF alpha on the grid."""
+    """Surge front and column height from the VOF alpha on the grid; water mass
+    from the case's own water volume (sum of alpha.water * V over the cells,
+    ``validation.foam.water_volume``) where the reader gave it, else from
+    alpha integrated on the grid (which adds the interface's sampling error)."""
     if "alpha_water" not in fields or "time" not in fields.dims:
         return xr.Dataset()
     alpha = fields["alpha_water"]
     if "z" in alpha.dims:
         alpha = alpha.mean("z")
+    volume = fields["water_volume"] if "water_volume" in fields else S.water_volume(alpha)
     return xr.Dataset({
         "front_x": S.front_position(alpha),
         "column_height": S.column_height(alpha),
-        "water_mass": S.water_volume(alpha) * float(params.get("rho0", 1000.0)),
+        "water_mass": volume * float(params.get("rho0", 1000.0)),
     })
 
 

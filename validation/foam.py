@@ -2,11 +2,12 @@
 
 Python::
 
-    from validation.foam import run_case, sample_case, write_netcdf, surge_front, column_height
+    from validation.foam import run_case, sample_case, write_netcdf, surge_front, column_height, water_volume
     record = run_case("dam_break", "results/foam/dam_break", {"nx": 160, "ny": 160})
     ds = sample_case("results/foam/dam_break", {"x": [0, 0.584, 146], "y": [0, 0.584, 146]})
     write_netcdf(ds, "results/foam/dam_break.nc")
     x_front = surge_front(ds)
+    volume = water_volume("results/foam/dam_break")   # sum of alpha.water * V, over time
 
 Command line (for the workflow)::
 
@@ -28,6 +29,7 @@ from validation.foam_read import (
     column_height,
     sample_case,
     surge_front,
+    water_volume,
     write_netcdf,
 )
 from validation.foam_run import (
@@ -50,6 +52,7 @@ __all__ = [
     "run_case",
     "sample_case",
     "surge_front",
+    "water_volume",
     "write_netcdf",
     "write_parameters",
 ]

@@ -16,6 +16,7 @@ variable       what                                        cases
 u, v, (w)      velocity components                         all
 p              pressure in Pa (interFoam: includes rho g h) all
 alpha_water    water volume fraction                       interFoam cases
+water_volume   sum of alpha.water times cell volume, (time) interFoam cases
 u_mean ...     time means of u, v, w (UMean)               turbulent_channel
 u_rms ...      sqrt of the diagonal of UPrime2Mean          turbulent_channel
 uv_mean        mean of u'v' (UPrime2Mean xy)               turbulent_channel
@@ -26,6 +27,12 @@ in the middle of the slab and ``w`` is left out.
 
 The derived series :func:`surge_front` and :func:`column_height` work on any
 Dataset with ``alpha_water`` on the grid, SPH or OpenFOAM.
+
+:func:`water_volume` is the case's own water volume, not the grid's: OpenFOAM
+integrates alpha.water over the cells (a ``volFieldValue`` function object,
+``operation volIntegrate``), so it measures the solver's conservation, with
+no sampling error from the smeared interface.  ``sample_case`` adds it to the
+Dataset of an interFoam case as ``water_volume`` over ``time``.
 """
 from __future__ import annotations
 
@@ -104,6 +111,31 @@ functions
 """
 
 
+def _post_process(case_dir: Path, name: str, text: str, fields: list[str], time_names: list[str]) -> Path:
+    """Run the function objects of dictionary ``text`` (written to ``system/<name>``)
+    with ``postProcess`` over ``time_names``; return ``postProcessing/<name>``."""
+    (case_dir / "system" / name).write_text(text)
+    out_dir = case_dir / "postProcessing" / name
+    shutil.rmtree(out_dir, ignore_errors=True)
+    log = case_dir / f"log.{name}"
+    with open(log, "w") as f:
+        proc = subprocess.run(
+            [
+                "postProcess",
+                "-case", str(case_dir),
+                "-dict", f"system/{name}",
+                "-fields", f"({' '.join(fields)})",
+                "-time", ",".join(time_names),
+            ],
+            env=foam_environment(),
+            stdout=f,
+            stderr=subprocess.STDOUT,
+        )
+    if proc.returncode != 0 or "FOAM FATAL" in log.read_text(errors="replace"):
+        raise FoamRunError("postProcess", log, f"the function object {name} failed")
+    return out_dir
+
+
 def _mesh_z_middle(case_dir: Path) -> float:
     points = np.asarray(FoamFile(case_dir / "constant" / "polyMesh" / "points")[None], dtype=float)
     return 0.5 * (points[:, 2].min() + points[:, 2].max())
@@ -172,25 +204,8 @@ def sample_case(
         wanted += (["w_rms"] if three_d else []) + ["uv_mean"]
     fields = sorted({_VARIABLES[name][0] for name in wanted})
 
-    (case_dir / "system" / FUNCTION_NAME).write_text(_sample_dict(fields, points, interpolation))
-    out_dir = case_dir / "postProcessing" / FUNCTION_NAME
-    shutil.rmtree(out_dir, ignore_errors=True)
-    log = case_dir / f"log.{FUNCTION_NAME}"
-    with open(log, "w") as f:
-        proc = subprocess.run(
-            [
-                "postProcess",
-                "-case", str(case_dir),
-                "-dict", f"system/{FUNCTION_NAME}",
-                "-fields", f"({' '.join(fields)})",
-                "-time", ",".join(time_names),
-            ],
-            env=foam_environment(),
-            stdout=f,
-            stderr=subprocess.STDOUT,
-        )
-    if proc.returncode != 0 or "FOAM FATAL" in log.read_text(errors="replace"):
-        raise FoamRunError("postProcess", log, "sampling the grid failed")
+    out_dir = _post_process(case_dir, FUNCTION_NAME, _sample_dict(fields, points, interpolation),
+                            fields, time_names)
 
     shape = tuple(len(c) for c in coords.values())
     axes = list(coords)
@@ -232,6 +247,7 @@ def sample_case(
         attrs={
             "source": "OpenFOAM",
             "case": run.get("case", case_dir.name),
+            "case_dir": str(case_dir),
             "solver": solver,
             "interpolation": interpolation,
             "grid": json.dumps(grid),
@@ -240,7 +256,89 @@ def sample_case(
     )
     if solver != "interFoam":
         ds["p"].attrs["long_name"] = "pressure (rho times the solver's kinematic p)"
+    else:
+        ds["water_volume"] = water_volume(case_dir, times=[float(t) for t in time_names])
     return ds
+
+
+VOLUME_NAME = "waterVolume"
+_VOLUME_DICT = f"""FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       dictionary;
+    object      {VOLUME_NAME};
+}}
+// Written by validation.foam_read.water_volume: the integral of alpha.water over the cells.
+functions
+{{
+    {VOLUME_NAME}
+    {{
+        type            volFieldValue;
+        libs            (fieldFunctionObjects);
+        fields          (alpha.water);
+        operation       volIntegrate;
+        regionType      all;
+        writeFields     false;
+        log             false;
+        writePrecision  15;
+    }}
+}}
+"""
+
+
+def _empty_span(case_dir: Path) -> float | None:
+    """The z thickness of a 2D mesh (one with an ``empty`` patch), else None."""
+    patches = FoamFile(case_dir / "constant" / "polyMesh" / "boundary")[None]
+    if not any(entry.get("type") == "empty" for _, entry in patches):
+        return None
+    z = np.asarray(FoamFile(case_dir / "constant" / "polyMesh" / "points")[None], dtype=float)[:, 2]
+    return float(z.max() - z.min())
+
+
+def water_volume(case_dir: str | Path, times="all") -> xr.DataArray:
+    """The water volume of a finished interFoam run, sum of alpha.water * V over
+    the cells, at each written time: a DataArray over ``time`` (seconds).
+
+    OpenFOAM computes it (``postProcess`` with a ``volFieldValue`` function
+    object, ``operation volIntegrate``), from the fields as written (8
+    significant digits in these cases).  For a 2D case (an ``empty`` patch,
+    one cell across z) it is per unit span, in m2, like the SPH side's water
+    mass per unit span; a 3D case gives m3.  ``times`` is as in
+    :func:`sample_case`.  The drift of this series is the solver's own mass
+    conservation (VOF with MULES), free of the grid's sampling error.
+    """
+    check_openfoam()
+    case_dir = Path(case_dir).resolve()
+    case = FoamCase(case_dir)
+    time_names = _select_times(case, times)
+    if not time_names:
+        raise ValueError(f"{case_dir} has no written times")
+    if not all((case_dir / t / "alpha.water").is_file() for t in time_names):
+        raise ValueError(f"{case_dir} has no alpha.water at every time: not an interFoam run")
+    out_dir = _post_process(case_dir, VOLUME_NAME, _VOLUME_DICT, ["alpha.water"], time_names)
+    table = np.concatenate([np.loadtxt(path, comments="#", ndmin=2)
+                            for path in sorted(out_dir.glob("*/volFieldValue*.dat"))] or [np.empty((0, 2))])
+    times_s = np.array([float(t) for t in time_names])
+    row = [np.flatnonzero(np.isclose(table[:, 0], t, rtol=1e-7, atol=1e-12)) for t in times_s]
+    missing = [t for t, r in zip(time_names, row) if len(r) == 0]
+    if missing:
+        raise FoamRunError("postProcess", case_dir / f"log.{VOLUME_NAME}", f"no water volume at t = {missing}")
+    volume = np.array([table[r[-1], 1] for r in row])
+    span = _empty_span(case_dir)
+    if span is not None:
+        volume = volume / span
+    return xr.DataArray(
+        volume,
+        dims=("time",),
+        coords={"time": ("time", times_s, {"units": "s", "long_name": "time"})},
+        name="water_volume",
+        attrs={
+            "units": "m3" if span is None else "m2",
+            "long_name": "water volume, sum of alpha.water times cell volume"
+            + ("" if span is None else " per unit span (2D case)"),
+        },
+    )
 
 
 def _field_names(time_dir: Path) -> set[str]:

@@ -12,6 +12,7 @@ BENCHMARKS = config["benchmarks"]
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
 COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/surface.py"]
 REPORT_CODE = ["validation/report.py"]
+FOAM_SAMPLE_CODE = ["validation/foam_read.py"]
 
 
 def sph_command():

@@ -23,6 +23,7 @@ rule foam_run:
 rule foam_sample:
     input:
         case=rules.foam_run.output.case,
+        code=FOAM_SAMPLE_CODE,
     output:
         fields=f"{RESULTS}/{{benchmark}}/foam/{{res}}/fields.nc",
     log:
