@@ -55,26 +55,27 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
             wi = w[i]
             n2 = nzw[i]
         if treatment == WALL_LAYER or treatment == FREE_SLIP:
-            f = 2.0 * p[i] / rho[i]
-            px = apx[i] + f * sx[i]
-            py = apy[i] + f * sy[i]
-            pz = 0.0
-            if w is not None:
-                pz = apz[i] + f * sz[i]
-            q = rn[i] / h
-            if q < 2.0:
-                pn = px * nxw[i] + py * nyw[i] + pz * n2
-                cn = 1.0 / (1.0 - walls.lookup(q, psi_n)) - 1.0
-                ct = 1.0 / (1.0 - walls.lookup(q, psi_t)) - 1.0
-                # corrected = p_t/(1-psi_t) + p_n/(1-psi_n): add the excess over p
-                px += ct * (px - pn * nxw[i]) + cn * pn * nxw[i]
-                py += ct * (py - pn * nyw[i]) + cn * pn * nyw[i]
+            if apx is not None:  # always given with these treatments; None types the others
+                f = 2.0 * p[i] / rho[i]
+                px = apx[i] + f * sx[i]
+                py = apy[i] + f * sy[i]
+                pz = 0.0
                 if w is not None:
-                    pz += ct * (pz - pn * n2) + cn * pn * n2
-            ax[i] += px - apx[i]
-            ay[i] += py - apy[i]
-            if w is not None:
-                az[i] += pz - apz[i]
+                    pz = apz[i] + f * sz[i]
+                q = rn[i] / h
+                if q < 2.0:
+                    pn = px * nxw[i] + py * nyw[i] + pz * n2
+                    cn = 1.0 / (1.0 - walls.lookup(q, psi_n)) - 1.0
+                    ct = 1.0 / (1.0 - walls.lookup(q, psi_t)) - 1.0
+                    # corrected = p_t/(1-psi_t) + p_n/(1-psi_n): add the excess over p
+                    px += ct * (px - pn * nxw[i]) + cn * pn * nxw[i]
+                    py += ct * (py - pn * nyw[i]) + cn * pn * nyw[i]
+                    if w is not None:
+                        pz += ct * (pz - pn * n2) + cn * pn * n2
+                ax[i] += px - apx[i]
+                ay[i] += py - apy[i]
+                if w is not None:
+                    az[i] += pz - apz[i]
             if treatment == WALL_LAYER and rn[i] < hb:
                 vn = ui * nxw[i] + vi * nyw[i] + wi * n2
                 tx = ui - vn * nxw[i]

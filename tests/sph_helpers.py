@@ -1,0 +1,43 @@
+"""Small builders shared by the solver tests: lattices and neighbour structures."""
+import numpy as np
+
+from sph import kernel, neighbours
+
+
+def lattice(dim, n, r0=1.0, jitter=0.0, seed=0):
+    """A cell-centred lattice of n^dim points with spacing r0, optionally jittered."""
+    axes = [(np.arange(n) + 0.5) * r0] * dim
+    pts = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+    if jitter:
+        pts += jitter * r0 * np.random.default_rng(seed).uniform(-1, 1, pts.shape)
+    return pts
+
+
+class Pairs:
+    """Sorted positions and the link-cell structures a pass needs."""
+
+    def __init__(self, pts, lo, hi, periodic, h, k=neighbours.DEFAULT_CELL_DIVISIONS):
+        self.dim = pts.shape[1]
+        self.grid = g = neighbours.CellGrid(lo, hi, periodic, h, k)
+        x = np.ascontiguousarray(pts[:, 0])
+        y = np.ascontiguousarray(pts[:, 1])
+        z = np.ascontiguousarray(pts[:, 2]) if self.dim == 3 else None
+        order, start = neighbours.bin_and_sort(x, y, z, g.lo, g.width, g.n)
+        self.order = order
+        self.x, self.y = x[order].copy(), y[order].copy()
+        self.z = z[order].copy() if z is not None else None
+        self.cell = neighbours.sorted_cells(start)
+        self.first, self.rlo, self.rhi, self.shift = neighbours.cell_ranges(start, g.n, g.periodic, g.length,
+                                                                            self.dim, g.k)
+        self.h = h
+        self.sigma = kernel.sigma(self.dim)
+
+    @property
+    def n(self):
+        return self.x.size
+
+    def structures(self):
+        return self.cell, self.first, self.rlo, self.rhi, self.shift
+
+    def positions(self):
+        return self.x, self.y, self.z

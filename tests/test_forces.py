@@ -1,0 +1,162 @@
+"""The neighbour passes: velocity gradient (16), viscous operator (7), conservation.
+
+Each test builds a scene, sets a velocity field and takes one step through
+the public ``Simulation`` API, then reads the rates of that step: the
+accelerations (``sim.ax``...), the Smagorinsky viscosity (``sim.nu_t``) and
+the density change.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from sph import kernel, scene, simulation, viscosity
+
+
+def block(dim, n, r0=0.01, periodic=False, **physics):
+    L = n * r0
+    periodic = list(periodic) if isinstance(periodic, (list, tuple)) else [periodic] * dim
+    raw = {
+        "name": "block", "dimension": dim,
+        "domain": {"lo": [0.0] * dim, "hi": [L] * dim, "periodic": periodic},
+        "particles": {"spacing": r0, "h_over_spacing": 1.3},
+        "phases": {"water": {"rho0": 1000.0, "mu": 1.0, "c0": 10.0}},
+        "fluid": [{"phase": "water", "lo": [0.0] * dim, "hi": [L] * dim}],
+        "gravity": {"magnitude": 0.0},
+        "physics": physics,
+        "time": {"end": 1.0, "output_interval": 1.0},
+    }
+    return simulation.Simulation(scene.resolve(raw))
+
+
+def positions(sim):
+    return np.stack([c for c in (sim.x, sim.y, sim.z) if c is not None], axis=1)
+
+
+def velocities(sim):
+    return [c for c in (sim.u, sim.v, sim.w) if c is not None]
+
+
+def one_step(sim, field, margin_h=2.0):
+    """Set v = field(r), take one step; returns (interior mask, rho before, by particle id).
+
+    Interior: farther than margin_h * h + r0/2 from every non-periodic side."""
+    for comp, values in zip(velocities(sim), field(positions(sim)).T):
+        comp[:] = values
+    rho0 = sim.rho.copy()
+    status, _, steps = sim.advance(1.0, 1)
+    assert steps == 1
+    n = round(sim.grid.length[0] / sim.r0)
+    margin = (margin_h * sim.h + 0.5 * sim.r0) / sim.r0
+    pos = positions(sim) / sim.r0
+    closed = ~sim.grid.periodic[: sim.dim]
+    inside = np.all(((pos > margin) & (pos < n - margin)) | ~closed, axis=1)
+    return inside, rho0[sim.pid]
+
+
+def lattice_first_moment(dim, h_over_r0):
+    """M = sum_b V_b (r_b - r_a) (x) grad_a W_ab on the unit lattice: I up to the lattice error."""
+    rb = viscosity.lattice_offsets(dim, h_over_r0)
+    F = np.array([kernel.gradient_factor(np.linalg.norm(r), h_over_r0, kernel.sigma(dim), dim) for r in rb])
+    return np.einsum("bi,bj->ij", rb, -F[:, None] * rb)
+
+
+def strain_norm(G):
+    S = 0.5 * (G + G.T)
+    return math.sqrt(2.0 * np.sum(S * S))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_velocity_gradient_of_a_linear_field_is_exact_in_the_interior(dim):
+    """(16) returns A M for v = A r, where M, the lattice's discrete first moment, is the
+    identity up to 1.1 % (2D) / 0.7 % (3D) at h = 1.3 r0: exact up to that lattice error.
+    Read through (15) with C_S = 1: nu_t = h^2 |S(A M)|."""
+    M = lattice_first_moment(dim, 1.3)
+    assert np.allclose(M, np.eye(dim) * M[0, 0]) and abs(M[0, 0] - 1) < 0.015
+    rng = np.random.default_rng(1)
+    for A in (rng.standard_normal((dim, dim)), np.triu(np.ones((dim, dim)), 1)):
+        sim = block(dim, 14 if dim == 2 else 9, les={"model": "smagorinsky", "C_S": 1.0})
+        inside, _ = one_step(sim, lambda r: r @ A.T)
+        assert inside.sum() > 10
+        expected = strain_norm(A @ M) * sim.h**2
+        assert np.allclose(sim.nu_t[inside], expected, rtol=1e-9)
+
+
+def test_rigid_rotation_has_no_strain():
+    """The sign convention of (16): a rotation gives S = 0, so nu_t = 0."""
+    sim = block(2, 14, les={"model": "smagorinsky", "C_S": 1.0})
+    inside, _ = one_step(sim, lambda r: np.stack([r[:, 1], -r[:, 0]], axis=1))
+    assert np.abs(sim.nu_t[inside]).max() < 1e-9 * sim.h**2
+
+
+def test_continuity_of_a_linear_field():
+    """(9): drho/dt = -rho tr(A M) for v = A r in the interior."""
+    A = np.array([[0.3, 0.2], [-0.1, 0.5]])
+    sim = block(2, 14)
+    rho_before = sim.rho.copy()
+    inside, rho0 = one_step(sim, lambda r: r @ A.T)
+    M = lattice_first_moment(2, 1.3)
+    rate = (sim.rho - rho0) / sim.dt_ref
+    assert np.allclose(rate[inside], -1000.0 * np.trace(A @ M), rtol=1e-9)
+
+
+def shear(r):
+    v = np.zeros_like(r)
+    v[:, 0] = r[:, 1] ** 2 * 100.0                 # u = 100 y^2: nu laplacian(v) = (200 nu, 0, 0)
+    return v
+
+
+@pytest.mark.parametrize("dim, raw_ratio", [(2, 0.962), (3, 0.954)])
+def test_viscous_operator_on_a_quadratic_field(dim, raw_ratio):
+    """With the continuum C_mu the lattice sums give ~96 % (2D) / 95 % (3D) of nu lap v at
+    h = 1.3 r0 (method.md); with the lattice correction exactly nu lap v (to 1e-9)."""
+    nu = 1.0 / 1000.0
+    # periodic along x (and z); the closed y sides move the pressure of the rows
+    # next to them, so the interior keeps 4h away from them
+    periodic = [True, False, True][:dim]
+    for correction, ratio, tol in ((False, raw_ratio, 1e-3), (True, 1.0, 1e-9)):
+        sim = block(dim, 16, periodic=periodic, lattice_correction=correction)
+        inside, _ = one_step(sim, shear, margin_h=4.0)
+        assert inside.sum() >= 16
+        ax = sim.ax[inside]
+        assert np.allclose(ax / (200.0 * nu), ratio, rtol=tol)
+        assert np.abs(sim.ay[inside]).max() < 1e-9 * abs(ax).max()
+
+
+def continuum_ratio(dim, eps=viscosity.REGULARISER):
+    """What the continuum operator delivers with the 0.01 h^2 regulariser of (7)."""
+    q = np.linspace(1e-6, 2.0, 200001)
+    dw = np.array([kernel.shape_derivative(s) for s in q])
+    weight = dw * q ** (dim + 1)
+    return np.trapezoid(weight * q / np.sqrt(q * q + eps), q) / np.trapezoid(weight, q)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_continuum_constant_is_the_limit_of_the_lattice_sums(dim):
+    """C_mu = 2d(d+2)/((d+1)<q>): on a fine lattice (h = 5 r0) the discrete operator tends to the
+    continuum one, which differs from nu lap v only by the regulariser (about 0.5 %)."""
+    target = continuum_ratio(dim)
+    assert 0.99 < target < 1.0
+    assert viscosity.lattice_ratio(dim, 5.0) == pytest.approx(target, abs=1.5e-3)
+    assert abs(viscosity.lattice_ratio(dim, 5.0) - target) < abs(viscosity.lattice_ratio(dim, 1.3) - target)
+
+
+def test_continuum_constants():
+    assert viscosity.continuum_constant(2) == pytest.approx(112 / 15)
+    assert viscosity.continuum_constant(3) == pytest.approx(525 / 62)
+
+
+def test_total_momentum_is_conserved_without_walls_and_gravity():
+    sim = block(2, 30, periodic=True, les={"model": "smagorinsky", "C_S": 0.02},
+                artificial_viscosity={"alpha": 0.1})
+    rng = np.random.default_rng(2)
+    sim.u[:] = 0.3 * rng.standard_normal(sim.n)
+    sim.v[:] = 0.3 * rng.standard_normal(sim.n)
+    sim.rho[:] *= 1 + 0.005 * rng.standard_normal(sim.n)
+    before = np.array([np.sum(sim.mass * sim.u), np.sum(sim.mass * sim.v)])
+    scale = np.sum(sim.mass * np.hypot(sim.u, sim.v))
+    status, _, steps = sim.advance(1.0, 50)
+    assert steps == 50
+    after = np.array([np.sum(sim.mass * sim.u), np.sum(sim.mass * sim.v)])
+    assert np.abs(after - before).max() < 1e-12 * scale
+    assert np.abs(sim.u).max() > 0.1  # the flow did move

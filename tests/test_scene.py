@@ -1,0 +1,93 @@
+"""Scenes: every kind of mistake gives one clear line and exit status 2."""
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from sph import cli, scene
+
+
+def good():
+    return yaml.safe_load((scene.builtin_dir() / "laminar_channel.yaml").read_text())
+
+
+def write(tmp_path, raw):
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return str(path)
+
+
+def mutate(path_keys, value):
+    raw = good()
+    node = raw
+    for k in path_keys[:-1]:
+        node = node[k]
+    if value is KeyError:
+        del node[path_keys[-1]]
+    else:
+        node[path_keys[-1]] = value
+    return raw
+
+
+CASES = [
+    # (mutation, words the message must contain)
+    ((["numerics"], {"integrater": "euler"}), ["numerics", "unknown key 'integrater'", "integrator"]),
+    ((["time", "end"], "soon"), ["time.end", "'soon'", "not of type 'number'"]),
+    ((["numerics"], {"dt_factor": 9.0}), ["numerics.dt_factor", "9.0", "maximum of 4"]),
+    ((["numerics"], {"integrator": "rk4"}), ["numerics.integrator", "'rk4'", "'euler'", "'symplectic'"]),
+    ((["particles", "h_over_spacing"], 1.0), ["particles.h_over_spacing", "1.0", "less than or equal to the minimum of 1"]),
+    ((["phases", "water", "c0"], -5.0), ["phases.water.c0", "-5.0"]),
+    ((["time"], KeyError), ["'time' is a required property"]),
+    ((["fluid", 0, "hi"], [0.05, 0.02]), ["fluid.0", "particles outside the domain"]),
+    ((["fluid", 0, "phase"], "oil"), ["fluid.0.phase", "'oil'", "water"]),
+    ((["domain", "lo"], [0.0, 0.0, 0.0]), ["domain.lo", "needs 2 entries"]),
+    ((["walls", "treatment"], "sticky"), ["walls.treatment", "'sticky'", "'wall_layer'"]),
+    ((["domain", "hi"], [0.002, 0.04]), ["periodic axis x", "shorter than the kernel support"]),
+]
+
+
+@pytest.mark.parametrize("mutation, words", CASES, ids=[w[0] for _, w in CASES])
+def test_bad_scene_names_key_value_and_allowed(tmp_path, capsys, mutation, words):
+    path = write(tmp_path, mutate(*mutation))
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["run", path, "--out", str(tmp_path / "run"), "--quiet"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    for word in words:
+        assert word in err, (word, err)
+
+
+def test_unknown_builtin_scene_lists_the_builtins(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["run", "no_such_scene", "--quiet"])
+    assert exit_info.value.code == 2
+    assert "laminar_channel" in capsys.readouterr().err
+
+
+def test_bad_override(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["run", "laminar_channel", "--set", "numerics.dt_factor", "--quiet"])
+    assert exit_info.value.code == 2
+    assert "key.path=value" in capsys.readouterr().err
+
+
+def test_overrides_parse_numbers_and_nested_keys():
+    s = scene.load("laminar_channel", ["particles.spacing=2e-3", "numerics.integrator=symplectic"])
+    assert s["particles"]["spacing"] == 0.002
+    assert s["numerics"]["integrator"] == "symplectic"
+
+
+def test_cli_exit_status_without_traceback(tmp_path):
+    path = write(tmp_path, mutate(["numerics"], {"dt_factor": 9.0}))
+    proc = subprocess.run([sys.executable, "-m", "sph.cli", "run", path, "--quiet"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("sph: error: ")
+
+
+def test_every_builtin_scene_loads():
+    for name in scene.builtin_names():
+        s = scene.load(name)
+        assert s["name"] == name

@@ -1,0 +1,128 @@
+"""The run loop: rest state, laminar channel, snapshots, blow-up, interrupt and resume."""
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from sph import cli, output, scene, simulation
+
+G = 9.81
+
+
+def tank(end=0.3):
+    """A 0.2 x 0.1 m pool of water at rest in a closed tank, 40 x 20 particles."""
+    return scene.resolve({
+        "name": "tank", "dimension": 2,
+        "domain": {"lo": [-0.01, -0.01], "hi": [0.21, 0.2]},
+        "particles": {"spacing": 0.005},
+        "phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 10.0}},
+        "fluid": [{"phase": "water", "lo": [0, 0], "hi": [0.2, 0.1], "hydrostatic_surface": 0.1}],
+        "walls": {"treatment": "wall_layer",
+                  "geometry": [{"type": "polyline", "points": [[0, 0.2], [0, 0], [0.2, 0], [0.2, 0.2]]}]},
+        "physics": {"les": {"model": "smagorinsky", "C_S": 0.01}},
+        "time": {"end": end, "output_interval": end},
+    })
+
+
+def test_tank_at_rest_stays_at_rest():
+    """Hydrostatic start, the paper's wall layer, water viscosity with LES: over 0.3 s
+    (about 2000 steps) the largest speed stays below 5 % of sqrt(g H)."""
+    sim = simulation.Simulation(tank())
+    mass = sim.mass.sum()
+    status, _, steps = sim.advance(0.3, 10**6)
+    assert status == 1 and steps > 1500
+    speed = np.hypot(sim.u, sim.v).max()
+    assert speed < 0.05 * math.sqrt(G * 0.1), speed
+    assert sim.signed.min() > 0                      # no particle inside a wall
+    assert sim.mass.sum() == mass and sim.n == 800   # none created or lost
+
+
+H, NU, SLOPE = 0.02, 5e-3, math.radians(15.0)
+
+
+def analytic(y):
+    return G * math.sin(SLOPE) / NU * (H * y - 0.5 * y * y)
+
+
+def test_coarse_laminar_channel_approaches_the_analytic_profile(tmp_path):
+    """r0 = H/10 (200 particles) to t = 0.3 s = 3.75 H^2/nu: relative L2 error below 2 %,
+    |v| below 1 % of u_max, pressure within 5 % of rho0 g cos(theta) H above y/H = 0.1."""
+    s = scene.load("laminar_channel", ["particles.spacing=0.002", "time.output_interval=0.1"])
+    record = simulation.run(s, tmp_path, progress=False)
+    assert record["status"] == "finished"
+    ds = output.read_snapshot(output.snapshots(tmp_path)[-1])
+    assert ds.attrs["time"] == pytest.approx(0.3)
+    y, u = ds.y.values, ds.u.values
+    ua = analytic(y)
+    assert np.sqrt(np.mean((u - ua) ** 2) / np.mean(ua**2)) < 0.02
+    assert np.abs(ds.v.values).max() < 0.01 * analytic(H)
+    upper = y > 0.1 * H
+    p_hydro = 1000.0 * G * math.cos(SLOPE) * (H - y[upper])
+    assert np.abs(ds.p.values[upper] - p_hydro).max() < 0.05 * 1000.0 * G * H
+
+
+def test_snapshot_contract(tmp_path):
+    s = scene.load("laminar_channel", ["particles.spacing=0.004", "time.end=0.004", "time.output_interval=0.002"])
+    record = simulation.run(s, tmp_path, progress=False)
+    files = output.snapshots(tmp_path)
+    assert [f.name for f in files] == ["snap_000000.nc", "snap_000001.nc", "snap_000002.nc"]
+    with xr.open_dataset(files[-1]) as ds:
+        assert set(ds.dims) == {"particle"}
+        for var in ("x", "y", "u", "v", "rho", "p", "mass", "phase"):
+            assert "units" in ds[var].attrs and "long_name" in ds[var].attrs
+        assert ds.x.attrs["units"] == "m" and ds.p.attrs["units"] == "Pa"
+        assert ds.attrs["time"] == pytest.approx(0.004)
+    saved = json.loads((tmp_path / "run.json").read_text())
+    assert saved["status"] == "finished" and saved["particles"] == record["particles"]
+    for key in ("scene", "steps", "wall_time_s", "pair_interactions_per_second"):
+        assert key in saved
+
+
+def interrupt_after(monkeypatch, calls):
+    original = simulation.Simulation.advance
+    count = {"n": 0}
+
+    def advance(self, t_stop, max_steps):
+        count["n"] += 1
+        if count["n"] > calls:
+            raise KeyboardInterrupt
+        return original(self, t_stop, min(max_steps, 7))
+    monkeypatch.setattr(simulation.Simulation, "advance", advance)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "symplectic"])
+def test_interrupt_then_resume_equals_an_uninterrupted_run(tmp_path, monkeypatch, integrator):
+    overrides = ["particles.spacing=0.004", "time.end=0.01", "time.output_interval=0.005",
+                 f"numerics.integrator={integrator}"]
+    s = scene.load("laminar_channel", overrides)
+    straight = simulation.run(s, tmp_path / "a", progress=False)
+    with monkeypatch.context() as m:
+        interrupt_after(m, 5)
+        broken = simulation.run(s, tmp_path / "b", progress=False)
+    assert broken["status"] == "interrupted"
+    last = output.read_snapshot(output.snapshots(tmp_path / "b")[-1])
+    assert last.attrs["kind"] == "interrupt"
+    resumed = simulation.run(s, tmp_path / "b", resume=True, progress=False)
+    assert resumed["status"] == "finished" and resumed["steps"] == straight["steps"]
+    a = output.read_snapshot(output.snapshots(tmp_path / "a")[-1])
+    b = output.read_snapshot(output.snapshots(tmp_path / "b")[-1])
+    for var in ("x", "y", "u", "v", "rho", "id"):
+        assert np.array_equal(a[var].values, b[var].values), var
+
+
+def test_blow_up_stops_with_a_message_and_keeps_the_last_good_snapshot(tmp_path, capsys):
+    """c0 = 0.3 m/s in a 0.1 m deep tank: far too soft, the density leaves its band."""
+    path = tmp_path / "soft.yaml"
+    raw = tank(end=0.5)
+    raw["phases"]["water"]["c0"] = 0.3
+    import yaml
+    path.write_text(yaml.safe_dump(raw))
+    code = cli.main(["run", str(path), "--out", str(tmp_path / "run"), "--quiet"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "blow-up at step" in err and "particle" in err and "rho_0" in err
+    assert (tmp_path / "run" / "snapshots" / "snap_000000.nc").exists()
+    assert (tmp_path / "run" / "failed_state.nc").exists()
+    assert json.loads((tmp_path / "run" / "run.json").read_text())["status"] == "blown_up"
