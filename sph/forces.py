@@ -26,15 +26,21 @@ counts once (``pairs[i]`` per particle).
 """
 import math
 
-from . import kernel, turbulence, viscosity
+from . import density_diffusion, kernel, turbulence, viscosity
 from .jit import jit_parallel, prange
 
 
 @jit_parallel
 def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
-                        C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs):
+                        C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs,
+                        phase, diffusion, phase_c0, phase_rho0_over_c02, gravity):
     """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
     and ``div_t`` is given.
+
+    ``diffusion``: None, or 2 delta h of the delta-SPH term (see
+    ``density_diffusion``), applied between particles of the same phase with
+    that phase's c0 and hydrostatic part rho_0/c0^2 (g . r_ab) (zeros in
+    ``phase_rho0_over_c02``: no hydrostatic correction).
 
     ``volume_form`` None: (9) as printed, sum_b m_b (v_a - v_b).grad_a W_ab.
     ``volume_form`` True: rho_a sum_b (m_b/rho_b) (v_a - v_b).grad_a W_ab
@@ -92,6 +98,14 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                     drhoi -= mF * vdotr * rhoi / rho[j]                    # (9), volume form
                 else:
                     drhoi -= mF * vdotr                                    # (9)
+                if diffusion is not None:
+                    k = phase[i]
+                    if phase[j] == k:
+                        gr = gravity[0] * dx + gravity[1] * dy
+                        if z is not None:
+                            gr += gravity[2] * dz
+                        drhoi += density_diffusion.diffusion_pair(diffusion * phase_c0[k], rhoi, rho[j], mF / rho[j],
+                                                                  phase_rho0_over_c02[k], gr)
                 if not gradient:
                     continue
                 F = mF / rho[j]                                            # (16)

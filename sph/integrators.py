@@ -45,7 +45,7 @@ import math
 
 import numpy as np
 
-from . import boundaries, eos, forces, neighbours, walls
+from . import boundaries, density_diffusion, eos, forces, neighbours, walls
 from .jit import jit
 
 EULER, SYMPLECTIC = 0, 1
@@ -90,7 +90,8 @@ def _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx,
 @jit
 def rates_density(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                   sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-                  treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form):
+                  treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form,
+                  diffusion, phase_c0, phase_rho0_over_c02, gravity):
     """Pass A.  Returns (cell, first, rlo, rhi, shift, inside)."""
     dim = 2 if z is None else 3
     if periodic[0]:
@@ -104,7 +105,8 @@ def rates_density(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_
     first, rlo, rhi, shift = neighbours.cell_ranges(start, n, periodic, length, dim, k_cells)
     inside = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
     forces.continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
-                               C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs)
+                               C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs,
+                               phase, diffusion, phase_c0, phase_rho0_over_c02, gravity)
     if segments.shape[0] + planes.shape[0] + boxes.shape[0] > 0:
         boundaries.wall_continuity(treatment, u, v, w, rho, sx, sy, sz, drho)
     return cell, first, rlo, rhi, shift, inside
@@ -197,6 +199,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             treatment, segments, planes, boxes, table, hb, r0, D_repulsive,
             h, sigma_d, C_mu, av_alpha, c_av, C_S, gravity,
             phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu,
+            diffusion, phase_c0, phase_rho0_over_c02, density_floor,
             integrator, c_max, dt_factor, density_band, dt_ref,
             t, t_stop, max_steps, initialise, volume_form, apx, apy, apz, psi_n, psi_t):
     """Take up to ``max_steps`` steps, landing exactly on ``t_stop``.
@@ -217,7 +220,8 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
         cell, first, rlo, rhi, shift, bad = rates_density(
             x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
             sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-            treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form)
+            treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form,
+                diffusion, phase_c0, phase_rho0_over_c02, gravity)
         rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                        sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                        treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
@@ -228,7 +232,8 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             cell, first, rlo, rhi, shift, bad = rates_density(
                 x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                 sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form)
+                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form,
+                diffusion, phase_c0, phase_rho0_over_c02, gravity)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             for i in range(x.shape[0]):  # nu_t may have changed: the viscous limit sees it
@@ -246,6 +251,8 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
         if integrator == EULER:
             for i in range(x.shape[0]):
                 rho[i] += dt * drho[i]
+            if density_floor is not None:
+                density_diffusion.apply_floor(rho, phase, phase_rho0)
             rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                            sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
@@ -262,11 +269,14 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             cell, first, rlo, rhi, shift, bad = rates_density(
                 x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                 sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
-                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form)
+                treatment, segments, planes, boxes, table, hb, h, sigma_d, C_S, volume_form,
+                diffusion, phase_c0, phase_rho0_over_c02, gravity)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             for i in range(x.shape[0]):
                 rho[i] += dt * drho[i]
+            if density_floor is not None:
+                density_diffusion.apply_floor(rho, phase, phase_rho0)
             _drift(x, y, z, u, v, w, 0.5 * dt)
             bad = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
             if bad >= 0:

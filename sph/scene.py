@@ -89,6 +89,12 @@ SCHEMA = _object(
                                                 _object({"alpha": {"type": "number", "exclusiveMinimum": 0,
                                                                    "maximum": 10}}, ["alpha"])]},
              "lattice_correction": {"type": "boolean"},
+             # stability options, see sph/density_diffusion.py
+             "density_diffusion": {"oneOf": [{"type": "null"},
+                                             _object({"delta": {"type": "number", "exclusiveMinimum": 0,
+                                                                "maximum": 1},
+                                                      "hydrostatic": {"type": "boolean"}}, ["delta"])]},
+             "density_floor": {"type": "boolean"},
              "continuity": {"enum": [None, "mass", "volume"]}},
         ),
         "numerics": _object(
@@ -110,7 +116,9 @@ DEFAULTS = {
     "walls": {"treatment": "wall_layer", "geometry": []},
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": True,
                 # None: the paper's mass form (9) for one phase, the volume form for two
-                "continuity": None},
+                "continuity": None,
+                # stability options (sph/density_diffusion.py), off as in the paper
+                "density_diffusion": None, "density_floor": False},
     "numerics": {"integrator": "euler", "dt_factor": 1.0, "density_band": 0.3, "cell_divisions": 2},
 }
 PHASE_DEFAULTS = {"gamma": 7.0}

@@ -102,6 +102,11 @@ class Simulation:
         self.c_max = float(self.phase_c0.max())
         form = phys["continuity"] or ("volume" if len(self.phases) > 1 else "mass")
         self.volume_form = form == "volume"
+        dd = phys["density_diffusion"]  # delta-SPH (see density_diffusion); None: off
+        self.diffusion = 2.0 * float(dd["delta"]) * self.h if dd else None
+        hydro = bool(dd and dd.get("hydrostatic", True))  # Fourtakas et al. (2019) by default
+        self.phase_rho0_over_c02 = self.phase_rho0 / self.phase_c0**2 * (1.0 if hydro else 0.0)
+        self.density_floor = True if phys["density_floor"] else None
         self.table = walls.support_table(d)
         self.psi_n, self.psi_t = walls.gradient_deficit_tables(d)
         self.t = 0.0
@@ -245,6 +250,7 @@ class Simulation:
             self.treatment, self.segments, self.planes, self.boxes, self.table, hb, self.r0, D_rep,
             self.h, kernel.sigma(self.dim), self.C_mu, self.av_alpha, self.c_max, self.C_S, self.gravity,
             self.phase_rho0, self.phase_B, self.phase_gamma, self.phase_mu, self.phase_nu,
+            self.diffusion, self.phase_c0, self.phase_rho0_over_c02, self.density_floor,
             integrators.INTEGRATORS[self.scene["numerics"]["integrator"]], self.c_max,
             float(self.scene["numerics"]["dt_factor"]), float(self.scene["numerics"]["density_band"]),
             self.dt_ref, self.t, t_stop, max_steps, initialise,
