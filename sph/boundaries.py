@@ -20,8 +20,11 @@ Wall treatments, chosen per scene by name (``walls.treatment``):
     (the paper's foil: slip walls, paired with large artificial viscosity).
 ``repulsive``
     Monaghan's (1994) Lennard-Jones wall force per unit mass,
-    f = D [(r0/r_n)^12 - (r0/r_n)^4] / r_n along n for r_n < r0, with D of the
-    order of the squared largest speed (Monaghan: D = 5 g H).  No layer, no
+    f = D [(r_c/r_n)^12 - (r_c/r_n)^4] / r_n along n for r_n < r_c, with D of the
+    order of the squared largest speed (Monaghan: D = 5 g H).  r_c = r0/2, the
+    distance of the first particle row from a wall on the cell-centred lattice,
+    so that the fluid starts where the force vanishes (with r_c = r0 a corner
+    particle at r0/2 starts with 2^12 D / r0 and is shot through the wall).  No layer, no
     support: water is kept out by the force alone.
 """
 import math
@@ -91,8 +94,9 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
                         az[i] -= g * tz
         elif treatment == REPULSIVE:
             d = rn[i]
-            if 0.0 < d < r0:
-                s = r0 / d
+            r_c = 0.5 * r0
+            if 0.0 < d < r_c:
+                s = r_c / d
                 f = D_repulsive * (s**REPULSIVE_P1 - s**REPULSIVE_P2) / d
                 ax[i] += f * nxw[i]
                 ay[i] += f * nyw[i]

@@ -6,7 +6,7 @@ description: >
 dimension: 2
 domain:
   lo: [-0.01, -0.01]
-  hi: [0.594, 0.6]
+  hi: [0.594, 1.01]
 particles:
   spacing: 0.00365            # L / 40: 40 x 80 = 3200 particles
   h_over_spacing: 1.3
@@ -19,9 +19,15 @@ walls:
   treatment: wall_layer
   repulsive_strength: 14.3    # Monaghan (1994): D = 5 g H, H = 0.292 m
   geometry:
-    - {type: polyline, points: [[0.0, 0.6], [0.0, 0.0], [0.584, 0.0], [0.584, 0.6]]}
+    # closed tank 1 m high: the run-up on the right wall reaches ~0.6 m (v^2/2g at
+    # the 2 sqrt(g 2L) front speed); the lid only keeps a stray droplet in the domain
+    - {type: polyline, points: [[0.0, 1.0], [0.0, 0.0], [0.584, 0.0], [0.584, 1.0], [0.0, 1.0]]}
 physics:
   les: {model: smagorinsky, C_S: 0.01}
+  # not in the paper: without it the run stops at t = 0.34 s (rho = 0.699 rho_0 in the
+  # splash up the right wall); see sph/density_diffusion.py and the stability table
+  # of validation/dam_break_stability.py. Set physics.density_diffusion=null for the paper's scheme.
+  density_diffusion: {delta: 0.1, hydrostatic: true}
 time:
   end: 1.0
   output_interval: 0.05

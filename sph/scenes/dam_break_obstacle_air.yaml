@@ -1,0 +1,44 @@
+name: dam_break_obstacle_air
+description: >
+  Dam break against an obstacle on the floor, the geometry of OpenFOAM's
+  interFoam damBreak tutorial (paper case 4; Koshizuka et al. 1995 series):
+  tank 0.584 m x 0.584 m, water column 0.1461 m wide x 0.292 m high at the
+  left wall, obstacle 0.024 m wide x 0.048 m high at x = 0.292 .. 0.316 m
+  (a box wall). With air particles placed only where air gets trapped, as
+  in the paper: from the floor up to a third of the column height
+  (0.292/3 = 0.0973 m) over the whole floor beside the column, around the
+  obstacle. Air density 1/20 of water as in the paper (phases.air.rho0; real
+  air is 1/1000, see validation/dam_break_stability.py). The interpolated
+  density midway between the phases is the free surface. Twin:
+  foam_cases/dam_break_obstacle (VOF, air everywhere). 2D, run to 1 s.
+dimension: 2
+domain:
+  lo: [-0.01, -0.01]
+  hi: [0.594, 0.594]
+particles:
+  spacing: 0.00365            # L / 40, as dam_break
+  h_over_spacing: 1.3
+phases:
+  water: {rho0: 1000.0, mu: 1.0e-3, c0: 24.0}   # c0 = 10 sqrt(2 g 2L): 10 x the largest front speed
+  # the paper's lowered air density; mu of air (1.8e-5 Pa s); the same c0 as water,
+  # so B_air = B_water / 20 (air is the softer phase, as it is in nature)
+  air: {rho0: 50.0, mu: 1.8e-5, c0: 24.0}
+fluid:
+  - {phase: water, lo: [0.0, 0.0], hi: [0.1461, 0.292], hydrostatic_surface: 0.292}
+  # the air block overlaps the obstacle: particles inside it are not placed
+  - {phase: air, lo: [0.1461, 0.0], hi: [0.584, 0.0973], hydrostatic_surface: 0.0973}
+gravity: {magnitude: 9.81}
+walls:
+  treatment: wall_layer
+  repulsive_strength: 14.3    # Monaghan (1994): D = 5 g H, H = 0.292 m
+  geometry:
+    # closed tank (the tutorial's top is an open atmosphere patch; the lid keeps
+    # a stray droplet in the domain and is 0.29 m above the highest water at rest)
+    - {type: polyline, points: [[0.0, 0.584], [0.0, 0.0], [0.584, 0.0], [0.584, 0.584], [0.0, 0.584]]}
+    - {type: box, lo: [0.292, -0.01], hi: [0.316, 0.048]}
+physics:
+  les: {model: smagorinsky, C_S: 0.01}
+  density_diffusion: {delta: 0.1, hydrostatic: true}   # as dam_break (not in the paper)
+time:
+  end: 1.0
+  output_interval: 0.05
