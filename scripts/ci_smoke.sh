@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# CI smoke: the whole validation workflow on the tiny profile (config/smoke.yaml),
+# then fail unless it made the report's index page and the PDF.
+# A few minutes on two cores from a clean results/ (see workflow/README.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+export WM_PROJECT_DIR="${WM_PROJECT_DIR:-/usr/share/openfoam}"
+start=$(date +%s)
+.venv/bin/snakemake validate --cores 2 --configfile config/smoke.yaml
+
+missing=0
+for out in reports/html/smoke/index.html reports/validation_smoke.pdf; do
+    if [ ! -s "$out" ]; then
+        echo "ci_smoke: $out is missing or empty" >&2
+        missing=1
+    fi
+done
+[ "$missing" -eq 0 ] || exit 1
+echo "ci_smoke: report and PDF made in $(( $(date +%s) - start )) s"
