@@ -21,6 +21,7 @@ include: "workflow/rules/foam.smk"
 include: "workflow/rules/grid.smk"
 include: "workflow/rules/compare.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/dam_break.smk"
 
 
 rule validate:
@@ -28,3 +29,4 @@ rule validate:
     input:
         index=f"{REPORT}/index.html",
         pdf=config["pdf"],
+        dam_break_study=dam_break_study_targets(),

@@ -119,11 +119,11 @@ benchmarks:
     parameters: {L: 0.146, g: 9.81, front_band: 0.02}
     sph:
       scene: dam_break
-      set: {time.end: 0.6, time.output_interval: 0.02}
+      set: {time.end: 1.0, time.output_interval: 0.02}  # to 1 s: the outlines run to 0.8 s
       spacings: [0.0146, 0.0097, 0.0073]
     foam:
       case: dam_break
-      set: {endTime: 0.6, writeInterval: 0.02}
+      set: {endTime: 1.0, writeInterval: 0.02}
       resolutions:
         - {dx: 0.0146, set: {nx: 40, ny: 40}}
         - {dx: 0.0097, set: {nx: 60, ny: 60}}
@@ -165,11 +165,11 @@ benchmarks:
     parameters: {L: 0.146, g: 9.81, front_band: 0.02}
     sph:
       scene: dam_break_obstacle
-      set: {time.end: 0.6, time.output_interval: 0.02}
+      set: {time.end: 1.0, time.output_interval: 0.02}  # to 1 s: the outlines run to 0.8 s
       spacings: [0.0146, 0.0097, 0.0073]
     foam:
       case: dam_break_obstacle
-      set: {endTime: 0.6, writeInterval: 0.02}
+      set: {endTime: 1.0, writeInterval: 0.02}
       resolutions:
         - {dx: 0.0127, set: {nx: 46, ny: 50}}
         - {dx: 0.0085, set: {nx: 69, ny: 75}}
@@ -224,3 +224,13 @@ benchmarks:
         threshold: null
         source: "reported only: inflow and outflow change the water mass by design"
     trade_metric: surface_distance_vs_openfoam_over_L
+
+# Dam-break study (issue 5; workflow/rules/dam_break.smk): the three wall treatments,
+# outlines at 0.1 ... 0.8 s beside the VOF contour and the trapped air at L/40 (5 runs of
+# ~2 min on 2 cores), and the stability table at L/20 (about 20 coarse runs, ~8 min).
+dam_break_study:
+  enabled: true
+  spacing: 0.00365
+  stability_spacing: 0.0073
+  t_end: 1.0
+  quick: false

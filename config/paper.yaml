@@ -61,3 +61,10 @@ benchmarks:
         - {dx: 0.003, set: {nx: 416, ny: 100}}
         - {dx: 0.002, set: {nx: 624, ny: 150}}
     statistics: {start: 1.5, interval: 0.05}
+
+dam_break_study:
+  enabled: true
+  spacing: 0.00365
+  stability_spacing: 0.0073
+  t_end: 1.0
+  quick: false

@@ -70,3 +70,10 @@ benchmarks:
     grid: {x: [0.0, 1.246, 50], y: [0.0, 0.3, 12]}
     statistics: {start: 0.1, interval: 0.05}
     snapshot_times: [0.2]
+
+dam_break_study:
+  enabled: true
+  spacing: 0.0146
+  stability_spacing: 0.0146
+  t_end: 0.3
+  quick: true

@@ -121,3 +121,18 @@ def compare_inputs(wildcards):
         "foam_cases": solver_outputs(b, "foam", "case"),
         "foam_costs": benchmark_records(b, "foam"),
     }
+
+
+# ---- dam-break study (workflow/rules/dam_break.smk)
+DAM_BREAK_STUDY = config.get("dam_break_study", {"enabled": False})
+
+
+def dam_break_study_targets():
+    if not DAM_BREAK_STUDY.get("enabled", False) or not (AVAILABLE.get("dam_break", {}).get("sph")):
+        return []
+    return [f"{REPORT}/dam_break_study.html"]
+
+
+def _finest_foam_fields(benchmark):
+    paths = solver_outputs(benchmark, "foam", "fields.nc")
+    return paths[-1:] if paths else []

@@ -14,6 +14,17 @@ properties:
     type: boolean
     default: false
     description: "true: a failed or blown-up run fails its rule; false: the report shows it as failed"
+  dam_break_study:
+    type: object
+    description: "the dam-break study page (validation/dam_break.py) and stability table (validation/dam_break_stability.py)"
+    required: [enabled]
+    additionalProperties: false
+    properties:
+      enabled: {type: boolean}
+      spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the wall-treatment, outline and trapped-air runs"}
+      stability_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the stability table's rows"}
+      t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of every study run"}
+      quick: {type: boolean, description: "stability table: to 0.3 s, without the most expensive rows"}
   benchmarks:
     type: object
     propertyNames: {enum: [laminar_channel, turbulent_channel, dam_break, dam_break_obstacle, stepped_spillway]}

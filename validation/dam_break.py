@@ -1,0 +1,357 @@
+"""Dam-break study: wall treatments, free-surface outlines, trapped air (issue 5).
+
+The generic workflow stages (sph_run ... report_page) compare each scene at
+its profile's resolutions with the experiment and the interFoam twin.  This
+module adds what is specific to the paper's claims, from in-process runs at
+one resolution:
+
+- the three wall treatments (``wall_layer``, the paper's; ``free_slip`` with
+  large artificial viscosity; ``repulsive``) on one front figure against the
+  Koshizuka et al. (1995) band, with the front errors up to T = 2.7 (Z = 3);
+- the water-column height at the left wall over time;
+- free-surface outlines at t = 0.1 ... 0.8 s beside the VOF alpha = 0.5 contour;
+- the obstacle case water-only and with air: air particles against the VOF
+  region alpha < 0.5 that lies below water (trapped air), over time.
+
+Command (the workflow's rule ``dam_break_study`` runs it):
+
+    python -m validation.dam_break study --out DIR --spacing 0.00365 \
+        [--foam-dam-break fields.nc] [--foam-obstacle fields.nc]
+
+writes DIR/study.json, DIR/figures/*.png and DIR/dam_break_study.html.
+
+The front is the largest x of water particles within ``FRONT_BAND`` of the
+lowest water particle (the toe on the floor, not a droplet above it), as in
+``validation.gridding.particle_series``.
+"""
+from __future__ import annotations
+
+import argparse
+import html
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+L = 0.146            # column width (m), Koshizuka et al. (1995)
+G = 9.81
+FRONT_BAND = 0.02    # m above the lowest water particle: the toe (as the workflow config's front_band)
+T_MAX = 2.7          # compare up to T = 2.7, where the experiment reaches Z = 3
+REFERENCE = Path(__file__).parent / "reference_data" / "dam_break"
+OUTLINE_TIMES = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
+TREATMENTS = {
+    "wall_layer": [],
+    # the paper's foil: slip walls with large artificial viscosity; alpha = 0.1 is
+    # ten times the 0.01 usual for dam breaks (Crespo et al. 2015, DualSPHysics)
+    "free_slip": ["walls.treatment=free_slip", "physics.artificial_viscosity={alpha: 0.1}"],
+    "repulsive": ["walls.treatment=repulsive"],
+}
+
+
+def scaling(L=L, g=G):
+    """(factor t -> T, factor x -> Z): T = t sqrt(2g/L), Z = x/L."""
+    return math.sqrt(2.0 * g / L), 1.0 / L
+
+
+def _read(path: Path) -> np.ndarray:
+    if path.suffix == ".csv":
+        return np.genfromtxt(path, delimiter=",", skip_header=1)
+    return np.genfromtxt(path, comments="#")
+
+
+def experiment_band(reference=REFERENCE):
+    """(T, Z_lo, Z_hi) at the digitisation-a times: the band of the two digitisations."""
+    a = _read(Path(reference) / "koshizuka_1995_surge_front_digitised_a.csv")
+    b = _read(Path(reference) / "koshizuka_1995_surge_front_digitised_b.dat")
+    T = a[:, 0]
+    zb = np.interp(T, b[:, 0], b[:, 1])
+    return T, np.minimum(a[:, 1], zb), np.maximum(a[:, 1], zb)
+
+
+def front_errors(t, x_front, reference=REFERENCE, T_max=T_MAX) -> dict:
+    """Front Z(T) against the band at the experiment's times 0 < T <= T_max.
+
+    ``excess``: how far Z lies outside the band (0 inside), in units of L;
+    ``rel``: (Z - band middle) / band middle.  Also T where Z first reaches 3
+    (experiment: 2.70).
+    """
+    tf, lf = scaling()
+    T, Z = np.asarray(t) * tf, np.asarray(x_front) * lf
+    Te, lo, hi = experiment_band(reference)
+    sel = (Te > 0) & (Te <= T_max + 1e-9) & (Te <= T.max())
+    Zs = np.interp(Te[sel], T, Z)
+    excess = np.maximum(np.maximum(Zs - hi[sel], lo[sel] - Zs), 0.0)
+    mid = 0.5 * (lo[sel] + hi[sel])
+    rel = (Zs - mid) / mid
+    above = np.nonzero(Z >= 3.0)[0]
+    T3 = float(np.interp(3.0, Z[above[0] - 1:above[0] + 1], T[above[0] - 1:above[0] + 1])) if len(above) and above[0] > 0 else float("nan")
+    return {
+        "T": Te[sel].tolist(), "Z_sph": Zs.tolist(), "Z_lo": lo[sel].tolist(), "Z_hi": hi[sel].tolist(),
+        "max_excess_over_L": float(excess.max()) if excess.size else float("nan"),
+        "rms_excess_over_L": float(np.sqrt(np.mean(excess**2))) if excess.size else float("nan"),
+        "max_rel_error": float(rel[np.argmax(np.abs(rel))]) if rel.size else float("nan"),
+        "rms_rel_error": float(np.sqrt(np.mean(rel**2))) if rel.size else float("nan"),
+        "inside_band": bool(excess.size and excess.max() == 0.0),
+        "T_at_Z3": T3, "T_at_Z3_experiment": 2.70,
+    }
+
+
+def run_case(name: str, overrides=(), t_end=1.0, every=0.02, keep=(), log=print, max_wall=None) -> dict:
+    """Run a scene in-process; the front, column height and mass every ``every`` s, particles at ``keep``.
+
+    ``max_wall``: stop after this many seconds of wall time (status "too_slow",
+    with the time step reached), so that a run whose time step shrinks cannot
+    hold up the workflow.
+    """
+    from sph import integrators, scene, simulation
+
+    sim = simulation.Simulation(scene.load(name, list(overrides)))
+    n0, m0 = sim.n, float(sim.mass.sum())
+    times = np.round(np.arange(every, t_end + 1e-9, every), 10)
+    keep = {round(t, 10) for t in keep}
+    rows, snaps = [(0.0, L, 2 * L)], {}
+    status, message, t0 = "stable", f"stable to {t_end:g} s", time.perf_counter()
+    for ts in times:
+        while True:
+            code, bad, _ = sim.advance(float(ts), 2000)
+            if code != integrators.RUNNING:
+                break
+            if max_wall is not None and time.perf_counter() - t0 > max_wall:
+                break
+        if code == integrators.RUNNING:
+            status = "too_slow"
+            message = (f"stopped after {max_wall:g} s of wall time at t = {sim.t:.4g} s, step {sim.step}: "
+                       f"mean dt {sim.t / max(sim.step, 1):.3g} s against dt_first {sim.dt_ref:.3g} s")
+            break
+        if code != integrators.REACHED:
+            status, message = "blown_up", sim.failure_message(code, bad)
+            break
+        water = sim.phase == 0
+        x, y = sim.x[water], sim.y[water]
+        toe = y <= y.min() + FRONT_BAND
+        near = x <= sim.r0
+        rows.append((sim.t, float(x[toe].max()), float(y[near].max()) if near.any() else float("nan")))
+        if round(float(ts), 10) in keep:
+            snaps[round(float(ts), 10)] = {"x": sim.x.copy(), "y": sim.y.copy(), "phase": sim.phase.copy()}
+    wall = time.perf_counter() - t0
+    arr = np.array(rows)
+    out = {
+        "scene": name, "overrides": list(overrides), "status": status, "message": message,
+        "t_reached": float(sim.t), "steps": int(sim.step), "particles": int(sim.n),
+        "wall_time_s": wall, "cost_us_per_particle_step": 1e6 * wall / max(sim.step * sim.n, 1),
+        "mass_exact": bool(sim.n == n0 and float(sim.mass.sum()) == m0),
+        "t": arr[:, 0], "front_x": arr[:, 1], "column_height": arr[:, 2], "snapshots": snaps,
+        "phases": list(sim.phases), "spacing": float(sim.r0),
+    }
+    log(f"{name} {' '.join(overrides)}: {message} ({wall:.0f} s wall, {sim.step} steps, {sim.n} particles)")
+    return out
+
+
+# --------------------------------------------------------------------- figures
+def _foam(path):
+    if not path or not Path(path).exists():
+        return None
+    import xarray as xr
+
+    return xr.open_dataset(path)
+
+
+def _alpha(foam, t):
+    if foam is None or "alpha_water" not in foam or float(foam["time"].max()) < t - 1e-6:
+        return None
+    a = foam["alpha_water"].sel(time=t, method="nearest")
+    return a.mean("z") if "z" in a.dims else a
+
+
+def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from validation import surface
+
+    tf, lf = scaling()
+    Te, lo, hi = experiment_band(reference)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
+    ax.fill_between(Te, lo, hi, color="0.75", label="Koshizuka et al. (1995), two digitisations")
+    ax.plot(Te, 0.5 * (lo + hi), "ks", ms=4)
+    for label, r in runs.items():
+        ax.plot(r["t"] * tf, r["front_x"] * lf, label=f"SPH {label}" + ("" if r["status"] == "stable" else " (blew up)"))
+        bx.plot(r["t"] * tf, r["column_height"] / L, label=f"SPH {label}")
+    if foam is not None:
+        a = foam["alpha_water"]
+        fx = surface.front_position(a)
+        ax.plot(foam["time"].values * tf, fx.values * lf, "k--", label="interFoam")
+        bx.plot(foam["time"].values * tf, surface.column_height(a).values / L, "k--", label="interFoam")
+    ax.axvline(T_MAX, color="0.5", lw=0.8, ls=":")
+    ax.set(xlabel="T = t sqrt(2g/L)", ylabel="Z = x_front / L", xlim=(0, 3.5), ylim=(0.9, 4.1),
+           title="surge front: three wall treatments")
+    bx.set(xlabel="T = t sqrt(2g/L)", ylabel="column height at the left wall / L", title="water column height")
+    for a_ in (ax, bx):
+        a_.grid(True, alpha=0.3)
+        a_.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_outlines(runs: dict, foam, path, times=OUTLINE_TIMES, obstacle=False):
+    """Particles of each run at the outline times, with the VOF alpha = 0.5 contour."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from validation import surface
+
+    cols = 4
+    rows = math.ceil(len(times) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.3 * rows), squeeze=False)
+    colours = ["tab:blue", "tab:orange", "tab:green"]
+    for k, t in enumerate(times):
+        ax = axes[k // cols][k % cols]
+        for c, (label, r) in zip(colours, runs.items()):
+            s = r["snapshots"].get(round(t, 10))
+            if s is None:
+                continue
+            water = s["phase"] == 0
+            ax.scatter(s["x"][water], s["y"][water], s=0.6, color=c, label=f"SPH {label}")
+            if (~water).any():
+                ax.scatter(s["x"][~water], s["y"][~water], s=0.6, color="0.6", label=f"SPH air ({label})")
+        a = _alpha(foam, t)
+        if a is not None:
+            cc = surface.contour(a)
+            if len(cc):
+                ax.plot(cc[:, 0], cc[:, 1], "r.", ms=0.8, label="VOF alpha = 0.5")
+        if obstacle:
+            ax.add_patch(plt.Rectangle((0.292, 0.0), 0.024, 0.048, color="k"))
+        ax.set(xlim=(0, 0.584), ylim=(0, 0.584 if obstacle else 0.4), aspect="equal", title=f"t = {t:g} s")
+        if k == 0:
+            ax.legend(fontsize=6, markerscale=6, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def trapped_air(run: dict, foam, times=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8)) -> list[dict]:
+    """Per time: area of SPH air particles below water, and of VOF alpha < 0.5 below alpha > 0.5.
+
+    "Below water": a point whose column (same x) has water above it.  SPH
+    air area = number of such air particles x r0^2; VOF = cells with
+    alpha < 0.5 under a cell with alpha >= 0.5 in the same column.
+    """
+    out = []
+    r0 = run["spacing"]
+    for t in times:
+        row = {"t": t, "sph_trapped_air_area_m2": float("nan"), "vof_trapped_air_area_m2": float("nan")}
+        s = run["snapshots"].get(round(t, 10))
+        if s is not None:
+            water = s["phase"] == 0
+            xb = np.floor(s["x"] / r0).astype(int)
+            top = {}
+            for xi, yi in zip(xb[water], s["y"][water]):
+                top[xi] = max(top.get(xi, -1.0), yi)
+            air = ~water
+            under = [yi < top.get(xi, -1.0) for xi, yi in zip(xb[air], s["y"][air])]
+            row["sph_trapped_air_area_m2"] = float(np.sum(under) * r0 * r0)
+        a = _alpha(foam, t)
+        if a is not None:
+            A = np.nan_to_num(a.transpose("x", "y").values, nan=1.0)  # the obstacle is solid, not air
+            wet = A >= 0.5
+            above_wet = np.flip(np.maximum.accumulate(np.flip(wet, axis=1), axis=1), axis=1)
+            trapped = (~wet) & np.roll(above_wet, -1, axis=1)
+            trapped[:, -1] = False
+            dx = float(a["x"][1] - a["x"][0])
+            dy = float(a["y"][1] - a["y"][0])
+            row["vof_trapped_air_area_m2"] = float(trapped.sum() * dx * dy)
+        out.append(row)
+    return out
+
+
+def _table(rows, keys):
+    head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(k)))}</td>" for k in keys) + "</tr>" for r in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+CSS = "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 6px;font-size:13px}"
+
+
+def write_page(record: dict, figures: list[str], path, stability: dict | None = None):
+    rows = [{"treatment": k, **{q: v for q, v in r.items() if not isinstance(v, list)}}
+            for k, r in record["front_errors"].items()]
+    runs = [{"run": k, **{q: r[q] for q in ("status", "message", "particles", "steps", "wall_time_s",
+                                             "cost_us_per_particle_step", "mass_exact")}}
+            for k, r in record["runs"].items()]
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>dam-break study</title><style>{CSS}</style></head><body>",
+             "<p><a href='index.html'>&larr; index</a></p><h1>Dam breaks: wall treatments, outlines, trapped air</h1>",
+             f"<p>In-process runs at r0 = {record['spacing']:g} m (validation/dam_break.py). Front errors against the band "
+             f"of the two digitisations of Koshizuka et al. (1995), 0 &lt; T &le; {T_MAX}; excess = distance outside the band "
+             "in units of L; rel = (Z - band middle)/band middle.</p>",
+             "<h2>Front errors</h2>", _table(rows, ["treatment", "max_excess_over_L", "rms_excess_over_L", "max_rel_error",
+                                                    "rms_rel_error", "T_at_Z3", "T_at_Z3_experiment", "inside_band"]),
+             "<h2>Runs</h2>", _table(runs, ["run", "status", "message", "particles", "steps", "wall_time_s",
+                                            "cost_us_per_particle_step", "mass_exact"]),
+             "<h2>Trapped air (obstacle with air)</h2>",
+             _table(record["trapped_air"], ["t", "sph_trapped_air_area_m2", "vof_trapped_air_area_m2"])]
+    if stability:
+        parts.append("<h2>Stability at the extremes</h2>" + stability.get("html", ""))
+    parts += [f"<h3>{html.escape(Path(f).stem)}</h3><img src='{html.escape(f)}' style='max-width:100%'>" for f in figures]
+    parts.append("</body></html>")
+    Path(path).write_text("\n".join(parts))
+
+
+def study(out, spacing, foam_dam_break=None, foam_obstacle=None, t_end=1.0, log=print) -> dict:
+    out = Path(out)
+    fig_dir = out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    s = [f"particles.spacing={spacing}", f"time.end={t_end}"]
+    keep = OUTLINE_TIMES
+    runs = {k: run_case("dam_break", s + o, t_end, keep=keep, log=log) for k, o in TREATMENTS.items()}
+    obstacle = {"water only": run_case("dam_break_obstacle", s, t_end, keep=keep, log=log),
+                "water + air": run_case("dam_break_obstacle_air", s, t_end, keep=keep, log=log)}
+    foam_db, foam_ob = _foam(foam_dam_break), _foam(foam_obstacle)
+    figures = [
+        fig_fronts(runs, foam_db, fig_dir / "fronts_wall_treatments.png"),
+        fig_outlines({"wall_layer": runs["wall_layer"]}, foam_db, fig_dir / "outlines_dam_break.png"),
+        fig_outlines({k: runs[k] for k in ("free_slip", "repulsive")}, foam_db, fig_dir / "outlines_other_walls.png"),
+        fig_outlines(obstacle, foam_ob, fig_dir / "outlines_obstacle.png", obstacle=True),
+    ]
+    record = {
+        "spacing": spacing,
+        "front_errors": {k: front_errors(r["t"], r["front_x"]) for k, r in runs.items()},
+        "trapped_air": trapped_air(obstacle["water + air"], foam_ob),
+        "runs": {**{f"dam_break {k}": r for k, r in runs.items()},
+                 **{f"dam_break_obstacle {k}": r for k, r in obstacle.items()}},
+    }
+    slim = {**record, "runs": {k: {q: v for q, v in r.items() if q != "snapshots"} for k, r in record["runs"].items()}}
+    (out / "study.json").write_text(json.dumps(slim, indent=1, default=lambda a: np.asarray(a).tolist()))
+    return {"record": slim, "figures": [str(Path("figures") / f.name) for f in figures]}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m validation.dam_break", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    st = sub.add_parser("study", help="wall treatments, outlines and trapped air at one resolution")
+    st.add_argument("--out", required=True)
+    st.add_argument("--spacing", type=float, default=0.00365)
+    st.add_argument("--t-end", type=float, default=1.0)
+    st.add_argument("--foam-dam-break")
+    st.add_argument("--foam-obstacle")
+    st.add_argument("--stability", help="stability.json of validation.dam_break_stability, shown on the page")
+    a = p.parse_args(argv)
+    res = study(a.out, a.spacing, a.foam_dam_break, a.foam_obstacle, a.t_end)
+    stab = json.loads(Path(a.stability).read_text()) if a.stability and Path(a.stability).exists() else None
+    write_page(res["record"], res["figures"], Path(a.out) / "dam_break_study.html", stab)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

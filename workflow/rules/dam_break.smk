@@ -1,0 +1,47 @@
+# Dam-break study (issue 5): the three wall treatments, free-surface outlines
+# beside the VOF contour, trapped air, and the stability table. In-process
+# runs at one resolution (config dam_break_study); the page
+# report_dir/dam_break_study.html is part of `validate`.
+
+rule dam_break_stability:
+    output:
+        json=f"{RESULTS}/dam_break_study/stability.json",
+    log:
+        f"{RESULTS}/logs/dam_break_study/stability.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/dam_break_study/stability.tsv"
+    input:
+        code=["validation/dam_break_stability.py", "validation/dam_break.py"],
+    params:
+        spacing=DAM_BREAK_STUDY.get("stability_spacing", 0.0073),
+        quick=DAM_BREAK_STUDY.get("quick", False),
+        t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
+    threads: 2
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/dam_break_study.py"
+
+
+rule dam_break_study:
+    input:
+        foam_dam_break=_finest_foam_fields("dam_break"),
+        foam_obstacle=_finest_foam_fields("dam_break_obstacle"),
+        stability=rules.dam_break_stability.output.json,
+        code=["validation/dam_break.py"],
+    output:
+        page=f"{REPORT}/dam_break_study.html",
+        figures=directory(f"{REPORT}/dam_break_study_figures"),
+        json=f"{RESULTS}/dam_break_study/study.json",
+    log:
+        f"{RESULTS}/logs/dam_break_study/study.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/dam_break_study/study.tsv"
+    params:
+        spacing=DAM_BREAK_STUDY.get("spacing", 0.00365),
+        t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
+    threads: 2
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/dam_break_study.py"

@@ -1,0 +1,33 @@
+"""Rules dam_break_stability and dam_break_study (validation/dam_break*.py)."""
+import json
+import shutil
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+log = setup_logging(snakemake)  # noqa: F821
+sm = snakemake  # noqa: F821
+
+if sm.rule == "dam_break_stability":
+    from validation import dam_break_stability as S
+
+    res = S.study(float(sm.params.spacing), bool(sm.params.quick), float(sm.params.t_end), log=log.info)
+    Path(sm.output.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(sm.output.json).write_text(json.dumps(res, indent=1, default=float))
+else:
+    from validation import dam_break as D
+
+    out = Path(sm.output.json).parent
+    foam_db = sm.input.foam_dam_break[0] if sm.input.foam_dam_break else None
+    foam_ob = sm.input.foam_obstacle[0] if sm.input.foam_obstacle else None
+    res = D.study(out, float(sm.params.spacing), foam_db, foam_ob, float(sm.params.t_end), log=log.info)
+    stability = json.loads(Path(sm.input.stability).read_text())
+    page = Path(sm.output.page)
+    fig_dir = Path(sm.output.figures)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    for f in res["figures"]:
+        shutil.copy(out / f, fig_dir / Path(f).name)
+    D.write_page(res["record"], [f"{fig_dir.name}/{Path(f).name}" for f in res["figures"]], page, stability)
+    log.info("page %s", page)
