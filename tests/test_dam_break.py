@@ -129,3 +129,16 @@ def test_options_off_by_default():
 def test_bad_option_is_refused():
     with pytest.raises(scene.SceneError, match="density_diffusion"):
         scene.load("dam_break", ["physics.density_diffusion={delta: 2.0}"])
+
+
+def test_front_errors_against_the_band():
+    from validation import dam_break as D
+
+    T, lo, hi = D.experiment_band()
+    tf, lf = D.scaling()
+    mid = 0.5 * (lo + hi)
+    inside = D.front_errors(T / tf, mid / lf)
+    assert inside["inside_band"] and inside["max_excess_over_L"] == 0.0
+    assert abs(inside["T_at_Z3"] - 2.70) < 0.05
+    fast = D.front_errors(T / tf, (mid + 0.3) / lf)
+    assert fast["max_excess_over_L"] == pytest.approx(0.3, abs=0.02) and fast["max_rel_error"] > 0

@@ -122,7 +122,8 @@ def _f(v):
     return "" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.3g}"
 
 
-def study(spacing=0.0073, quick=False, t_end=1.0, log=print, max_wall=MAX_WALL) -> dict:
+def study(spacing=0.0073, quick=False, t_end=1.0, log=print, max_wall=MAX_WALL, partial=None) -> dict:
+    """The table; ``partial``: a path that receives the rows done so far after each row."""
     if quick:
         t_end = min(t_end, 0.3)
     result_rows = []
@@ -135,6 +136,9 @@ def study(spacing=0.0073, quick=False, t_end=1.0, log=print, max_wall=MAX_WALL) 
         if name == "dam_break" and len(r["t"]) > 2:
             row["front"] = {k: v for k, v in front_errors(r["t"], r["front_x"]).items() if not isinstance(v, list)}
         result_rows.append(row)
+        if partial is not None:
+            Path(partial).write_text(json.dumps({"spacing": spacing, "t_end": t_end, "rows": result_rows},
+                                                indent=1, default=float))
     stable_dt = [float(r["value"].split("=")[1]) for r in result_rows if r["setting"] == "dt_factor" and r["stable"]]
     in_band = [r for r in result_rows if r["setting"] == "resolution" and r.get("front", {}).get("inside_band")]
     summary = {
@@ -157,9 +161,9 @@ def main(argv=None):
     p.add_argument("--t-end", type=float, default=1.0)
     p.add_argument("--quick", action="store_true")
     a = p.parse_args(argv)
-    res = study(a.spacing, a.quick, a.t_end)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    res = study(a.spacing, a.quick, a.t_end, partial=out / "stability_partial.json")
     (out / "stability.json").write_text(json.dumps(res, indent=1, default=float))
     (out / "stability.html").write_text(f"<!doctype html><html><body>{res['html']}</body></html>")
     return 0
