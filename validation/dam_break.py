@@ -80,7 +80,7 @@ def front_errors(t, x_front, reference=REFERENCE, T_max=T_MAX) -> dict:
     tf, lf = scaling()
     T, Z = np.asarray(t) * tf, np.asarray(x_front) * lf
     Te, lo, hi = experiment_band(reference)
-    sel = (Te > 0) & (Te <= T_max + 1e-9) & (Te <= T.max())
+    sel = (Te > 0) & (Te <= T_max + 0.01) & (Te <= T.max())  # the experiment reaches Z = 3 at T = 2.701
     Zs = np.interp(Te[sel], T, Z)
     excess = np.maximum(np.maximum(Zs - hi[sel], lo[sel] - Zs), 0.0)
     mid = 0.5 * (lo[sel] + hi[sel])
