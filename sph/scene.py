@@ -104,7 +104,13 @@ SCHEMA = _object(
              "cell_divisions": {"type": "integer", "minimum": 1, "maximum": 4}},
         ),
         "time": _object({"end": POSITIVE, "output_interval": POSITIVE}, ["end", "output_interval"]),
-        "statistics": {"type": "object"},
+        "statistics": {"oneOf": [{"type": "null"}, _object(
+            {"grid": _object({a: {"type": "array", "prefixItems": [NUMBER, NUMBER, {"type": "integer", "minimum": 1}],
+                                  "minItems": 3, "maxItems": 3} for a in "xyz"}, ["x", "y"]),
+             "start": {"type": "number", "minimum": 0},
+             "interval": POSITIVE,
+             "normalisation": {"enum": ["none", "shepard", "linear"]}},
+            ["grid", "interval"])]},
     },
     ["name", "dimension", "domain", "particles", "phases", "fluid", "time"],
 )
@@ -119,6 +125,7 @@ DEFAULTS = {
                 "continuity": None,
                 # stability options (sph/density_diffusion.py), off as in the paper
                 "density_diffusion": None, "density_floor": False},
+    "statistics": None,   # in-run grid statistics (sph/run_statistics.py), off by default
     "numerics": {"integrator": "euler", "dt_factor": 1.0, "density_band": 0.3, "cell_divisions": 2},
 }
 PHASE_DEFAULTS = {"gamma": 7.0}
@@ -168,7 +175,13 @@ def parse_override(text: str) -> tuple[list[str], object]:
     if "=" not in text:
         raise SceneError(f"--set {text!r}: expected key.path=value")
     key, value = text.split("=", 1)
-    return key.strip().split("."), yaml.safe_load(value)
+    parsed = yaml.safe_load(value)
+    if isinstance(parsed, str):  # YAML 1.1 reads '1e-9' as a string
+        try:
+            parsed = float(parsed)
+        except ValueError:
+            pass
+    return key.strip().split("."), parsed
 
 
 def apply_override(raw: dict, keys: list[str], value) -> None:

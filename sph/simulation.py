@@ -299,6 +299,7 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     previous = {"steps": 0, "wall_time_s": 0.0, "pair_interactions": 0}
     times = _output_times(scene)
     next_out = 0
+    stats = _run_statistics(sim)
     existing = output.snapshots(out_dir)
     if resume and existing:
         last = output.read_snapshot(existing[-1])
@@ -309,6 +310,8 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
         next_out = index - 1 if last.attrs["kind"] == "interrupt" else index
         if record_path.exists():
             previous = {k: json.loads(record_path.read_text()).get(k, v) for k, v in previous.items()}
+        if stats is not None:
+            stats.load(out_dir)
         log(f"resuming {scene['name']} from {existing[-1].name} at t = {sim.t:.6g} s, step {sim.step}")
     else:
         if existing:
@@ -332,9 +335,15 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     pairs_total = 0
     chunk = 8
     status_text, message = "finished", ""
+    samples = stats.sample_times(float(times[-1])) if stats is not None else np.zeros(0)
+    samples = samples[samples > sim.t + 1e-12 * max(1.0, sim.t)]
+    next_sample = 0
     try:
         while next_out < len(times):
             t_stop = float(times[next_out])
+            sampling = next_sample < len(samples) and samples[next_sample] <= t_stop * (1 + 1e-12)
+            if sampling:
+                t_stop = float(samples[next_sample])
             c0 = wallclock.perf_counter()
             status, bad, steps = sim.advance(t_stop, chunk)
             dtc = wallclock.perf_counter() - c0
@@ -346,8 +355,14 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
                 bar.update(sim.t - bar.n)
                 bar.set_postfix_str(f"{(sim.step - steps0) / (wallclock.perf_counter() - start):.0f} steps/s")
             if status == integrators.REACHED:
-                next_out += 1
-                _write(sim, out_dir, next_out, "scheduled")
+                if sampling:
+                    stats.sample(sim, sim.t)
+                    next_sample += 1
+                if abs(sim.t - times[next_out]) <= 1e-12 * max(1.0, sim.t):
+                    next_out += 1
+                    _write(sim, out_dir, next_out, "scheduled")
+                    if stats is not None:
+                        stats.write(out_dir)
             elif status != integrators.RUNNING:
                 message = sim.failure_message(status, bad)
                 status_text = "blown_up"
@@ -355,6 +370,8 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
                 break
     except KeyboardInterrupt:
         _write(sim, out_dir, next_out + 1, "interrupt")
+        if stats is not None:
+            stats.write(out_dir)
         status_text, message = "interrupted", f"interrupted at step {sim.step}, t = {sim.t:.6g} s; continue with --resume"
     finally:
         if bar is not None:
@@ -362,6 +379,19 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     wall = wallclock.perf_counter() - start
     record.update(status=status_text, message=message)
     return _save_record(record_path, record, sim, previous, wall, pairs_total, sim.step - steps0)
+
+
+def _run_statistics(sim: Simulation):
+    """The scene's in-run statistics accumulator, or None."""
+    settings = sim.scene.get("statistics")
+    if not settings:
+        return None
+    from .run_statistics import RunStatistics
+
+    settings = {"start": 0.0, "normalisation": "shepard", **settings}
+    dom = sim.scene["domain"]
+    periodic = {a: (dom["lo"][a], dom["hi"][a]) for a in range(sim.dim) if dom["periodic"][a]}
+    return RunStatistics(settings, sim.dim, sim.h, periodic)
 
 
 def _finite(fields):

@@ -126,3 +126,26 @@ def test_blow_up_stops_with_a_message_and_keeps_the_last_good_snapshot(tmp_path,
     assert (tmp_path / "run" / "snapshots" / "snap_000000.nc").exists()
     assert (tmp_path / "run" / "failed_state.nc").exists()
     assert json.loads((tmp_path / "run" / "run.json").read_text())["status"] == "blown_up"
+
+
+def with_statistics(overrides):
+    raw = scene.load("laminar_channel", overrides)
+    raw["statistics"] = {"grid": {"x": [0, 0.04, 4], "y": [0, 0.02, 10]}, "start": 0.004, "interval": 0.002,
+                         "normalisation": "linear"}
+    return scene.resolve(raw)
+
+
+def test_in_run_statistics_survive_an_interrupt(tmp_path, monkeypatch):
+    """Statistics sampled while the run goes equal those of an uninterrupted run after a resume."""
+    s = with_statistics(["particles.spacing=0.004", "time.end=0.012", "time.output_interval=0.006"])
+    simulation.run(s, tmp_path / "a", progress=False)
+    with monkeypatch.context() as m:
+        interrupt_after(m, 6)
+        assert simulation.run(s, tmp_path / "b", progress=False)["status"] == "interrupted"
+    simulation.run(s, tmp_path / "b", resume=True, progress=False)
+    a = xr.open_dataset(tmp_path / "a" / "statistics.nc")
+    b = xr.open_dataset(tmp_path / "b" / "statistics.nc")
+    assert a.attrs["samples"] == b.attrs["samples"] == 5          # t = 0.004, 0.006, ..., 0.012
+    assert a.u_mean.attrs["units"] == "m s-1" and "uv_mean" in a
+    for var in ("u_mean", "u_rms", "uv_mean", "alpha_water_mean"):
+        assert np.allclose(a[var].values, b[var].values, equal_nan=True), var
