@@ -16,14 +16,25 @@ fourth moment of the kernel gradient, divergence-free v):
 For the cubic spline <q> = 5/7 (2D) and 31/35 (3D): C_mu = 112/15 in 2D (the
 value Kajtar & Monaghan 2008 quote) and 525/62 ~ 8.47 in 3D.
 
-Discrete correction.  On a regular lattice at h = 1.3 r0 the particle sums
-fall short of the continuum integral (about 96 % in 2D, 95 % in 3D; the
-0.01 h^2 regulariser contributes too).  ``constant(..., lattice_correction=True)``
-divides C_mu by the ratio that the discrete operator achieves on the
-lattice of the scene's own spacing for the shear field u = y^2, so the
-operator returns nu laplacian(v) exactly on that lattice.  This is derived
-from the discrete sums, not fitted to any benchmark; tests/test_viscosity.py
-checks both the raw ratio and the corrected operator.
+Discrete correction (``physics.lattice_correction``).  The particle sums
+fall short of the continuum integral, by an amount that depends on how the
+particles are arranged.  For the shear field u = y^2 with the continuum C_mu
+at h = 1.3 r0 (2D / 3D):
+
+- ``lattice``: a regular square/cubic lattice, 0.962 / 0.954 of nu lap v;
+- ``sheared``: the same lattice with every row parallel to the wall slid by
+  an arbitrary amount along the flow, which is what a wall-bounded shear flow
+  does to it within a fraction of a viscous time: averaging over the slide
+  turns the sum along the flow into an integral (the particle's own row
+  stays discrete): 0.971 / 0.975;
+- ``none``: the continuum constant; right in expectation for disordered
+  particles (random positions give the integral), 0.995 with the regulariser.
+
+``constant`` divides C_mu by the ratio of the chosen arrangement, computed
+from the discrete sums at the scene's own h/r0 (not fitted to any
+benchmark).  The default is ``sheared``: the laminar channel at the paper's
+3D resolution measures 1.3 % too viscous with ``lattice`` because its rows
+have slid (tests/test_forces.py checks each ratio against the pass itself).
 """
 from __future__ import annotations
 
@@ -81,10 +92,61 @@ def lattice_ratio(dim: int, h_over_r0: float) -> float:
     return float(a[0] / 2.0)
 
 
-def constant(dim: int, h_over_r0: float, lattice_correction: bool = True) -> float:
-    """The C_mu a scene uses: continuum value, optionally corrected for the lattice sums."""
+@functools.lru_cache(maxsize=None)
+def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 400) -> float:
+    """The lattice ratio averaged over arbitrary slides of the rows along x.
+
+    Rows at y != 0 (and every z row in 3D) are integrated along x (midpoint
+    rule, ``points_per_spacing`` per r0); the particle's own row y = 0 slides
+    with it and stays discrete.
+    """
+    h = h_over_r0
     C = continuum_constant(dim)
-    return C / lattice_ratio(dim, h_over_r0) if lattice_correction else C
+    reach = kernel.SUPPORT * h
+    n = int(math.ceil(reach)) + 1
+    rows = np.arange(-n, n + 1, dtype=float)
+    xs = (np.arange(-n * points_per_spacing, n * points_per_spacing) + 0.5) / points_per_spacing
+    total = 0.0
+    zs = rows if dim == 3 else np.zeros(1)
+    for yb in rows:
+        for zb in zs:
+            if yb == 0.0:
+                x = rows[rows != 0.0] if zb == 0.0 else rows
+                weight = 1.0
+            else:
+                x = xs
+                weight = 1.0 / points_per_spacing
+            r2 = x * x + yb * yb + zb * zb
+            keep = r2 < reach * reach
+            x, r2 = x[keep], r2[keep]
+            if x.size == 0:
+                continue
+            F = sigma_F(dim, h, np.sqrt(r2))
+            # as in operator_on_lattice: v_ab = (-yb^2, 0, 0), r_ab = -(x, yb, zb)
+            vdotr = yb * yb * x
+            Pi = -C * vdotr / (h * np.sqrt(r2 + REGULARISER * h * h))
+            total += weight * np.sum(-Pi * F * (-x))
+    return float(total / 2.0)
+
+
+def sigma_F(dim, h, r):
+    """grad_a W_ab / r_ab for an array of distances."""
+    return np.array([kernel.gradient_factor(s, h, kernel.sigma(dim), dim) for s in np.atleast_1d(r)])
+
+
+ARRANGEMENTS = ("sheared", "lattice", "none")
+
+
+def constant(dim: int, h_over_r0: float, lattice_correction: str = "sheared") -> float:
+    """The C_mu a scene uses: the continuum value divided by the discrete ratio of the arrangement."""
+    C = continuum_constant(dim)
+    if lattice_correction == "lattice":
+        return C / lattice_ratio(dim, h_over_r0)
+    if lattice_correction == "sheared":
+        return C / sheared_lattice_ratio(dim, h_over_r0)
+    if lattice_correction == "none":
+        return C
+    raise ValueError(f"lattice_correction {lattice_correction!r} unknown; supported: {', '.join(ARRANGEMENTS)}")
 
 
 @jit

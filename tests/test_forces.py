@@ -114,7 +114,7 @@ def test_viscous_operator_on_a_quadratic_field(dim, raw_ratio):
     # periodic along x (and z); the closed y sides move the pressure of the rows
     # next to them, so the interior keeps 4h away from them
     periodic = [True, False, True][:dim]
-    for correction, ratio, tol in ((False, raw_ratio, 1e-3), (True, 1.0, 1e-9)):
+    for correction, ratio, tol in (("none", raw_ratio, 1e-3), ("lattice", 1.0, 1e-9)):
         sim = block(dim, 16, periodic=periodic, lattice_correction=correction)
         inside, _ = one_step(sim, shear, margin_h=4.0)
         assert inside.sum() >= 16
@@ -160,3 +160,28 @@ def test_total_momentum_is_conserved_without_walls_and_gravity():
     after = np.array([np.sum(sim.mass * sim.u), np.sum(sim.mass * sim.v)])
     assert np.abs(after - before).max() < 1e-12 * scale
     assert np.abs(sim.u).max() > 0.1  # the flow did move
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_sheared_lattice_ratio_is_the_average_over_row_slides(dim):
+    """sheared_lattice_ratio integrates along x; a Monte Carlo over random slides of the rows
+    (the particle's own row fixed) must agree with it."""
+    h, rng, trials = 1.3, np.random.default_rng(7), 300
+    C = viscosity.continuum_constant(dim)
+    base = viscosity.lattice_offsets(dim, 3.0)        # a lattice wider than the support
+    results = []
+    for _ in range(trials):
+        pts = base.copy()
+        rows = {key: rng.uniform(0, 1) for key in map(tuple, np.unique(pts[:, 1:], axis=0))}
+        own = tuple(np.zeros(dim - 1))
+        pts[:, 0] += [0.0 if tuple(p[1:]) == own else rows[tuple(p[1:])] for p in pts]
+        r = np.linalg.norm(pts, axis=1)
+        pts, r = pts[(r < 2 * h) & (r > 0)], r[(r < 2 * h) & (r > 0)]
+        F = viscosity.sigma_F(dim, h, r)
+        vdotr = pts[:, 1] ** 2 * pts[:, 0]
+        Pi = -C * vdotr / (h * np.sqrt(r * r + viscosity.REGULARISER * h * h))
+        results.append(np.sum(Pi * F * pts[:, 0]) / 2.0)
+    mc, err = np.mean(results), np.std(results) / np.sqrt(trials)
+    assert viscosity.sheared_lattice_ratio(dim, h) == pytest.approx(mc, abs=4 * err + 1e-4)
+    # the arrangements order as the notes say: lattice < sheared < continuum
+    assert viscosity.lattice_ratio(dim, h) < viscosity.sheared_lattice_ratio(dim, h) < continuum_ratio(dim)
