@@ -26,6 +26,8 @@ counts once (``pairs[i]`` per particle).
 """
 import math
 
+import numpy as np
+
 from . import density_diffusion, kernel, turbulence, viscosity
 from .jit import jit_parallel, prange
 
@@ -50,7 +52,12 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     dim = 2 if z is None else 3
     coef = sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    for i in prange(x.shape[0]):
+    inv_h = 1.0 / h
+    n = x.shape[0]
+    inv_rho = np.empty(n)             # once per particle, not once per pair
+    for i in prange(n):
+        inv_rho[i] = 1.0 / rho[i]
+    for i in prange(n):
         in_layer = False
         if div_t is not None:
             in_layer = rn[i] < hb
@@ -87,7 +94,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                 if r2 >= s2:
                     continue
                 npair += 1
-                mF = mass[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) / h)
+                mF = mass[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
                 # v_b - v_a; grad_a W_ab = F r_ab
                 du = u[j] - ui
                 dv = v[j] - vi
@@ -95,7 +102,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                 if z is not None:
                     vdotr += (w[j] - wi) * dz
                 if volume_form is not None:
-                    drhoi -= mF * vdotr * rhoi / rho[j]                    # (9), volume form
+                    drhoi -= mF * vdotr * rhoi * inv_rho[j]                # (9), volume form
                 else:
                     drhoi -= mF * vdotr                                    # (9)
                 if diffusion is not None:
@@ -108,7 +115,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                                                                   phase_rho0_over_c02[k], gr)
                 if not gradient:
                     continue
-                F = mF / rho[j]                                            # (16)
+                F = mF * inv_rho[j]                                        # (16)
                 g00 += du * F * dx
                 g01 += du * F * dy
                 g10 += dv * F * dx
@@ -156,7 +163,12 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
     dim = 2 if z is None else 3
     coef = sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    for i in prange(x.shape[0]):
+    inv_h = 1.0 / h
+    n = x.shape[0]
+    p_rho2 = np.empty(n)              # p/rho^2 once per particle, not once per pair
+    for i in prange(n):
+        p_rho2[i] = p[i] / (rho[i] * rho[i])
+    for i in prange(n):
         c = cell[i]
         xi = x[i]
         yi = y[i]
@@ -168,7 +180,7 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
             zi = z[i]
             wi = w[i]
         rhoi = rho[i]
-        pi_rho2 = p[i] / (rhoi * rhoi)
+        pi_rho2 = p_rho2[i]
         mui = mu_eff[i]
         accx = 0.0
         accy = 0.0
@@ -192,7 +204,7 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
                 if r2 >= s2:
                     continue
                 npair += 1
-                F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) / h)
+                F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
                 vdotr = (ui - u[j]) * dx + (vi - v[j]) * dy
                 if z is not None:
                     vdotr += (wi - w[j]) * dz
@@ -201,13 +213,13 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
                 Pi = viscosity.kajtar_monaghan(mui, mu_eff[j], rhoi, rhoj, vdotr, r2, h, C_mu)
                 if av_alpha is not None:
                     Pi += viscosity.monaghan_artificial(av_alpha, c_ab, 0.5 * (rhoi + rhoj), vdotr, r2, h)
-                fac = -mj * (pi_rho2 + p[j] / (rhoj * rhoj) + Pi) * F      # (8)
+                fac = -mj * (pi_rho2 + p_rho2[j] + Pi) * F                 # (8)
                 accx += fac * dx
                 accy += fac * dy
                 if z is not None:
                     accz += fac * dz
                 if apx is not None:
-                    fp = -mj * (pi_rho2 + p[j] / (rhoj * rhoj)) * F
+                    fp = -mj * (pi_rho2 + p_rho2[j]) * F
                     pax += fp * dx
                     pay += fp * dy
                     if z is not None:

@@ -88,7 +88,7 @@ SCHEMA = _object(
              "artificial_viscosity": {"oneOf": [{"type": "null"},
                                                 _object({"alpha": {"type": "number", "exclusiveMinimum": 0,
                                                                    "maximum": 10}}, ["alpha"])]},
-             "lattice_correction": {"enum": ["sheared", "lattice", "none"]},
+             "lattice_correction": {"enum": ["lattice", "sheared", "none"]},
              # stability options, see sph/density_diffusion.py
              "density_diffusion": {"oneOf": [{"type": "null"},
                                              _object({"delta": {"type": "number", "exclusiveMinimum": 0,
@@ -120,7 +120,7 @@ DEFAULTS = {
     "particles": {"h_over_spacing": 1.3},          # the paper's h = 1.3 r0
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
     "walls": {"treatment": "wall_layer", "geometry": []},
-    "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "sheared",
+    "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "lattice",
                 # None: the paper's mass form (9) for one phase, the volume form for two
                 "continuity": None,
                 # stability options (sph/density_diffusion.py), off as in the paper

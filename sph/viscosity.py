@@ -32,9 +32,13 @@ at h = 1.3 r0 (2D / 3D):
 
 ``constant`` divides C_mu by the ratio of the chosen arrangement, computed
 from the discrete sums at the scene's own h/r0 (not fitted to any
-benchmark).  The default is ``sheared``: the laminar channel at the paper's
-3D resolution measures 1.3 % too viscous with ``lattice`` because its rows
-have slid (tests/test_forces.py checks each ratio against the pass itself).
+benchmark).  The default is ``lattice``.  Measured on the laminar channel at
+t = 3.75 H^2/nu (relative L2 error of u): 2D, r0 = H/20: 0.39 % with
+``lattice``, 1.29 % with ``sheared`` (too fast); 3D at the paper's 3200
+particles: 1.28 % with ``lattice`` (too viscous), 1.01 % with ``sheared``.
+Neither arrangement is right in both dimensions, so no factor derived from
+an ideal arrangement removes the error entirely; tests/test_forces.py checks
+each ratio against the Numba pass itself.
 """
 from __future__ import annotations
 
@@ -137,7 +141,7 @@ def sigma_F(dim, h, r):
 ARRANGEMENTS = ("sheared", "lattice", "none")
 
 
-def constant(dim: int, h_over_r0: float, lattice_correction: str = "sheared") -> float:
+def constant(dim: int, h_over_r0: float, lattice_correction: str = "lattice") -> float:
     """The C_mu a scene uses: the continuum value divided by the discrete ratio of the arrangement."""
     C = continuum_constant(dim)
     if lattice_correction == "lattice":
@@ -158,8 +162,9 @@ def harmonic_mean(mu_a, mu_b):
 @jit
 def kajtar_monaghan(mu_a, mu_b, rho_a, rho_b, vdotr, r2, h, C_mu):
     """Pi_ab of (7)/(14) for effective viscosities mu_a, mu_b (molecular + sub-filter)."""
-    return -C_mu * harmonic_mean(mu_a, mu_b) / (rho_a * rho_b) * vdotr / (
-        h * math.sqrt(r2 + REGULARISER * h * h)
+    # the harmonic mean written out, so that a pair costs one division
+    return -C_mu * 2.0 * mu_a * mu_b * vdotr / (
+        (mu_a + mu_b) * rho_a * rho_b * h * math.sqrt(r2 + REGULARISER * h * h)
     )
 
 
