@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -51,7 +52,9 @@ def cmd_scenes(args) -> int:
         s = scene.load(name)
         n = simulation.Simulation(s).n
         what = " ".join(s["description"].split())
-        what = what.split(". ")[0].rstrip(".")
+        what = re.split(r"(?<!\bal)(?<!\be\.g)\.\s", what)[0].rstrip(".")   # first sentence ("et al." is not an end)
+        if len(what) > 110:
+            what = what[:107].rstrip() + "..."
         print(f"{name:24s} {s['dimension']}D {n:>9d} particles  {what}")
     return 0
 
