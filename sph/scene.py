@@ -95,7 +95,9 @@ SCHEMA = _object(
                                                                 "maximum": 1},
                                                       "hydrostatic": {"type": "boolean"}}, ["delta"])]},
              "density_floor": {"type": "boolean"},
-             "continuity": {"enum": [None, "mass", "volume"]}},
+             "continuity": {"enum": [None, "mass", "volume"]},
+             # the pressure term of (8); "interface": Colagrossi & Landrini (2003), see sph/forces.py
+             "pressure_gradient": {"enum": ["symmetric", "interface"]}},
         ),
         "numerics": _object(
             {"integrator": {"enum": list(integrators.INTEGRATORS)},
@@ -123,6 +125,8 @@ DEFAULTS = {
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "lattice",
                 # None: the paper's mass form (9) for one phase, the volume form for two
                 "continuity": None,
+                # the paper's p_a/rho_a^2 + p_b/rho_b^2; "interface" for density ratios (sph/forces.py)
+                "pressure_gradient": "symmetric",
                 # stability options (sph/density_diffusion.py), off as in the paper
                 "density_diffusion": None, "density_floor": False},
     "statistics": None,   # in-run grid statistics (sph/run_statistics.py), off by default
@@ -253,7 +257,8 @@ def _check_facts(s: dict, origin: str) -> None:
             fail(f"domain: periodic axis {'xyz'[a]} is {hi[a] - lo[a]:g} m long, shorter than the "
                  f"kernel support 2h = {2 * h:g} m")
     if "water" not in s["phases"] and len(s["phases"]) > 1:
-        pass
+        fail(f"phases = {sorted(s['phases'])}: with several phases one must be named 'water' "
+             f"(phase index 0 in snapshots, the water fraction of the comparisons)")
     for k, block in enumerate(s["fluid"]):
         where = f"fluid.{k}"
         if block["phase"] not in s["phases"]:

@@ -44,6 +44,8 @@ CASES = [
     ((["domain", "lo"], [0.0, 0.0, 0.0]), ["domain.lo", "needs 2 entries"]),
     ((["walls", "treatment"], "sticky"), ["walls.treatment", "'sticky'", "'wall_layer'"]),
     ((["domain", "hi"], [0.002, 0.04]), ["periodic axis x", "shorter than the kernel support"]),
+    ((["phases"], {"oil": {"rho0": 900.0, "mu": 1.0, "c0": 5.0}, "air": {"rho0": 1.2, "mu": 1e-5, "c0": 5.0}}),
+     ["phases", "one must be named 'water'"]),
 ]
 
 
