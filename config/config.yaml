@@ -125,10 +125,11 @@ benchmarks:
       case: dam_break
       set: {endTime: 1.0, writeInterval: 0.02}
       resolutions:
-        - {dx: 0.0146, set: {nx: 40, ny: 40}}
-        - {dx: 0.0097, set: {nx: 60, ny: 60}}
-        - {dx: 0.0073, set: {nx: 80, ny: 80}}
-    grid: {x: [0.0, 0.584, 146], y: [0.0, 0.584, 146]}  # the whole tank: water volume is conserved on it
+        # the SPH scene's closed tank, 0.584 m x 1.0 m: ny = nx/2 + round(0.708/0.584 nx)
+        - {dx: 0.0146, set: {nx: 40, ny: 68}}
+        - {dx: 0.0097, set: {nx: 60, ny: 103}}
+        - {dx: 0.0073, set: {nx: 80, ny: 137}}
+    grid: {x: [0.0, 0.584, 146], y: [0.0, 1.0, 250]}  # the whole closed tank: water volume is conserved on it
     normalisation: none
     statistics: {start: 0.0, interval: 0.0}
     snapshot_times: [0.2, 0.4]

@@ -37,9 +37,9 @@ benchmarks:
     foam:
       set: {endTime: 1.0, writeInterval: 0.02}
       resolutions:
-        - {dx: 0.0073, set: {nx: 80, ny: 80}}
-        - {dx: 0.00487, set: {nx: 120, ny: 120}}
-        - {dx: 0.00365, set: {nx: 160, ny: 160}}
+        - {dx: 0.0073, set: {nx: 80, ny: 137}}    # tank 0.584 m x 1.0 m, as config.yaml
+        - {dx: 0.00487, set: {nx: 120, ny: 205}}
+        - {dx: 0.00365, set: {nx: 160, ny: 274}}
   dam_break_obstacle:
     sph:
       set: {time.end: 1.0, time.output_interval: 0.02}

@@ -40,10 +40,10 @@ benchmarks:
     foam:
       set: {endTime: 0.3, writeInterval: 0.05}
       resolutions:
-        - {dx: 0.0292, set: {nx: 20, ny: 20}}
-        - {dx: 0.0209, set: {nx: 28, ny: 28}}
-        - {dx: 0.0146, set: {nx: 40, ny: 40}}
-    grid: {x: [0.0, 0.584, 58], y: [0.0, 0.584, 58]}
+        - {dx: 0.0292, set: {nx: 20, ny: 34}}   # tank 0.584 m x 1.0 m, as config.yaml
+        - {dx: 0.0209, set: {nx: 28, ny: 48}}
+        - {dx: 0.0146, set: {nx: 40, ny: 68}}
+    grid: {x: [0.0, 0.584, 58], y: [0.0, 1.0, 100]}
     snapshot_times: [0.2]
   dam_break_obstacle:
     sph:

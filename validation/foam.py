@@ -3,8 +3,8 @@
 Python::
 
     from validation.foam import run_case, sample_case, write_netcdf, surge_front, column_height, water_volume
-    record = run_case("dam_break", "results/foam/dam_break", {"nx": 160, "ny": 160})
-    ds = sample_case("results/foam/dam_break", {"x": [0, 0.584, 146], "y": [0, 0.584, 146]})
+    record = run_case("dam_break", "results/foam/dam_break", {"nx": 160, "ny": 274})
+    ds = sample_case("results/foam/dam_break", {"x": [0, 0.584, 146], "y": [0, 1.0, 250]})
     write_netcdf(ds, "results/foam/dam_break.nc")
     x_front = surge_front(ds)
     volume = water_volume("results/foam/dam_break")   # sum of alpha.water * V, over time
@@ -12,7 +12,7 @@ Python::
 Command line (for the workflow)::
 
     python -m validation.foam run CASE --out DIR [--set key=value ...] [--parallel N]
-    python -m validation.foam sample DIR --grid '{"x": [0, 0.584, 146], "y": [0, 0.584, 146]}' \\
+    python -m validation.foam sample DIR --grid '{"x": [0, 0.584, 146], "y": [0, 1.0, 250]}' \\
         --out file.nc [--time all|latest|t1,t2] [--interpolation cellPoint|cell]
 
 ``run`` prints the run record (also in ``DIR/foam_run.json``); both first
