@@ -7,6 +7,7 @@ import pytest
 import xarray as xr
 
 from sph import cli, output, scene, simulation
+from validation.metrics import laminar_open_channel_startup
 
 G = 9.81
 
@@ -47,12 +48,20 @@ def analytic(y):
 
 
 def test_coarse_laminar_channel_approaches_the_analytic_profile(tmp_path):
-    """r0 = H/10 (200 particles) to t = 0.3 s = 3.75 H^2/nu: relative L2 error below 2 %,
-    |v| below 1 % of u_max, pressure within 5 % of rho0 g cos(theta) H above y/H = 0.1."""
-    s = scene.load("laminar_channel", ["particles.spacing=0.002", "time.output_interval=0.1"])
+    """r0 = H/10 (200 particles).  Start-up: within 2.5 % (relative L2) of the series of
+    Morris et al. (1997) at t = 0.02 ... 0.1 s (measured 0.6-1.4 %).  At t = 0.3 s = 3.75 H^2/nu:
+    relative L2 error below 2 %, |v| below 1 % of u_max, pressure within 5 % of
+    rho0 g cos(theta) H above y/H = 0.1."""
+    s = scene.load("laminar_channel", ["particles.spacing=0.002", "time.output_interval=0.02"])
     record = simulation.run(s, tmp_path, progress=False)
     assert record["status"] == "finished"
-    ds = output.read_snapshot(output.snapshots(tmp_path)[-1])
+    snaps = output.snapshots(tmp_path)
+    for path in snaps[1:6]:
+        early = output.read_snapshot(path)
+        series = laminar_open_channel_startup(early.y.values, early.attrs["time"], H, NU)
+        error = np.sqrt(np.mean((early.u.values - series) ** 2) / np.mean(series**2))
+        assert error < 0.025, (early.attrs["time"], error)
+    ds = output.read_snapshot(snaps[-1])
     assert ds.attrs["time"] == pytest.approx(0.3)
     y, u = ds.y.values, ds.u.values
     ua = analytic(y)

@@ -21,6 +21,26 @@ def laminar_open_channel_u(y, depth, nu, g=9.81, slope_deg=15.0):
     return g * math.sin(math.radians(slope_deg)) / nu * (depth * y - 0.5 * y**2)
 
 
+def laminar_open_channel_startup(y, t, depth, nu, g=9.81, slope_deg=15.0, terms=200):
+    """u(y, t) from rest: the series of Morris, Fox & Zhu (1997), J. Comput. Phys. 136, 214,
+    for body-force Poiseuille flow between walls 0 and L, whose half L = 2H is the open channel:
+
+        u = F/(2 nu) y (L - y) - sum_n 4 F L^2 / (nu pi^3 (2n+1)^3) sin(pi y (2n+1)/L)
+                                 exp(-(2n+1)^2 pi^2 nu t / L^2),   F = g sin(theta)
+
+    (reference_data/README.md).  At t -> inf it is ``laminar_open_channel_u``.
+    """
+    y = np.asarray(y, dtype=float)
+    F = g * math.sin(math.radians(slope_deg))
+    L = 2.0 * depth
+    u = F / (2.0 * nu) * y * (L - y)
+    for n in range(terms):
+        k = 2 * n + 1
+        u = u - 4.0 * F * L**2 / (nu * math.pi**3 * k**3) * np.sin(math.pi * y * k / L) * math.exp(
+            -(k**2) * math.pi**2 * nu * t / L**2)
+    return u
+
+
 def hydrostatic_p(y, depth, rho0=1000.0, g=9.81, slope_deg=15.0):
     """p(y) = rho0 g cos(theta) (H - y): hydrostatic pressure across a sloping layer."""
     y = np.asarray(y, dtype=float)
