@@ -6,10 +6,12 @@ The whole file takes some 15 s on two cores.
 """
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from foamlib import FoamFile
 
 from validation import foam_run
 from validation.foam import (
@@ -35,14 +37,14 @@ TINY = {
     "laminar_channel": {"nx": 2, "ny": 10, "endTime": 0.5, "writeInterval": 0.25},
     "turbulent_channel": {"nx": 12, "ny": 6, "nz": 6, "endTime": 0.2, "averageStart": 0.05,
                           "writeInterval": 0.1},
-    "dam_break": {"nx": 24, "ny": 24, "endTime": 0.1, "writeInterval": 0.05},
+    "dam_break": {"nx": 24, "ny": 41, "endTime": 0.1, "writeInterval": 0.05},  # tank 0.584 m x 1.0 m
     "dam_break_obstacle": {"nx": 46, "ny": 50, "endTime": 0.05, "writeInterval": 0.025},
     "stepped_spillway": {"nx": 52, "ny": 16, "endTime": 0.02, "writeInterval": 0.01},
 }
 GRIDS = {
     "laminar_channel": {"x": [0, 0.04, 2], "y": [0, 0.02, 10]},
     "turbulent_channel": {"x": [0, 0.4, 6], "y": [0, 0.1, 4], "z": [0, 0.1, 3]},
-    "dam_break": {"x": [0, 0.584, 20], "y": [0, 0.584, 20]},
+    "dam_break": {"x": [0, 0.584, 20], "y": [0, 1.0, 34]},
     "dam_break_obstacle": {"x": [0, 0.584, 73], "y": [0, 0.584, 73]},
     "stepped_spillway": {"x": [0, 1.046, 40], "y": [0, 0.3, 12]},
 }
@@ -186,6 +188,21 @@ def test_obstacle_and_steps_are_outside_the_mesh(runs):
     assert float(inflow) > 0.5  # water enters over the crest
 
 
+@requires_openfoam
+@pytest.mark.parametrize("case, height", [("dam_break", 1.0), ("dam_break_obstacle", 0.584)])
+def test_dam_break_tanks_are_closed_like_their_sph_scenes(runs, case, height):
+    """The SPH scenes are closed tanks (lid at 1.0 m; 0.584 m with the obstacle),
+    so the twins have walls all round and the SPH scene's height: no water
+    leaves through the top (the run-up on the right wall reaches it in the
+    0.584 m tank; the case READMEs give the drift over 1 s)."""
+    _, ds = runs(case)
+    mesh = Path(ds.attrs["case_dir"]) / "constant" / "polyMesh"
+    types = {name: entry["type"] for name, entry in FoamFile(mesh / "boundary")[None]}
+    assert set(types.values()) == {"wall", "empty"}, types
+    y = np.asarray(FoamFile(mesh / "points")[None], dtype=float)[:, 1]
+    assert (y.min(), y.max()) == pytest.approx((0.0, height), abs=1e-12)
+
+
 def test_front_detector_on_a_synthetic_field():
     x = (np.arange(100) + 0.5) * 0.01  # 0.005 .. 0.995 m
     y = (np.arange(50) + 0.5) * 0.01
@@ -261,7 +278,7 @@ def test_parallel_run_decomposes_and_reconstructs(tmp_path):
     assert record["parallel"] == 2 and record["parameters"]["nProcs"] == 2
     np.testing.assert_allclose(record["times"], [0, 0.05, 0.1])
     ds = sample_case(tmp_path / "run", GRIDS["dam_break"], times="latest")
-    assert ds["alpha_water"].shape == (1, 20, 20) and not np.isnan(ds["alpha_water"]).any()
+    assert ds["alpha_water"].shape == (1, 20, 34) and not np.isnan(ds["alpha_water"]).any()
 
 
 def test_foam_mass_series_uses_the_case_volume_not_the_grid():
