@@ -40,39 +40,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from . import kernel
+from .jit import jit, jit_parallel, prange
 
 NORMALISATIONS = ("none", "shepard", "linear")
-SIGMA = (1.0, 15.0 / (7.0 * math.pi), 3.0 / (2.0 * math.pi))  # sigma_1, sigma_2, sigma_3
-
-@njit(cache=True)
-def cubic_spline(r, h, sigma_d, dim):
-    """Cubic spline W(r, h) of eqs. (12), (13); q = r / h, support 2h.
-
-    W = sigma_d / h^d * (1/6)[(2-q)^3 - 4(1-q)^3] for q <= 1,
-        sigma_d / h^d * (1/6)(2-q)^3 for 1 < q <= 2, 0 beyond;
-    sigma_1 = 1, sigma_2 = 15/(7 pi), sigma_3 = 3/(2 pi).
-    Used only where the solver's ``sph.kernel`` is absent.
-    """
-    q = r / h
-    if q >= 2.0:
-        return 0.0
-    a = 2.0 - q
-    w = a * a * a
-    if q < 1.0:
-        b = 1.0 - q
-        w -= 4.0 * b * b * b
-    return sigma_d / h**dim * w / 6.0
-
-
-try:  # the solver's kernel is the one definition of W when it exists
-    from sph.kernel import value as kernel_value
-except ImportError:  # pragma: no cover
-    kernel_value = cubic_spline
-
-
 # ---------------------------------------------------------------- cell list
-@njit(cache=True)
+@jit
 def _cell_index(pos, lo, width, ncell):
     """Flattened cell index of one position (clipped into the cell box)."""
     d = pos.shape[0]
@@ -87,7 +60,7 @@ def _cell_index(pos, lo, width, ncell):
     return idx
 
 
-@njit(cache=True)
+@jit
 def build_cell_list(positions, lo, width, ncell):
     """Counting sort of particles into cells: (start, order).
 
@@ -113,7 +86,7 @@ def build_cell_list(positions, lo, width, ncell):
     return start, order
 
 
-@njit(cache=True)
+@jit
 def _solve_small(m, rhs):
     """Gaussian elimination with partial pivoting for a (k x k) system.
 
@@ -152,7 +125,7 @@ def _solve_small(m, rhs):
     return b, True
 
 
-@njit(parallel=True, cache=True)
+@jit_parallel
 def _interpolate_kernel(points, positions, volume, values, water, h, sigma_d, lo, width, ncell, mode):
     """Sum over particles for every grid point (prange over grid points).
 
@@ -200,7 +173,7 @@ def _interpolate_kernel(points, positions, volume, values, water, h, sigma_d, lo
                     r2 += dx * dx
                 if r2 >= support2:
                     continue
-                wv = volume[b] * kernel_value(math.sqrt(r2), h, sigma_d, d)
+                wv = volume[b] * kernel.value(math.sqrt(r2), h, sigma_d, d)
                 s += wv
                 aw += wv * water[b]
                 if mode == 2:
@@ -315,4 +288,4 @@ def interpolate_to_points(
     volume, water, values = volume[keep], water[keep], np.ascontiguousarray(values[keep])
     ncell = np.maximum(1, np.ceil((hi - lo) / width).astype(np.int64))
     mode = NORMALISATIONS.index(normalisation)
-    return _interpolate_kernel(points, positions, volume, values, water, float(h), SIGMA[d - 1], lo, width, ncell, mode)
+    return _interpolate_kernel(points, positions, volume, values, water, float(h), kernel.sigma(d), lo, width, ncell, mode)

@@ -125,7 +125,7 @@ def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 
             x, r2 = x[keep], r2[keep]
             if x.size == 0:
                 continue
-            F = sigma_F(dim, h, np.sqrt(r2))
+            F = gradient_factors(dim, h, np.sqrt(r2))
             # as in operator_on_lattice: v_ab = (-yb^2, 0, 0), r_ab = -(x, yb, zb)
             vdotr = yb * yb * x
             Pi = -C * vdotr / (h * np.sqrt(r2 + REGULARISER * h * h))
@@ -133,8 +133,8 @@ def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 
     return float(total / 2.0)
 
 
-def sigma_F(dim, h, r):
-    """grad_a W_ab / r_ab for an array of distances."""
+def gradient_factors(dim, h, r):
+    """F(r) with grad_a W_ab = F r_ab, for an array of distances."""
     return np.array([kernel.gradient_factor(s, h, kernel.sigma(dim), dim) for s in np.atleast_1d(r)])
 
 
@@ -151,12 +151,6 @@ def constant(dim: int, h_over_r0: float, lattice_correction: str = "lattice") ->
     if lattice_correction == "none":
         return C
     raise ValueError(f"lattice_correction {lattice_correction!r} unknown; supported: {', '.join(ARRANGEMENTS)}")
-
-
-@jit
-def harmonic_mean(mu_a, mu_b):
-    """mu_ab = 2 mu_a mu_b / (mu_a + mu_b), the mean viscosity of (7)."""
-    return 2.0 * mu_a * mu_b / (mu_a + mu_b)
 
 
 @jit

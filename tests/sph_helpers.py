@@ -1,16 +1,7 @@
-"""Small builders shared by the solver tests: lattices and neighbour structures."""
+"""Neighbour structures for the solver tests."""
 import numpy as np
 
 from sph import kernel, neighbours
-
-
-def lattice(dim, n, r0=1.0, jitter=0.0, seed=0):
-    """A cell-centred lattice of n^dim points with spacing r0, optionally jittered."""
-    axes = [(np.arange(n) + 0.5) * r0] * dim
-    pts = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
-    if jitter:
-        pts += jitter * r0 * np.random.default_rng(seed).uniform(-1, 1, pts.shape)
-    return pts
 
 
 class Pairs:

@@ -177,7 +177,7 @@ def test_sheared_lattice_ratio_is_the_average_over_row_slides(dim):
         pts[:, 0] += [0.0 if tuple(p[1:]) == own else rows[tuple(p[1:])] for p in pts]
         r = np.linalg.norm(pts, axis=1)
         pts, r = pts[(r < 2 * h) & (r > 0)], r[(r < 2 * h) & (r > 0)]
-        F = viscosity.sigma_F(dim, h, r)
+        F = viscosity.gradient_factors(dim, h, r)
         vdotr = pts[:, 1] ** 2 * pts[:, 0]
         Pi = -C * vdotr / (h * np.sqrt(r * r + viscosity.REGULARISER * h * h))
         results.append(np.sum(Pi * F * pts[:, 0]) / 2.0)
