@@ -11,7 +11,9 @@ once per pair and hands it to the physics terms of the other modules.
   and, inside the wall layer, the tangential divergence that the
   normal-velocity condition needs;
 - ``momentum``: (8) with the symmetric pressure term, the Kajtar-Monaghan
-  viscosity (7)/(14) and optionally Monaghan's artificial viscosity.
+  viscosity (7)/(14) and optionally Monaghan's artificial viscosity; for
+  density ratios, optionally the interface form of the pressure term
+  (Colagrossi & Landrini 2003).
 
 Two passes, because the density must be updated before the pressure that
 drives the velocity (see ``integrators``).
@@ -151,8 +153,22 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
 
 @jit_parallel
 def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shift,
-             h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, apx, apy, apz, pairs):
+             h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, apx, apy, apz, pairs, interface_form):
     """(8) without body forces: ax, ay, (az) for every particle.
+
+    ``interface_form`` None: the pressure term of (8) as printed,
+    m_b (p_a/rho_a^2 + p_b/rho_b^2).  True: m_b (p_a + p_b)/(rho_a rho_b)
+    (Colagrossi & Landrini 2003, J. Comput. Phys. 191, 448-475, eq. (2.9);
+    also Grenier et al. 2009, J. Comput. Phys. 228, 8380-8393), i.e.
+    -(1/rho_a) sum_b V_b (p_a + p_b) grad_a W_ab with V_b = m_b/rho_b.  With
+    two phases of equal particle volume but masses 20-1000 apart, (8) weighs
+    a particle's own pressure p_a/rho_a^2 with its neighbours' masses: at a
+    water face next to air, sum_b m_b grad W_ab no longer vanishes and the
+    water's own pressure pushes it into the air (by ~ p_a/(rho_a h)); the
+    volume form weighs with V_b, whose sum of gradients vanishes across the
+    interface as it does inside one phase.  Pairs stay antisymmetric
+    (m_a m_b (p_a+p_b)/(rho_a rho_b)), so momentum is still conserved.  For
+    one phase of uniform density the two forms agree to O((rho_a - rho_b)^2).
 
     ``apx, apy, apz``: None, or arrays that receive the pressure part of the
     acceleration alone (the wall treatment corrects it near walls).
@@ -165,9 +181,12 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
     s2 = (kernel.SUPPORT * h) ** 2
     inv_h = 1.0 / h
     n = x.shape[0]
-    p_rho2 = np.empty(n)              # p/rho^2 once per particle, not once per pair
+    p_rho2 = np.empty(n)              # p/rho^2 (or 1/rho, interface form) once per particle, not once per pair
     for i in prange(n):
-        p_rho2[i] = p[i] / (rho[i] * rho[i])
+        if interface_form is not None:
+            p_rho2[i] = 1.0 / rho[i]
+        else:
+            p_rho2[i] = p[i] / (rho[i] * rho[i])
     for i in prange(n):
         c = cell[i]
         xi = x[i]
@@ -181,6 +200,7 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
             wi = w[i]
         rhoi = rho[i]
         pi_rho2 = p_rho2[i]
+        pi = p[i]
         mui = mu_eff[i]
         accx = 0.0
         accy = 0.0
@@ -213,13 +233,17 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
                 Pi = viscosity.kajtar_monaghan(mui, mu_eff[j], rhoi, rhoj, vdotr, r2, h, C_mu)
                 if av_alpha is not None:
                     Pi += viscosity.monaghan_artificial(av_alpha, c_ab, 0.5 * (rhoi + rhoj), vdotr, r2, h)
-                fac = -mj * (pi_rho2 + p_rho2[j] + Pi) * F                 # (8)
+                if interface_form is not None:
+                    pp = (pi + p[j]) * pi_rho2 * p_rho2[j]                # Colagrossi & Landrini (2003)
+                else:
+                    pp = pi_rho2 + p_rho2[j]                               # (8)
+                fac = -mj * (pp + Pi) * F                                  # (8)
                 accx += fac * dx
                 accy += fac * dy
                 if z is not None:
                     accz += fac * dz
                 if apx is not None:
-                    fp = -mj * (pi_rho2 + p_rho2[j]) * F
+                    fp = -mj * pp * F
                     pax += fp * dx
                     pay += fp * dy
                     if z is not None:

@@ -116,15 +116,19 @@ def rates_density(x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_
 def rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                    sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                    treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
-                   phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t):
-    """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity."""
+                   phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t,
+                   interface_form):
+    """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity.
+
+    ``interface_form``: None, or True for the Colagrossi-Landrini pressure term (see ``forces.momentum``).
+    """
     eos.pressures(rho, phase, phase_rho0, phase_B, phase_gamma, p)
     for i in range(x.shape[0]):
         mu_eff[i] = phase_mu[phase[i]]
         if nu_t is not None:
             mu_eff[i] += rho[i] * nu_t[i]
     forces.momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shift,
-                    h, sigma_d, C_mu, av_alpha, c_av, ax, ay, az, apx, apy, apz, pairs)
+                    h, sigma_d, C_mu, av_alpha, c_av, ax, ay, az, apx, apy, apz, pairs, interface_form)
     if has_walls:
         boundaries.wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                                sx, sy, sz, hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t)
@@ -201,7 +205,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu,
             diffusion, phase_c0, phase_rho0_over_c02, density_floor,
             integrator, c_max, dt_factor, density_band, dt_ref,
-            t, t_stop, max_steps, initialise, volume_form, apx, apy, apz, psi_n, psi_t):
+            t, t_stop, max_steps, initialise, volume_form, apx, apy, apz, psi_n, psi_t, interface_form):
     """Take up to ``max_steps`` steps, landing exactly on ``t_stop``.
 
     ``initialise``: compute the accelerations of the initial state first
@@ -225,7 +229,8 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
         rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                        sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                        treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
-                       phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t)
+                       phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t,
+                       interface_form)
     steps = 0
     while steps < max_steps:
         if integrator == EULER:
@@ -256,7 +261,8 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                            sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
-                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t)
+                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t,
+                           interface_form)
             _kick(u, v, w, ax, ay, az, dt)
             if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
@@ -284,7 +290,8 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
             rates_velocity(x, y, z, u, v, w, rho, p, mass, phase, mu_eff, nu_t, ax, ay, az, rn, nxw, nyw, nzw,
                            sx, sy, sz, pairs, cell, first, rlo, rhi, shift,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
-                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t)
+                           phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t,
+                           interface_form)
             _kick(u, v, w, ax, ay, az, 0.5 * dt)
             if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)

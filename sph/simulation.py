@@ -102,6 +102,8 @@ class Simulation:
         self.c_max = float(self.phase_c0.max())
         form = phys["continuity"] or ("volume" if len(self.phases) > 1 else "mass")
         self.volume_form = form == "volume"
+        # Colagrossi & Landrini (2003) pressure term (forces.momentum); None: (8) as printed
+        self.interface_form = True if phys["pressure_gradient"] == "interface" else None
         dd = phys["density_diffusion"]  # delta-SPH (see density_diffusion); None: off
         self.diffusion = 2.0 * float(dd["delta"]) * self.h if dd else None
         hydro = bool(dd and dd.get("hydrostatic", True))  # Fourtakas et al. (2019) by default
@@ -138,6 +140,12 @@ class Simulation:
             # a fluid block may overlap walls, e.g. water over a stepped chute
             signed = self._signed_distance(pos)
             keep = signed >= 0.5 * r0 * (1 - 1e-9)
+            # walls.geometry signs the distance by the *nearest* wall, so inside a
+            # box that reaches below the floor, within r0 of the floor, the floor
+            # wins and the point reads as fluid (an air row was placed inside the
+            # dam-break obstacle): test the boxes themselves as well
+            for b in self.boxes:
+                keep &= ~np.all((pos[:, :d] > b[:d] - 0.5 * r0) & (pos[:, :d] < b[3:3 + d] + 0.5 * r0), axis=1)
         if not keep.any():
             raise ValueError("every particle of the scene lies inside a wall")
         self.x = np.ascontiguousarray(pos[keep, 0])
@@ -254,7 +262,8 @@ class Simulation:
             integrators.INTEGRATORS[self.scene["numerics"]["integrator"]], self.c_max,
             float(self.scene["numerics"]["dt_factor"]), float(self.scene["numerics"]["density_band"]),
             self.dt_ref, self.t, t_stop, max_steps, initialise,
-            True if self.volume_form else None, self.apx, self.apy, self.apz, self.psi_n, self.psi_t)
+            True if self.volume_form else None, self.apx, self.apy, self.apz, self.psi_n, self.psi_t,
+            self.interface_form)
         self.t = t
         self.step += steps
         return status, bad, steps
