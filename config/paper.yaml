@@ -66,5 +66,6 @@ dam_break_study:
   enabled: true
   spacing: 0.00365
   stability_spacing: 0.0073
+  stability_rows: full
+  stability_max_wall: 1800.0   # real air (c0_air = 338 m/s) at L/20: ~140k steps
   t_end: 1.0
-  quick: false

@@ -76,4 +76,5 @@ dam_break_study:
   spacing: 0.0146
   stability_spacing: 0.0146
   t_end: 0.3
-  quick: true
+  stability_rows: quick
+  stability_max_wall: 30.0

@@ -308,6 +308,38 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
     Path(path).write_text("\n".join(parts))
 
 
+def report_entry(record: dict, stability: dict | None, page: str, figures=()) -> dict:
+    """The study as the report index and PDF show it (``validation.report``: "studies")."""
+    summary = []
+    for k, fe in record["front_errors"].items():
+        summary.append(f"front, {k} walls: max excess {_fmt(fe['max_excess_over_L'])} L outside the band, "
+                       f"rms rel. error {_fmt(fe['rms_rel_error'])}, T at Z = 3: {_fmt(fe['T_at_Z3'])} (experiment 2.70)")
+    for k, r in record["runs"].items():
+        if r["status"] != "stable":
+            summary.append(f"{k}: {r['message']}")
+    if stability:
+        summary += [f"stability: {k}: {v}" for k, v in stability.get("summary", {}).items()]
+    lines = [f"In-process runs at r0 = {record['spacing']:g} m (validation/dam_break.py); page {page}.", ""] + summary
+    lines += ["", "Runs (status, particles, steps, wall s):"]
+    lines += [f"  {k}: {r['message']}, {r['particles']}, {r['steps']}, {_fmt(r['wall_time_s'])}" for k, r in record["runs"].items()]
+    lines += ["", "Trapped air (t, SPH air area below water m2, VOF alpha < 0.5 below water m2):"]
+    lines += [f"  {_fmt(r['t'])}  {_fmt(r['sph_trapped_air_area_m2'])}  {_fmt(r['vof_trapped_air_area_m2'])}"
+              for r in record["trapped_air"]]
+    if stability:
+        lines += ["", f"Stability table (row set {stability.get('row_set', '')}, r0 = {stability['spacing']:g} m unless "
+                      f"the row says otherwise, to {stability['t_end']:g} s, {stability.get('max_wall', '')} s wall cap per row):"]
+        for r in stability["rows"]:
+            fe = r.get("front", {})
+            front = f"; front max excess {_fmt(fe['max_excess_over_L'])} L, T(Z=3) {_fmt(fe['T_at_Z3'])}" if fe else ""
+            lines.append(f"  {r['setting']}: {r['value']}: {r['message']}{front} [{r['particles']} particles, "
+                         f"{r['steps']} steps, {_fmt(r['wall_time_s'])} s]")
+        lines += ["", "Option cost on the bench block:"] + [
+            f"  {k}: {v['step_time_s'] * 1e3:.2f} ms/step ({v['relative_to_base']:.2f} x base)"
+            for k, v in stability.get("option_costs", {}).items()]
+    return {"title": "Dam-break study: wall treatments, outlines, trapped air, stability", "page": page,
+            "summary": summary, "lines": lines, "figures": [str(f) for f in figures]}
+
+
 def study(out, spacing, foam_dam_break=None, foam_obstacle=None, t_end=1.0, log=print) -> dict:
     out = Path(out)
     fig_dir = out / "figures"

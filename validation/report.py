@@ -343,8 +343,14 @@ OpenFOAM case: <code>foam_cases/{html.escape(str(foam_case))}</code>.</p>
     Path(out_path).write_text(text)
 
 
-def index_page(records: list[dict], skipped: dict, disabled: list[str], profile: str, vers: dict, out_path) -> None:
+def index_page(records: list[dict], skipped: dict, disabled: list[str], profile: str, vers: dict, out_path,
+               studies=()) -> None:
+    """The index; ``studies``: dicts with "title", "page" (a link beside the index) and "summary" (lines)."""
     rows = "\n".join(summary_rows(r, link=True) for r in records)
+    studies_html = "".join(
+        f'<li><a href="{html.escape(s["page"])}">{html.escape(s["title"])}</a>'
+        + "<ul>" + "".join(f"<li>{html.escape(line)}</li>" for line in s.get("summary", [])) + "</ul></li>"
+        for s in studies)
     skipped_html = "".join(f"<li><b>{b}</b>: {html.escape('; '.join(n))}</li>" for b, n in skipped.items())
     partial = "".join(
         f"<li><b>{r['benchmark']}</b>: {html.escape('; '.join(r['available']['notes']))}</li>"
@@ -356,6 +362,7 @@ def index_page(records: list[dict], skipped: dict, disabled: list[str], profile:
 resolutions; the table gives the finest run of each solver against theory, experiment or the other solver.
 Total solver wall time of this profile: {total:.0f} s. Hover a metric for the source of its threshold.</p>
 <table>{SUMMARY_HEAD}{rows}</table>
+{'<h2>Studies</h2><ul>' + studies_html + '</ul>' if studies_html else ''}
 {'<h2>Run only in part</h2><ul>' + partial + '</ul>' if partial else ''}
 {'<h2>Skipped (not implemented yet)</h2><ul class="note">' + skipped_html + '</ul>' if skipped_html else ''}
 {'<h2>Disabled in this profile</h2><p>' + ', '.join(disabled) + '</p>' if disabled else ''}
@@ -394,7 +401,18 @@ def _summary_lines(record):
     return lines
 
 
-def write_pdf(records, figures: dict, skipped: dict, disabled, profile, vers, out_path) -> None:
+def _figure_page(pdf, path):
+    img = plt.imread(path)
+    fig = plt.figure(figsize=(11.69, 8.27))
+    ax = fig.add_axes([0.02, 0.02, 0.96, 0.96])
+    ax.imshow(img)
+    ax.axis("off")
+    pdf.savefig(fig)
+    plt.close(fig)
+
+
+def write_pdf(records, figures: dict, skipped: dict, disabled, profile, vers, out_path, studies=()) -> None:
+    """The PDF; ``studies``: as for ``index_page``, with "lines" (the body) and "figures" (PNG paths)."""
     with PdfPages(out_path) as pdf:
         lines = [f"Profile: {profile}", ""] + sum((_summary_lines(r) for r in records), [])
         if skipped:
@@ -414,10 +432,8 @@ def write_pdf(records, figures: dict, skipped: dict, disabled, profile, vers, ou
             body += ["", "Resolved SPH scene:"] + json.dumps(r.get("scene"), indent=1).splitlines()[:60]
             _text_page(pdf, r["title"], body)
             for f in figures.get(r["benchmark"], []):
-                img = plt.imread(f)
-                fig = plt.figure(figsize=(11.69, 8.27))
-                ax = fig.add_axes([0.02, 0.02, 0.96, 0.96])
-                ax.imshow(img)
-                ax.axis("off")
-                pdf.savefig(fig)
-                plt.close(fig)
+                _figure_page(pdf, f)
+        for s in studies:
+            _text_page(pdf, s["title"], list(s.get("lines", s.get("summary", []))))
+            for f in s.get("figures", []):
+                _figure_page(pdf, f)

@@ -21,13 +21,13 @@ particles:
 phases:
   water: {rho0: 1000.0, mu: 1.0e-3, c0: 24.0}   # c0 = 10 sqrt(2 g 2L): 10 x the largest front speed
   # the paper's lowered air density; mu of air (1.8e-5 Pa s).
-  # c0_air = u_max sqrt((rho_w/rho_air) / eps_air) = 2.39 sqrt(20/0.05) = 47.8 m/s (20 u_max):
+  # c0_air = u_max sqrt((rho_w/rho_air) / eps_air) = 2.39 sqrt(20/0.05) = 47.9 m/s (20 u_max):
   # the water presses on the air with pressures of order rho_w u_max^2, which compress it by
   # (rho_w/rho_air) (u_max/c0_air)^2; eps_air = 5 % keeps that well inside the 30 % density
   # band (water: 1 % at c0 = 10 u_max). With c0_air = c0_water (B_air = B_water/20) trapped
   # air under the landing jet reached 1.31 rho_air at t = 0.37 s (L/20); with B_air = B_water
   # (c0_air = 107 m/s) the step would cost 4.5x, this 2x. See validation/dam_break_stability.py.
-  air: {rho0: 50.0, mu: 1.8e-5, c0: 47.8}
+  air: {rho0: 50.0, mu: 1.8e-5, c0: 47.9}
 fluid:
   - {phase: water, lo: [0.0, 0.0], hi: [0.1461, 0.292], hydrostatic_surface: 0.292}
   # the air block overlaps the obstacle: particles inside it are not placed

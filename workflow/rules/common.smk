@@ -133,6 +133,18 @@ def dam_break_study_targets():
     return [f"{REPORT}/dam_break_study.html"]
 
 
+def dam_break_study_report_inputs(wildcards=None):
+    """The study's page, figures and records for the index and PDF (none when the study is off)."""
+    if not dam_break_study_targets():
+        return {}
+    return {
+        "study_page": f"{REPORT}/dam_break_study.html",
+        "study_figures": f"{REPORT}/dam_break_study_figures",
+        "study_json": f"{RESULTS}/dam_break_study/study.json",
+        "study_stability": f"{RESULTS}/dam_break_study/stability.json",
+    }
+
+
 def _finest_foam_fields(benchmark):
     paths = solver_outputs(benchmark, "foam", "fields.nc")
     return paths[-1:] if paths else []

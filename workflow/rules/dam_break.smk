@@ -14,7 +14,8 @@ rule dam_break_stability:
         code=["validation/dam_break_stability.py", "validation/dam_break.py"],
     params:
         spacing=DAM_BREAK_STUDY.get("stability_spacing", 0.0073),
-        quick=DAM_BREAK_STUDY.get("quick", False),
+        rows=DAM_BREAK_STUDY.get("stability_rows", "default"),
+        max_wall=DAM_BREAK_STUDY.get("stability_max_wall", 60.0),
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
     threads: 2
     conda:

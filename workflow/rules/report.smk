@@ -31,6 +31,7 @@ rule report_page:
 
 rule report_index:
     input:
+        unpack(dam_break_study_report_inputs),
         metrics=expand(f"{RESULTS}/{{benchmark}}/metrics.json", benchmark=RUNNABLE),
         pages=expand(f"{REPORT}/{{benchmark}}.html", benchmark=RUNNABLE),
         figures=expand(f"{REPORT}/{{benchmark}}_figures", benchmark=RUNNABLE),

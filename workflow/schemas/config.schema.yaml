@@ -24,7 +24,8 @@ properties:
       spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the wall-treatment, outline and trapped-air runs"}
       stability_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the stability table's rows"}
       t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of every study run"}
-      quick: {type: boolean, description: "stability table: to 0.3 s, without the most expensive rows"}
+      stability_rows: {enum: [quick, default, full], description: "stability table rows (validation/dam_break_stability.py): quick (smoke: a few rows to 0.3 s), default (~10 min on 2 cores at L/10), full (every row, L/40 included)"}
+      stability_max_wall: {type: number, exclusiveMinimum: 0, description: "wall-time cap (s) of one stability row; a capped row reads 'too slow'"}
   benchmarks:
     type: object
     propertyNames: {enum: [laminar_channel, turbulent_channel, dam_break, dam_break_obstacle, stepped_spillway]}

@@ -13,7 +13,8 @@ sm = snakemake  # noqa: F821
 if sm.rule == "dam_break_stability":
     from validation import dam_break_stability as S
 
-    res = S.study(float(sm.params.spacing), bool(sm.params.quick), float(sm.params.t_end), log=log.info)
+    res = S.study(float(sm.params.spacing), str(sm.params.rows), float(sm.params.t_end), log=log.info,
+                  max_wall=float(sm.params.max_wall))
     Path(sm.output.json).parent.mkdir(parents=True, exist_ok=True)
     Path(sm.output.json).write_text(json.dumps(res, indent=1, default=float))
 else:
