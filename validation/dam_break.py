@@ -292,7 +292,8 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
             for k, r in record["runs"].items()]
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>dam-break study</title><style>{CSS}</style></head><body>",
              "<p><a href='index.html'>&larr; index</a></p><h1>Dam breaks: wall treatments, outlines, trapped air</h1>",
-             f"<p>In-process runs at r0 = {record['spacing']:g} m (validation/dam_break.py). Front errors against the band "
+             f"<p>In-process runs at r0 = {record['spacing']:g} m, the obstacle cases at "
+             f"{record.get('obstacle_spacing', record['spacing']):g} m (validation/dam_break.py). Front errors against the band "
              f"of the two digitisations of Koshizuka et al. (1995), 0 &lt; T &le; {T_MAX}; excess = distance outside the band "
              "in units of L; rel = (Z - band middle)/band middle.</p>",
              "<h2>Front errors</h2>", _table(rows, ["treatment", "max_excess_over_L", "rms_excess_over_L", "max_rel_error",
@@ -319,7 +320,8 @@ def report_entry(record: dict, stability: dict | None, page: str, figures=()) ->
             summary.append(f"{k}: {r['message']}")
     if stability:
         summary += [f"stability: {k}: {v}" for k, v in stability.get("summary", {}).items()]
-    lines = [f"In-process runs at r0 = {record['spacing']:g} m (validation/dam_break.py); page {page}.", ""] + summary
+    lines = [f"In-process runs at r0 = {record['spacing']:g} m, the obstacle cases at "
+             f"{record.get('obstacle_spacing', record['spacing']):g} m (validation/dam_break.py); page {page}.", ""] + summary
     lines += ["", "Runs (status, particles, steps, wall s):"]
     lines += [f"  {k}: {r['message']}, {r['particles']}, {r['steps']}, {_fmt(r['wall_time_s'])}" for k, r in record["runs"].items()]
     lines += ["", "Trapped air (t, SPH air area below water m2, VOF alpha < 0.5 below water m2):"]
@@ -340,15 +342,20 @@ def report_entry(record: dict, stability: dict | None, page: str, figures=()) ->
             "summary": summary, "lines": lines, "figures": [str(f) for f in figures]}
 
 
-def study(out, spacing, foam_dam_break=None, foam_obstacle=None, t_end=1.0, log=print) -> dict:
+def study(out, spacing, foam_dam_break=None, foam_obstacle=None, t_end=1.0, log=print, obstacle_spacing=None) -> dict:
+    """``obstacle_spacing``: r0 of the two obstacle runs (default ``spacing``); the air case costs
+    about 4x a water-only run (twice the particles, c0_air = 2 c0_water), so the default profile
+    runs it coarser."""
+    obstacle_spacing = obstacle_spacing or spacing
     out = Path(out)
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     s = [f"particles.spacing={spacing}", f"time.end={t_end}"]
     keep = OUTLINE_TIMES
     runs = {k: run_case("dam_break", s + o, t_end, keep=keep, log=log) for k, o in TREATMENTS.items()}
-    obstacle = {"water only": run_case("dam_break_obstacle", s, t_end, keep=keep, log=log),
-                "water + air": run_case("dam_break_obstacle_air", s, t_end, keep=keep, log=log)}
+    so = [f"particles.spacing={obstacle_spacing}", f"time.end={t_end}"]
+    obstacle = {"water only": run_case("dam_break_obstacle", so, t_end, keep=keep, log=log),
+                "water + air": run_case("dam_break_obstacle_air", so, t_end, keep=keep, log=log)}
     foam_db, foam_ob = _foam(foam_dam_break), _foam(foam_obstacle)
     figures = [
         fig_fronts(runs, foam_db, fig_dir / "fronts_wall_treatments.png"),
@@ -357,7 +364,7 @@ def study(out, spacing, foam_dam_break=None, foam_obstacle=None, t_end=1.0, log=
         fig_outlines(obstacle, foam_ob, fig_dir / "outlines_obstacle.png", obstacle=True),
     ]
     record = {
-        "spacing": spacing,
+        "spacing": spacing, "obstacle_spacing": obstacle_spacing,
         "front_errors": {k: front_errors(r["t"], r["front_x"]) for k, r in runs.items()},
         "trapped_air": trapped_air(obstacle["water + air"], foam_ob),
         "runs": {**{f"dam_break {k}": r for k, r in runs.items()},
@@ -374,12 +381,13 @@ def main(argv=None):
     st = sub.add_parser("study", help="wall treatments, outlines and trapped air at one resolution")
     st.add_argument("--out", required=True)
     st.add_argument("--spacing", type=float, default=0.00365)
+    st.add_argument("--obstacle-spacing", type=float, help="r0 of the obstacle runs (default: --spacing)")
     st.add_argument("--t-end", type=float, default=1.0)
     st.add_argument("--foam-dam-break")
     st.add_argument("--foam-obstacle")
     st.add_argument("--stability", help="stability.json of validation.dam_break_stability, shown on the page")
     a = p.parse_args(argv)
-    res = study(a.out, a.spacing, a.foam_dam_break, a.foam_obstacle, a.t_end)
+    res = study(a.out, a.spacing, a.foam_dam_break, a.foam_obstacle, a.t_end, obstacle_spacing=a.obstacle_spacing)
     stab = json.loads(Path(a.stability).read_text()) if a.stability and Path(a.stability).exists() else None
     write_page(res["record"], res["figures"], Path(a.out) / "dam_break_study.html", stab)
     return 0

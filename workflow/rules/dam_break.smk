@@ -40,6 +40,7 @@ rule dam_break_study:
         f"{RESULTS}/benchmarks/dam_break_study/study.tsv"
     params:
         spacing=DAM_BREAK_STUDY.get("spacing", 0.00365),
+        obstacle_spacing=DAM_BREAK_STUDY.get("obstacle_spacing", DAM_BREAK_STUDY.get("spacing", 0.00365)),
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
     threads: 2
     conda:

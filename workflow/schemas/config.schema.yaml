@@ -22,6 +22,7 @@ properties:
     properties:
       enabled: {type: boolean}
       spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the wall-treatment, outline and trapped-air runs"}
+      obstacle_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the two obstacle runs (water only, water + air); default: spacing"}
       stability_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the stability table's rows"}
       t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of every study run"}
       stability_rows: {enum: [quick, default, full], description: "stability table rows (validation/dam_break_stability.py): quick (smoke: a few rows to 0.3 s), default (~10 min on 2 cores at L/10), full (every row, L/40 included)"}

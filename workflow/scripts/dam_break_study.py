@@ -23,7 +23,8 @@ else:
     out = Path(sm.output.json).parent
     foam_db = sm.input.foam_dam_break[0] if sm.input.foam_dam_break else None
     foam_ob = sm.input.foam_obstacle[0] if sm.input.foam_obstacle else None
-    res = D.study(out, float(sm.params.spacing), foam_db, foam_ob, float(sm.params.t_end), log=log.info)
+    res = D.study(out, float(sm.params.spacing), foam_db, foam_ob, float(sm.params.t_end), log=log.info,
+                  obstacle_spacing=float(sm.params.obstacle_spacing))
     stability = json.loads(Path(sm.input.stability).read_text())
     page = Path(sm.output.page)
     fig_dir = Path(sm.output.figures)
