@@ -14,6 +14,7 @@ import subprocess
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -103,6 +104,8 @@ def fig_trade(record: dict, path) -> Path | None:
         ax.set_ylabel(name)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
+        for axis in (ax.xaxis, ax.yaxis):  # labelled minor ticks on a short log range overlap
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes[0].set_xlabel("wall time of the run (s, snakemake benchmark record)")
     axes[1].set_xlabel("particles / cells")
     fig.suptitle(f"{record['benchmark']}: accuracy against cost")
