@@ -120,6 +120,9 @@ def run_case(name: str, overrides=(), t_end=1.0, every=0.02, keep=(), log=print,
                 break
             if max_wall is not None and time.perf_counter() - t0 > max_wall:
                 break
+        if code == integrators.REACHED and max_wall is not None and ts < times[-1] \
+                and time.perf_counter() - t0 > max_wall:
+            code = integrators.RUNNING  # the cap ran out with this output time: stop here as well
         if code == integrators.RUNNING:
             status = "too_slow"
             message = (f"stopped after {max_wall:g} s of wall time at t = {sim.t:.4g} s, step {sim.step}: "

@@ -9,7 +9,7 @@ pressure term and c0_air from ``air_c0``):
 - stability options: none (the paper's scheme), delta-SPH with and without
   the hydrostatic correction, the density floor, both;
 - c0 = 10, 20, 40 x the largest speed (sqrt(2 g 2L) = 2.39 m/s: 24, 48, 96 m/s);
-- the time-step factor (numerics.dt_factor) 1, 1.5, 2, 3: the largest stable;
+- the time-step factor (numerics.dt_factor) 1, 1.5, 2, 3, 4 (the scene schema's limit): the largest stable;
 - the resolution r0 = L/10, L/20, L/40: the coarsest with a front in the band;
 - the air/water density ratio 1/20 (the paper), 1/100, 1/1000 (real air):
   the scene's remedy (interface pressure term, c0_air = ``air_c0``), the
@@ -49,7 +49,7 @@ from validation.dam_break import L, front_errors, run_case
 # speed from the column height H = 2L, 2.39 m/s.  (Ritter's dry-bed front speed 2 sqrt(g H) would
 # be 3.38 m/s; the largest particle speed measured at L/20 is 3.3 m/s, in the jet over the obstacle.)
 U_MAX = math.sqrt(2.0 * 9.81 * 2 * L)
-MAX_WALL = 60.0  # s per row: a row whose time step shrinks is reported as too slow, not waited for
+MAX_WALL = 90.0  # s per row: a row whose time step shrinks is reported as too slow, not waited for
 DIFFUSION = "physics.density_diffusion={delta: 0.1, hydrostatic: true}"
 C0_WATER = 24.0  # the scenes' water c0: 10 u_max
 # the air's allowed compression under water-scale pressures rho_w u_max^2 (sph/scenes/dam_break_obstacle_air.yaml)
@@ -90,7 +90,7 @@ def rows(spacing: float, which: str = "default"):
             continue
         c0 = round(k * U_MAX, 1) if k != 10 else C0_WATER  # 10 x: the scene's own 24 m/s
         out.append(("c0", f"c0 = {k} x u_max = {c0:g} m/s", "dam_break", s + ([f"phases.water.c0={c0}"] if k != 10 else [])))
-    for f in ((1.5, 2.0) if quick else (1.0, 1.5, 2.0, 3.0)):
+    for f in ((1.5, 2.0) if quick else (1.0, 1.5, 2.0, 3.0, 4.0)):
         out.append(("dt_factor", f"dt_factor = {f:g}", "dam_break", s + ([f"numerics.dt_factor={f}"] if f != 1.0 else [])))
     for n in ((10, 20, 40) if full else (10, 20)):
         sp = [f"particles.spacing={L / n:.6g}"]
@@ -181,7 +181,8 @@ def summarise(result_rows: list[dict]) -> dict:
             ratios.setdefault(key, []).append(f"{r['value'].split(':', 1)[1].strip()}: "
                                               + ("stable" if r["stable"] else r["message"].split(";")[0]))
     out = {
-        f"largest stable dt_factor (tried {', '.join(tried_dt)})": max(dts) if dts else "none stable",
+        f"largest stable dt_factor (tried {', '.join(tried_dt)})": (
+            "none stable" if not dts else f"{max(dts):g}" + (" (the largest tried)" if f"{max(dts):g}" == tried_dt[-1] else "")),
         "c0 / u_max stable to the end": ", ".join(c0s) if c0s else "none",
         "coarsest resolution with the front inside the band (T <= 2.7)": in_band[0]["value"] if in_band else
         f"none of the resolutions tried; deviation per resolution: {deviation}",
@@ -192,23 +193,33 @@ def summarise(result_rows: list[dict]) -> dict:
 
 
 def study(spacing=0.0146, which="default", t_end=1.0, log=print, max_wall=MAX_WALL, partial=None,
-          bench_particles=None) -> dict:
-    """The table; ``partial``: a path that receives the rows done so far after each row."""
+          bench_particles=None, resume=False) -> dict:
+    """The table; ``partial``: a path that receives the rows done so far after each row.
+
+    ``resume``: reuse the rows of ``partial`` that ran the same scene with the same
+    overrides to the same end time (finished rows only: a capped row is run again).
+    """
     if which == "quick":
         t_end = min(t_end, 0.3)
     result_rows = []
     done = {}  # rows that are the same run (the scene's default appears once per setting) run once
+    if resume and partial is not None and Path(partial).exists():
+        old = json.loads(Path(partial).read_text())
+        if old.get("t_end") == t_end:
+            done = {(r["scene"], frozenset(r["overrides"])): r for r in old["rows"] if r.get("status") != "too_slow"}
+            log(f"resuming: {len(done)} rows from {partial}")
     for setting, value, name, overrides in rows(spacing, which):
         key = (name, frozenset(overrides))
         if key not in done:
-            done[key] = run_case(name, overrides + [f"time.end={t_end}"], t_end, log=log, max_wall=max_wall)
-        r = done[key]
+            r = run_case(name, overrides + [f"time.end={t_end}"], t_end, log=log, max_wall=max_wall)
+            done[key] = {"stable": r["status"] == "stable", "status": r["status"], "message": r["message"],
+                         "t_reached": r["t_reached"], "particles": r["particles"], "steps": r["steps"],
+                         "wall_time_s": r["wall_time_s"], "mass_exact": r["mass_exact"]}
+            if name == "dam_break" and len(r["t"]) > 2:
+                done[key]["front"] = {k: v for k, v in front_errors(r["t"], r["front_x"]).items()
+                                      if not isinstance(v, list)}
         row = {"setting": setting, "value": value, "scene": name, "overrides": overrides,
-               "stable": r["status"] == "stable", "status": r["status"], "message": r["message"],
-               "t_reached": r["t_reached"], "particles": r["particles"], "steps": r["steps"],
-               "wall_time_s": r["wall_time_s"], "mass_exact": r["mass_exact"]}
-        if name == "dam_break" and len(r["t"]) > 2:
-            row["front"] = {k: v for k, v in front_errors(r["t"], r["front_x"]).items() if not isinstance(v, list)}
+               **{k: v for k, v in done[key].items() if k not in ("setting", "value", "scene", "overrides")}}
         result_rows.append(row)
         if partial is not None:
             Path(partial).write_text(json.dumps({"spacing": spacing, "t_end": t_end, "rows": result_rows},
@@ -229,10 +240,11 @@ def main(argv=None):
     p.add_argument("--t-end", type=float, default=1.0)
     p.add_argument("--rows", choices=ROW_SETS, default="default")
     p.add_argument("--max-wall", type=float, default=MAX_WALL)
+    p.add_argument("--resume", action="store_true", help="reuse the finished rows of DIR/stability_partial.json")
     a = p.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    res = study(a.spacing, a.rows, a.t_end, max_wall=a.max_wall, partial=out / "stability_partial.json")
+    res = study(a.spacing, a.rows, a.t_end, max_wall=a.max_wall, partial=out / "stability_partial.json", resume=a.resume)
     (out / "stability.json").write_text(json.dumps(res, indent=1, default=float))
     (out / "stability.html").write_text(f"<!doctype html><html><body>{res['html']}</body></html>")
     return 0
