@@ -66,7 +66,7 @@ dam_break_study:
   enabled: true
   spacing: 0.00365
   obstacle_spacing: 0.00365
-  stability_spacing: 0.0073
+  stability_spacing: 0.00365
   stability_rows: full
-  stability_max_wall: 1800.0   # real air (c0_air = 338 m/s) at L/20: ~140k steps
+  stability_max_wall: 1800.0   # real air (c0_air = 338 m/s) at L/40: ~300k steps of 6100 particles
   t_end: 1.0

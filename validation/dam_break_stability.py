@@ -22,10 +22,11 @@ experimental band up to T = 2.7 (``validation.dam_break.front_errors``);
 steps, wall time and the cost per particle step.  Separately, the cost of
 each option per step on the bench block (``sph.bench``'s periodic lattice, 2D).
 
-Row sets (``--rows``): ``default`` (the workflow's default profile: about 18
-rows, each capped at ``MAX_WALL``, ~10 min on two shared cores at
-r0 = L/10), ``full`` (config/paper.yaml: every row, L/40 included) and
-``quick`` (the smoke profile: a few rows to 0.3 s).
+Row sets (``--rows``): ``full`` (every row, L/40 included: the workflow's
+default profile at r0 = L/20, ~6 min on one thread, and config/paper.yaml's
+at L/40), ``default`` (17 rows: no hydrostatic-free delta-SPH, no L/40, the
+pressure term of (8) only at 1/20; 45 s at L/10) and ``quick`` (the smoke
+profile: a few rows to 0.3 s).  Each row is capped at ``--max-wall``.
 
     python -m validation.dam_break_stability --out DIR [--spacing 0.0146] [--rows default|full|quick] [--max-wall 60]
 
@@ -55,6 +56,10 @@ C0_WATER = 24.0  # the scenes' water c0: 10 u_max
 # the air's allowed compression under water-scale pressures rho_w u_max^2 (sph/scenes/dam_break_obstacle_air.yaml)
 EPS_AIR = 0.05
 ROW_SETS = ("quick", "default", "full")
+# Numba threads of the rows: one.  The rows are small (200-1600 particles at L/10-L/20), and on a
+# shared machine a parallel region waits for its slowest, descheduled thread: measured on two
+# busy cores, the air case at L/10 took 1.4-5.6 ms a step with two threads, 0.2 ms with one.
+ROW_THREADS = 1
 
 
 def air_c0(ratio: float, u_max: float = U_MAX, eps: float = EPS_AIR) -> float:
@@ -199,8 +204,12 @@ def study(spacing=0.0146, which="default", t_end=1.0, log=print, max_wall=MAX_WA
     ``resume``: reuse the rows of ``partial`` that ran the same scene with the same
     overrides to the same end time (finished rows only: a capped row is run again).
     """
+    import numba
+
     if which == "quick":
         t_end = min(t_end, 0.3)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(min(ROW_THREADS, threads))
     result_rows = []
     done = {}  # rows that are the same run (the scene's default appears once per setting) run once
     if resume and partial is not None and Path(partial).exists():
@@ -224,8 +233,9 @@ def study(spacing=0.0146, which="default", t_end=1.0, log=print, max_wall=MAX_WA
         if partial is not None:
             Path(partial).write_text(json.dumps({"spacing": spacing, "t_end": t_end, "rows": result_rows},
                                                 indent=1, default=float))
+    numba.set_num_threads(threads)  # the bench block below is large: all threads
     res = {"spacing": spacing, "t_end": t_end, "row_set": which, "max_wall": max_wall, "rows": result_rows,
-           "summary": summarise(result_rows)}
+           "summary": summarise(result_rows), "row_threads": min(ROW_THREADS, threads)}
     bench_n = bench_particles or (10_000 if which != "full" else 40_000)
     res["option_costs"] = option_costs(bench_n)
     res["bench_particles"] = bench_n

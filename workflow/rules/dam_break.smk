@@ -15,9 +15,10 @@ rule dam_break_stability:
     params:
         spacing=DAM_BREAK_STUDY.get("stability_spacing", 0.0073),
         rows=DAM_BREAK_STUDY.get("stability_rows", "default"),
-        max_wall=DAM_BREAK_STUDY.get("stability_max_wall", 60.0),
+        max_wall=DAM_BREAK_STUDY.get("stability_max_wall", 240.0),
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
-    threads: 2
+    # the rows run on one Numba thread (validation.dam_break_stability.ROW_THREADS)
+    threads: 1
     conda:
         "../envs/workbench.yaml"
     script:
