@@ -6,9 +6,10 @@ once the Numba cache is warm.
 import numpy as np
 import pytest
 
-from sph import integrators, scene, simulation
+from sph import eos, integrators, scene, simulation
 
 COARSE = "particles.spacing=0.0146"  # L/10: 10 x 20 water particles
+MEDIUM = "particles.spacing=0.0073"  # L/20: where the air case blew up at t = 0.0026 s
 
 
 def _run(sim, t_stop):
@@ -26,17 +27,69 @@ def test_scene_loads_and_steps(name):
     assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
 
 
-def test_obstacle_air_layer_is_where_air_gets_trapped():
-    s = scene.load("dam_break_obstacle_air", [COARSE])
+@pytest.mark.parametrize("spacing", [COARSE, MEDIUM])
+def test_obstacle_air_layer_is_where_air_gets_trapped(spacing):
+    s = scene.load("dam_break_obstacle_air", [spacing])
     sim = simulation.Simulation(s)
     air = sim.phase == sim.phases.index("air")
     assert air.any() and (~air).any()
     assert sim.phase_rho0[sim.phases.index("air")] == pytest.approx(1000.0 / 20)
-    # beside the column, below a third of its height, never inside the obstacle
+    # beside the column, below a third of its height, never inside the obstacle (nor within
+    # r0/2 of it; at L/20 the floor row inside the box was placed: the floor is nearer than the box face)
     assert sim.x[air].min() > 0.1461 and sim.y[air].max() < 0.292 / 3
-    inside = (sim.x[air] > 0.292) & (sim.x[air] < 0.316) & (sim.y[air] < 0.048)
+    m = 0.5 * sim.r0 * (1 - 1e-9)
+    inside = (sim.x > 0.292 - m) & (sim.x < 0.316 + m) & (sim.y < 0.048 + m)
     assert not inside.any()
     assert sim.volume_form  # two phases: continuity in volume form
+    assert sim.interface_form  # and the Colagrossi-Landrini pressure term
+
+
+def test_air_case_runs_past_the_old_blow_up_and_eq8_does_not():
+    """With (8)'s pressure term the water face is pushed into the air: blow-up within a few ms at L/20."""
+    sim = simulation.Simulation(scene.load("dam_break_obstacle_air", [MEDIUM]))
+    status, bad = _run(sim, 0.02)
+    assert status == integrators.REACHED, sim.failure_message(status, bad)
+    old = simulation.Simulation(scene.load("dam_break_obstacle_air", [MEDIUM, "physics.pressure_gradient=symmetric"]))
+    status, bad = _run(old, 0.02)
+    assert status == integrators.DENSITY and old.phase[bad] == old.phases.index("air")
+
+
+def _two_phase_box(pressure_gradient, n=16, r0=0.01):
+    """Periodic box, water below, air (1/20) above, no gravity and no walls."""
+    L = n * r0
+    raw = {"name": "box", "dimension": 2, "domain": {"lo": [0.0, 0.0], "hi": [L, L], "periodic": [True, True]},
+           "particles": {"spacing": r0},
+           "phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 10.0}, "air": {"rho0": 50.0, "mu": 1.8e-5, "c0": 20.0}},
+           "fluid": [{"phase": "water", "lo": [0.0, 0.0], "hi": [L, L / 2]}, {"phase": "air", "lo": [0.0, L / 2], "hi": [L, L]}],
+           "gravity": {"magnitude": 0.0}, "physics": {"pressure_gradient": pressure_gradient},
+           "time": {"end": 1.0, "output_interval": 1.0}}
+    return simulation.Simulation(scene.resolve(raw))
+
+
+def test_interface_pressure_term_conserves_momentum_and_keeps_a_uniform_pressure_at_rest():
+    """(p_a + p_b)/(rho_a rho_b) is antisymmetric per pair; with one pressure in both phases it exerts no force,
+    where (8)'s p_a/rho_a^2 + p_b/rho_b^2 weighted by the masses accelerates the interface rows."""
+    acc = {}
+    for form in ("interface", "symmetric"):
+        sim = _two_phase_box(form)
+        # the same pressure p = 100 Pa in both phases
+        for k, name in enumerate(sim.phases):
+            sel = sim.phase == k
+            sim.rho[sel] = eos.tait_density(100.0, sim.phase_rho0[k], sim.phase_B[k], sim.phase_gamma[k])
+        sim.mass[:] = sim.rho * sim.r0**2
+        sim.advance(1.0, 1)
+        acc[form] = np.hypot(sim.ax, sim.ay).max()
+    assert acc["interface"] < 1e-6 * acc["symmetric"] and acc["symmetric"] > 1.0
+    sim = _two_phase_box("interface")
+    rng = np.random.default_rng(5)
+    sim.u[:] = 0.1 * rng.standard_normal(sim.n)
+    sim.v[:] = 0.1 * rng.standard_normal(sim.n)
+    before = np.array([np.sum(sim.mass * sim.u), np.sum(sim.mass * sim.v)])
+    scale = np.sum(sim.mass * np.hypot(sim.u, sim.v))
+    status, bad, steps = sim.advance(1.0, 20)
+    assert steps == 20, sim.failure_message(status, bad)
+    after = np.array([np.sum(sim.mass * sim.u), np.sum(sim.mass * sim.v)])
+    assert np.abs(after - before).max() < 1e-12 * scale
 
 
 @pytest.mark.parametrize("treatment", ["wall_layer", "free_slip", "repulsive"])
