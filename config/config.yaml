@@ -230,12 +230,12 @@ benchmarks:
 # outlines at 0.1 ... 0.8 s beside the VOF contour and the trapped air at L/40 (5 runs of
 # ~2 min on 2 cores; the obstacle cases at L/20: the air case has twice the particles and
 # c0_air = 2 c0_water, ~15 min at L/40), and the full stability table at L/20 (21 runs on one
-# thread, each capped at 240 s of wall time; ~6 min, real air at 1/1000 the longest at ~2 min).
+# thread, each capped at 300 s of wall time; ~10 min, real air at 1/1000 the longest at ~3.5 min).
 dam_break_study:
   enabled: true
   spacing: 0.00365
   obstacle_spacing: 0.0073
   stability_spacing: 0.0073
   stability_rows: full
-  stability_max_wall: 240.0
+  stability_max_wall: 300.0
   t_end: 1.0

@@ -26,7 +26,8 @@ phases:
   # (rho_w/rho_air) (u_max/c0_air)^2; eps_air = 5 % keeps that well inside the 30 % density
   # band (water: 1 % at c0 = 10 u_max). With c0_air = c0_water (B_air = B_water/20) trapped
   # air under the landing jet reached 1.31 rho_air at t = 0.37 s (L/20); with B_air = B_water
-  # (c0_air = 107 m/s) the step would cost 4.5x, this 2x. See validation/dam_break_stability.py.
+  # (c0_air = 107 m/s) the step would cost 4.5x, this 2x. Another density ratio needs its own c0_air
+  # (validation/dam_break_stability.air_c0: 1/100 -> 107 m/s, 1/1000 -> 338.5 m/s, both stable to 1 s at L/20).
   air: {rho0: 50.0, mu: 1.8e-5, c0: 47.9}
 fluid:
   - {phase: water, lo: [0.0, 0.0], hi: [0.1461, 0.292], hydrostatic_surface: 0.292}
