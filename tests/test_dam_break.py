@@ -195,3 +195,38 @@ def test_front_errors_against_the_band():
     assert abs(inside["T_at_Z3"] - 2.70) < 0.05
     fast = D.front_errors(T / tf, (mid + 0.3) / lf)
     assert fast["max_excess_over_L"] == pytest.approx(0.3, abs=0.02) and fast["max_rel_error"] > 0
+
+
+def test_stability_rows_summary_and_report_entry(tmp_path):
+    """The table's rows cover issue 5's settings; summary, HTML and the report index's link from fake rows."""
+    from validation import dam_break as D, dam_break_stability as S, report as R
+
+    assert [S.air_c0(r) for r in (20, 100, 1000)] == [47.9, 107.0, 338.5]
+    full = S.rows(0.0073, "full")
+    values = " ".join(v for _, v, _, _ in full)
+    for text in ("1/20", "1/100", "1/1000", "10 x u_max", "20 x u_max", "40 x u_max", "dt_factor = 4", "L/40"):
+        assert text in values
+    with pytest.raises(ValueError, match="quick, default, full"):
+        S.rows(0.0073, "all")
+    fe = {"max_excess_over_L": 0.5, "rms_excess_over_L": 0.3, "max_rel_error": 0.2, "rms_rel_error": 0.1,
+          "T_at_Z3": 2.3, "T_at_Z3_experiment": 2.7, "inside_band": False}
+    row = {"scene": "dam_break", "overrides": [], "message": "stable to 1 s", "t_reached": 1.0, "particles": 800,
+           "steps": 100, "wall_time_s": 1.0, "mass_exact": True}
+    rows = [{**row, "setting": "dt_factor", "value": "dt_factor = 1", "stable": True},
+            {**row, "setting": "dt_factor", "value": "dt_factor = 2", "stable": False, "message": "blow-up at step 9"},
+            {**row, "setting": "resolution", "value": "r0 = L/20 = 0.0073 m", "stable": True, "front": fe},
+            {**row, "setting": "density_ratio", "value": "1/1000: interface term", "stable": True}]
+    summary = S.summarise(rows)
+    assert summary["largest stable dt_factor (tried 1, 2)"] == "1"
+    assert "none of the resolutions tried" in summary["coarsest resolution with the front inside the band (T <= 2.7)"]
+    assert summary["density ratio 1/1000"] == "interface term: stable"
+    result = {"spacing": 0.0073, "t_end": 1.0, "row_set": "full", "max_wall": 300.0, "rows": rows, "summary": summary}
+    assert "blow-up at step 9" in S.table_html(result)
+    result["html"] = S.table_html(result)
+    record = {"spacing": 0.00365, "obstacle_spacing": 0.0073, "front_errors": {"wall_layer": fe},
+              "trapped_air": [{"t": 0.4, "sph_trapped_air_area_m2": 1e-3, "vof_trapped_air_area_m2": 2e-3}],
+              "runs": {"dam_break wall_layer": {**row, "status": "stable", "cost_us_per_particle_step": 1.0}}}
+    entry = D.report_entry(record, result, "dam_break_study.html")
+    R.index_page([], {}, [], "smoke", {"sph": "test"}, tmp_path / "index.html", [entry])
+    assert '<a href="dam_break_study.html">' in (tmp_path / "index.html").read_text()
+    assert any("1/1000" in line for line in entry["lines"])
