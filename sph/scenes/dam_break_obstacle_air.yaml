@@ -49,6 +49,11 @@ physics:
   # p_a/rho_a^2 + p_b/rho_b^2, which pushed the water face into the air and blew up at
   # t = 0.0026 s (air at 1.33 rho_air at the foot of the column); see sph/forces.py
   pressure_gradient: interface
+  # not in the paper: rho >= rho_0 (Hughes & Graham 2010; sph/density_diffusion.py). At L/40
+  # without it the splash went under-dense, water at 0.6997 rho_0 at t = 0.42 s; with it the run
+  # reaches 1 s (46,800 steps), at the price of a density that only ratchets up (water up to
+  # 1.065 rho_0, air 1.165 rho_air at 1 s) and ~12 % more per step
+  density_floor: true
 time:
   end: 1.0
   output_interval: 0.05
