@@ -44,12 +44,13 @@ def test_obstacle_air_layer_is_where_air_gets_trapped(spacing):
     assert sim.interface_form  # and the Colagrossi-Landrini pressure term
 
 
-def test_air_case_runs_past_the_old_blow_up_and_eq8_does_not():
-    """With (8)'s pressure term the water face is pushed into the air: blow-up within a few ms at L/20."""
+def test_air_case_runs_past_the_old_blow_up():
+    """The scene as it was (the pressure term of (8), c0_air = c0_water, no floor) blows up within a few ms at L/20."""
     sim = simulation.Simulation(scene.load("dam_break_obstacle_air", [MEDIUM]))
     status, bad = _run(sim, 0.02)
     assert status == integrators.REACHED, sim.failure_message(status, bad)
-    old = simulation.Simulation(scene.load("dam_break_obstacle_air", [MEDIUM, "physics.pressure_gradient=symmetric"]))
+    old = simulation.Simulation(scene.load("dam_break_obstacle_air", [
+        MEDIUM, "physics.pressure_gradient=symmetric", "phases.air.c0=24.0", "physics.density_floor=false"]))
     status, bad = _run(old, 0.02)
     assert status == integrators.DENSITY and old.phase[bad] == old.phases.index("air")
 
