@@ -229,8 +229,8 @@ benchmarks:
 # Dam-break study (issue 5; workflow/rules/dam_break.smk): the three wall treatments,
 # outlines at 0.1 ... 0.8 s beside the VOF contour and the trapped air at L/40 (5 runs of
 # ~2 min on 2 cores; the obstacle cases at L/20: the air case has twice the particles and
-# c0_air = 2 c0_water, ~15 min at L/40), and the full stability table at L/20 (21 runs on one
-# thread, each capped at 300 s of wall time; ~10 min, real air at 1/1000 the longest at ~3.5 min).
+# c0_air = 2 c0_water, ~15 min at L/40), and the full stability table at L/20 (22 runs on one
+# thread, each capped at 300 s of wall time; ~12 min, real air at 1/1000 twice ~3 min).
 dam_break_study:
   enabled: true
   spacing: 0.00365

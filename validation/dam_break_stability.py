@@ -23,7 +23,7 @@ steps, wall time and the cost per particle step.  Separately, the cost of
 each option per step on the bench block (``sph.bench``'s periodic lattice, 2D).
 
 Row sets (``--rows``): ``full`` (every row, L/40 included: the workflow's
-default profile at r0 = L/20, ~10 min on one thread, and config/paper.yaml's
+default profile at r0 = L/20, ~12 min on one thread, and config/paper.yaml's
 at L/40), ``default`` (17 rows: no hydrostatic-free delta-SPH, no L/40, the
 pressure term of (8) only at 1/20; 45 s at L/10) and ``quick`` (the smoke
 profile: a few rows to 0.3 s).  Each row is capped at ``--max-wall``.
@@ -111,6 +111,11 @@ def rows(spacing: float, which: str = "default"):
         if ratio == 20 or full:
             out.append(("density_ratio", f"1/{ratio}: pressure term of (8), c0_air = {c_air:g} m/s", air,
                         s + [rho, f"phases.air.c0={c_air}", "physics.pressure_gradient=symmetric"]))
+        if ratio == 1000 and full:
+            # the scene's density floor ratchets the trapped air's density up (it can compress, never
+            # expand back below rho_0): at 1/1000 it left the band at t = 0.82 s, without the floor it did not
+            out.append(("density_ratio", f"1/{ratio}: interface term, c0_air = {c_air:g} m/s, no density floor", air,
+                        s + [rho, f"phases.air.c0={c_air}", "physics.density_floor=false"]))
     return out
 
 

@@ -52,7 +52,8 @@ physics:
   # not in the paper: rho >= rho_0 (Hughes & Graham 2010; sph/density_diffusion.py). At L/40
   # without it the splash went under-dense, water at 0.6997 rho_0 at t = 0.42 s; with it the run
   # reaches 1 s (46,800 steps), at the price of a density that only ratchets up (water up to
-  # 1.065 rho_0, air 1.165 rho_air at 1 s) and ~12 % more per step
+  # 1.065 rho_0, air 1.165 rho_air at 1 s) and ~12 % more per step. At real air's 1/1000 it is harmful:
+  # trapped air left the band (1.30 rho_air) at t = 0.82 s with it, and ran to 1 s without it (L/20).
   density_floor: true
 time:
   end: 1.0

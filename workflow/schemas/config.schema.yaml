@@ -25,7 +25,7 @@ properties:
       obstacle_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the two obstacle runs (water only, water + air); default: spacing"}
       stability_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the stability table's rows"}
       t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of every study run"}
-      stability_rows: {enum: [quick, default, full], description: "stability table rows (validation/dam_break_stability.py): quick (smoke: a few rows to 0.3 s), default (fewer rows, for L/10), full (every row, L/40 included; ~10 min on one thread at L/20)"}
+      stability_rows: {enum: [quick, default, full], description: "stability table rows (validation/dam_break_stability.py): quick (smoke: a few rows to 0.3 s), default (fewer rows, for L/10), full (every row, L/40 included; ~12 min on one thread at L/20)"}
       stability_max_wall: {type: number, exclusiveMinimum: 0, description: "wall-time cap (s) of one stability row; a capped row reads 'too slow'"}
   benchmarks:
     type: object
