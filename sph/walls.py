@@ -204,6 +204,7 @@ def geometry(x, y, z, segments, planes, boxes, h, table, rn, nx, ny, nz, sx, sy,
                 best = abs(d)
                 bnx, bny, bnz = planes[k, 3], planes[k, 4], planes[k, 5]
                 bsigned = d
+        solid = False
         for k in range(boxes.shape[0]):
             # outward offsets beyond each face (0 when within the slab)
             ox = max(boxes[k, 0] - px, 0.0, px - boxes[k, 3])
@@ -223,7 +224,7 @@ def geometry(x, y, z, segments, planes, boxes, h, table, rn, nx, ny, nz, sx, sy,
                     accx += phi * gx
                     accy += phi * gy
                     accz += phi * gz
-                if dist < best:
+                if dist < best and not solid:
                     best, bsigned = dist, dist
                     bnx, bny, bnz = gx, gy, gz
             else:
@@ -246,9 +247,12 @@ def geometry(x, y, z, segments, planes, boxes, h, table, rn, nx, ny, nz, sx, sy,
                                 fy = sg
                             else:
                                 fz = sg
-                if depth < best:
+                # inside a solid is decisive, even where another wall (the floor under
+                # the obstacle) is nearer: else a particle in the box would read as fluid
+                if not solid or depth < best:
                     best, bsigned = depth, -depth
                     bnx, bny, bnz = fx, fy, fz
+                    solid = True
         rn[i] = best
         nx[i] = bnx
         ny[i] = bny
