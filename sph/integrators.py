@@ -163,21 +163,14 @@ def time_step(u, v, w, ax, ay, az, rho, mu_eff, h, c_max, dt_factor):
 
 
 @jit
-def _kick(u, v, w, ax, ay, az, dt):
-    for i in range(u.shape[0]):
-        u[i] += dt * ax[i]
-        v[i] += dt * ay[i]
-        if w is not None:
-            w[i] += dt * az[i]
-
-
-@jit
-def _drift(x, y, z, u, v, w, dt):
-    for i in range(x.shape[0]):
-        x[i] += dt * u[i]
-        y[i] += dt * v[i]
-        if z is not None:
-            z[i] += dt * w[i]
+def _step_by(a, b, c, da, db, dc, dt):
+    """(a, b[, c]) += dt (da, db[, dc]): a kick (velocities by accelerations) or a
+    drift (positions by velocities); c is None in 2D."""
+    for i in range(a.shape[0]):
+        a[i] += dt * da[i]
+        b[i] += dt * db[i]
+        if c is not None:
+            c[i] += dt * dc[i]
 
 
 @jit
@@ -263,15 +256,15 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
                            phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t,
                            interface_form)
-            _kick(u, v, w, ax, ay, az, dt)
+            _step_by(u, v, w, ax, ay, az, dt)
             if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
-            _drift(x, y, z, u, v, w, dt)
+            _step_by(x, y, z, u, v, w, dt)
         else:
             if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.remove_normal_acceleration(ax, ay, az, rn, nxw, nyw, nzw, hb)
-            _kick(u, v, w, ax, ay, az, 0.5 * dt)
-            _drift(x, y, z, u, v, w, 0.5 * dt)
+            _step_by(u, v, w, ax, ay, az, 0.5 * dt)
+            _step_by(x, y, z, u, v, w, 0.5 * dt)
             cell, first, rlo, rhi, shift, bad = rates_density(
                 x, y, z, u, v, w, rho, mass, phase, pid, ax, ay, az, drho, nu_t, rn, nxw, nyw, nzw,
                 sx, sy, sz, signed, div_t, pairs, tmpf, tmpi, lo, width, n, periodic, length, k_cells,
@@ -283,7 +276,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
                 rho[i] += dt * drho[i]
             if density_floor is not None:
                 density_diffusion.apply_floor(rho, phase, phase_rho0)
-            _drift(x, y, z, u, v, w, 0.5 * dt)
+            _step_by(x, y, z, u, v, w, 0.5 * dt)
             bad = _geometry(x, y, z, segments, planes, boxes, h, table, rn, nxw, nyw, nzw, sx, sy, sz, signed)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
@@ -292,7 +285,7 @@ def advance(x, y, z, u, v, w, rho, mass, phase, pid,
                            treatment, hb, r0, D_repulsive, h, sigma_d, C_mu, av_alpha, c_av, gravity,
                            phase_rho0, phase_B, phase_gamma, phase_mu, phase_nu, has_walls, apx, apy, apz, psi_n, psi_t,
                            interface_form)
-            _kick(u, v, w, ax, ay, az, 0.5 * dt)
+            _step_by(u, v, w, ax, ay, az, 0.5 * dt)
             if div_t is not None:  # the wall layer is on (None otherwise)
                 boundaries.wall_layer_velocity(u, v, w, rn, nxw, nyw, nzw, div_t, hb)
         steps += 1
