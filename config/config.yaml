@@ -338,42 +338,65 @@ benchmarks:
     title: "Stepped spillway, skimming flow (Yasuda et al. 2004)"
     description: >
       Paper case 5: 15 degree slope, 4 steps, log-law inflow (u* = 0.2 m/s),
-      air above the water, outflow buffer. No tabulated profiles exist; the
-      interFoam twin is the reference.
+      water and air (1/20) under a lid, inflow and outflow buffers. Both solvers start
+      with the step cavities full of water at rest (the skimming state); no tabulated
+      profiles exist, the interFoam twin is the reference. Compared over the window
+      t >= statistics.start: the time-mean surface, the velocity normal to the
+      pseudo-bottom at the step edges, the cavities' recirculation and air, the flux
+      balance (validation/stepped_spillway.py).
     parameters: {L: 0.05, g: 9.81}
     sph:
       scene: stepped_spillway
-      # r0 = 2 mm puts 8 particles across the inflow depth d = 0.01575 m (issue 9: the least that
-      # carries the log law; 5 and 4 at 3 and 4 mm). Measured wall time per simulated second on one
-      # thread, the machine shared: 360-470 s at 4 mm (3,700-4,100 particles, dt 1.2e-5 s; 1.5 s in
-      # 540 s), ~720 s at 3 mm (7,250, dt 9.3e-6 s), 3,600-5,200 s at 2 mm (16,800, dt 6.2e-6 s;
-      # c0_air = 100 m/s sets dt): 0.1 s of all three ~8-10 min. The budget buys 0.1 s,
-      # less than one pass over the chute (0.236 s): the start-up only; the steady state (flux in =
-      # out over 5 passes, ~1.5 s) is a run of 1.5-2.2 h at 2 mm (see sph/scenes/stepped_spillway.yaml)
-      set: {time.end: 0.1, time.output_interval: 0.01}
-      spacings: [0.004, 0.003, 0.002]
+      # Measured wall time per simulated second on one thread (the machine shared): 89 s at
+      # 6 mm (1,800 particles, dt 1.8e-5 s), 360-630 s at 4 mm (3,700-4,100, dt 1.2e-5 s), ~720-980 s
+      # at 3 mm (7,250, dt 9.3e-6 s), 3,300-5,200 s at 2 mm (16,800, dt 6.2e-6 s; c0_air = 100 m/s
+      # sets dt). Issue 9 asks for 8 particles across the inflow depth d = 0.01575 m (2 mm) at this
+      # profile: 3 s of it is 3-4 h, beyond the profile's hour; here 2.6 and 3.9 across (6, 4 mm),
+      # ~5 min and ~25 min; the 2 mm run is the paper profile's (config/paper.yaml).
+      # 3 s: the start-up drains the chute (~1 s), then 1.5 s of window (6.4 passes of 0.236 s).
+      set: {time.end: 3.0, time.output_interval: 0.05}
+      spacings: [0.006, 0.004]
     foam:
       case: stepped_spillway
-      set: {endTime: 1.0, writeInterval: 0.05}
+      # waterCavities 1: the cavities start full of water, as the SPH scene (from an empty chute the
+      # twin's cavities stay 61-95 % air over 0.5-1 s at 6 mm: a jet over air, not skimming flow)
+      set: {waterCavities: 1, endTime: 2.5, writeInterval: 0.05}
       resolutions:
         - {dx: 0.012, set: {nx: 104, ny: 25}}
         - {dx: 0.008, set: {nx: 156, ny: 38}}
         - {dx: 0.006, set: {nx: 208, ny: 50}}
-    grid: {x: [0.0, 1.246, 125], y: [0.0, 0.3, 30]}
+    # 4 mm cells: 4-9 grid points across the stream (d = 16-35 mm)
+    grid: {x: [0.0, 1.044, 261], y: [0.0, 0.3, 75]}
     normalisation: shepard
-    statistics: {start: 0.5, interval: 0.05}
-    snapshot_times: [0.5, 1.0]
+    statistics: {start: 1.5, interval: 0.05}
+    snapshot_times: [1.0, 2.5]
     metrics:
-      - name: surface_distance_vs_openfoam_over_L
-        kind: surface_distance_vs_foam
+      - name: surface_vs_openfoam_over_L
+        kind: spillway_surface_vs_foam
         threshold: 0.2
-        options: {times: [1.0]}
-        source: "project choice: no measured profiles (reference_data README); 20% of the step height L = 0.05 m"
-      - name: mass_drift
-        kind: mass_drift
-        threshold: null
-        source: "reported only: inflow and outflow change the water mass by design"
-    trade_metric: surface_distance_vs_openfoam_over_L
+        source: >
+          project choice: no measured profiles (reference_data README); 20 % of the step height
+          L = 0.05 m, time-mean surfaces along the chute and tail
+      - name: edge_velocity_vs_openfoam
+        kind: spillway_edge_velocity_vs_foam
+        threshold: 0.2
+        source: >
+          project choice: time-mean velocity along the pseudo-bottom at step edges 1-4, relative L2
+          over the twin's water; 20 % (the twin is RANS k-omega SST on 6 mm cells, 3-6 across the stream)
+      - name: flux_in_vs_out
+        kind: spillway_flux_balance
+        threshold: 0.01
+        source: "issue 9: flux in = flux out within 1 % over the steady window"
+      - name: steady_passes
+        kind: spillway_steady_passes
+        threshold: 5.0
+        sense: min
+        source: "issue 9: a window of at least 5 passes over the chute in which every 5-pass window balances within 1 %"
+      - name: mass_residual
+        kind: spillway_mass_residual
+        threshold: 1.0e-12
+        source: "issue 9: initial + in - out - final = 0 to round-off, water and air separately (run.json)"
+    trade_metric: surface_vs_openfoam_over_L
 
 # Dam-break study (issue 5; workflow/rules/dam_break.smk): the three wall treatments,
 # outlines at 0.1 ... 0.8 s beside the VOF contour and the trapped air at L/40 (5 runs of

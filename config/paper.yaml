@@ -63,10 +63,11 @@ benchmarks:
         - {dx: 0.00318, set: {nx: 184, ny: 200}}
   stepped_spillway:
     sph:
+      # 2 mm: 8 particles across the inflow depth (issue 9); ~3-4 h of wall time on one thread
       set: {time.end: 3.0, time.output_interval: 0.05}
-      spacings: [0.005, 0.0035, 0.0025]
+      spacings: [0.004, 0.003, 0.002]
     foam:
-      set: {endTime: 3.0, writeInterval: 0.05}
+      set: {waterCavities: 1, endTime: 3.0, writeInterval: 0.05}
       resolutions:
         - {dx: 0.004, set: {nx: 312, ny: 75}}
         - {dx: 0.003, set: {nx: 416, ny: 100}}

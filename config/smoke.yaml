@@ -80,12 +80,12 @@ benchmarks:
       set: {time.end: 0.2, time.output_interval: 0.05}
       spacings: [0.006]
     foam:
-      set: {endTime: 0.2, writeInterval: 0.05}
+      set: {waterCavities: 1, endTime: 0.2, writeInterval: 0.05}
       resolutions:
         - {dx: 0.024, set: {nx: 52, ny: 13}}
         - {dx: 0.016, set: {nx: 78, ny: 19}}
         - {dx: 0.012, set: {nx: 104, ny: 25}}
-    grid: {x: [0.0, 1.246, 50], y: [0.0, 0.3, 12]}
+    grid: {x: [0.0, 1.044, 87], y: [0.0, 0.3, 25]}
     statistics: {start: 0.1, interval: 0.05}
     snapshot_times: [0.2]
 

@@ -162,3 +162,114 @@ def test_steady_window_is_found_from_the_ledgers():
     k = np.argmin(abs(t - 1.0))
     assert f["in"][k] == pytest.approx(72.0) and f["out"][k] == pytest.approx(72.0)
     assert math.isnan(f["in"][0]) and f["imbalance"][k] < 1e-9
+
+
+# ------------------------------------------------------------------ the time-mean flow (item 4)
+def _synthetic_fields(depth=0.02, U=4.5, shift_tail=0.0, dx=0.004, times=(1.0, 1.5, 2.0)):
+    """Gridded fields of an ideal skimming flow on the twin's chute: water up to ``depth``
+    above the pseudo-bottom (and the floor, plus ``shift_tail`` on the tail), u along the bed
+    U (n/depth)^(1/7) in the stream, the cavities water at rest, air above, NaN inside the steps."""
+    import xarray as xr
+
+    g = SS.geometry()
+    x = np.arange(0.0, 1.044, dx) + dx / 2
+    y = np.arange(0.0, 0.3, dx) + dx / 2
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    chute = X < g["toe_x"]
+    n = np.where(chute, (X - 0.0) * g["normal"][0] + (Y - 0.2) * g["normal"][1], Y)
+    t = np.where(chute[..., None], g["tangent"], np.array([1.0, 0.0]))
+    top = np.where(chute, depth, depth + shift_tail)
+    k = np.ceil(X / g["tread"])
+    solid = chute & (Y < (g["steps"] - k) * g["step_height"])
+    alpha = np.where(n < top, 1.0, 0.0)
+    speed = np.where((n > 0) & (n < top), U * np.clip(n / top, 0, 1) ** (1 / 7), 0.0)
+    u, v = speed * t[..., 0], speed * t[..., 1]
+    for a in (alpha, u, v):
+        a[solid] = np.nan
+    data = {name: (("time", "x", "y"), np.repeat(a[None], len(times), 0)) for name, a in
+            (("u", u), ("v", v), ("alpha_water", alpha))}
+    return xr.Dataset(data, coords={"time": list(times), "x": x, "y": y})
+
+
+def test_bilinear_is_exact_for_a_linear_field_and_skips_missing_corners():
+    x = np.arange(5) * 0.1 + 0.05
+    y = np.arange(4) * 0.1 + 0.05
+    f = 2.0 * x[:, None] - 3.0 * y[None, :] + 1.0
+    px, py = np.array([0.12, 0.31, 0.4]), np.array([0.07, 0.22, 0.3])
+    assert SS.bilinear(f, x, y, px, py) == pytest.approx(2 * px - 3 * py + 1, abs=1e-12)
+    g = f.copy()
+    g[1, 0] = np.nan        # a corner inside a wall: the others carry the point
+    v = SS.bilinear(g, x, y, np.array([0.12]), np.array([0.07]))
+    assert np.isfinite(v[0]) and v[0] == pytest.approx(2 * 0.12 - 3 * 0.07 + 1, abs=0.3)
+    assert np.isnan(SS.bilinear(f, x, y, np.array([0.9]), np.array([0.1]))[0])   # outside the grid
+
+
+def test_flow_summary_reads_surface_profiles_and_boundary_layer_of_an_ideal_stream():
+    depth, U = 0.02, 4.5
+    s = SS.flow_summary(_synthetic_fields(depth, U), start=1.0)
+    assert s["mean"]["samples"] == 3
+    surf = s["surface"]
+    assert np.isfinite(surf).mean() > 0.95
+    assert np.nanmedian(np.abs(surf - depth)) < 0.001          # within a quarter of a 4 mm cell
+    # step edges 1..3 (clear of the inlet's first cell and the toe's corner): the 1/7 law
+    for k in (1, 2, 3):
+        n = s["edge_n"]
+        inside = (n > 0.004) & (n < depth - 0.004)
+        assert s["edge_u_t"][k][inside] == pytest.approx(U * (n[inside] / depth) ** (1 / 7), rel=0.03)
+        assert s["edge_surface"][k] == pytest.approx(depth, abs=0.0015)
+    # where a 1/7 profile reaches 0.99 of its largest value, 0.99^7 depth: within a grid cell, the
+    # bilinear read mixes the stream's top cell with the air above it (4 mm cells, then 1 mm cells)
+    for dx in (0.004, 0.001):
+        s = SS.flow_summary(_synthetic_fields(depth, U, dx=dx), start=1.0)
+        bl = s["boundary_layer"][s["stations"]["on_chute"]]
+        assert np.nanmedian(bl) == pytest.approx(0.99**7 * depth, abs=dx)
+
+
+def test_surface_and_edge_differences_measure_what_changed():
+    a = SS.flow_summary(_synthetic_fields(0.02), 1.0)
+    b = SS.flow_summary(_synthetic_fields(0.02), 1.0)
+    assert SS.surface_difference(a, b, 0.05) == pytest.approx(0.0, abs=1e-12)
+    assert SS.edge_profile_difference(a, b) == pytest.approx(0.0, abs=1e-12)
+    c = SS.flow_summary(_synthetic_fields(0.02, shift_tail=0.008), 1.0)   # 8 mm deeper on the tail only
+    on_tail = ~a["stations"]["on_chute"]
+    expected = 0.008 * on_tail.mean() / 0.05
+    assert SS.surface_difference(c, a, 0.05) == pytest.approx(expected, rel=0.1)
+    faster = SS.flow_summary(_synthetic_fields(0.02, U=4.95), 1.0)          # 10 % faster everywhere
+    assert SS.edge_profile_difference(faster, a) == pytest.approx(0.1, rel=0.05)
+
+
+def test_cavity_recirculation_centre_strength_and_air():
+    """A divergence-free eddy psi = -A xi eta (1 - xi - eta) in cavity 2 (xi, eta across the
+    tread and up the riser; psi = 0 on the riser, the tread and the pseudo-bottom): its centre
+    is at (l/3, h/3) from the cavity's corner and its extreme -A/27; the lower half of cavity 3
+    holds air."""
+    import xarray as xr
+
+    g = SS.geometry()
+    l, h = g["tread"], g["step_height"]
+    dx = 0.002
+    x = np.arange(0.0, 1.044, dx) + dx / 2
+    y = np.arange(0.0, 0.3, dx) + dx / 2
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    x0, yb = l, 2 * h                     # cavity 2: riser at x = l, tread at y = 2 h
+    xi, eta = (X - x0) / l, (Y - yb) / h
+    inside = (xi > 0) & (eta > 0) & (xi + eta < 1)
+    A = 0.3
+    u = np.where(inside, -A * xi * (1 - xi - 2 * eta) / h, 0.0)
+    v = np.where(inside, A * eta * (1 - 2 * xi - eta) / l, 0.0)
+    alpha = np.ones_like(X)
+    x3, yb3 = 2 * l, h
+    alpha[(X > x3) & (X < 3 * l) & (Y > yb3) & (Y < yb3 + 0.5 * h * (1 - (X - x3) / l))] = 0.0
+    fields = xr.Dataset({"u": (("time", "x", "y"), u[None]), "v": (("time", "x", "y"), v[None]),
+                         "alpha_water": (("time", "x", "y"), alpha[None])},
+                        coords={"time": [1.0], "x": x, "y": y})
+    cav = SS.cavities(SS.mean_fields(fields, 1.0), g)
+    c2 = cav[1]
+    assert c2["step"] == 2
+    assert c2["centre"][0] == pytest.approx(x0 + l / 3, abs=2 * dx)
+    assert c2["centre"][1] == pytest.approx(yb + h / 3, abs=2 * dx)
+    assert c2["psi"] == pytest.approx(-A / 27, rel=0.03)
+    assert cav[0]["psi"] == pytest.approx(0.0, abs=1e-12) and cav[0]["air_fraction"] == pytest.approx(0.0)
+    # the air region: the lower half (by height at each x) of the triangle, i.e. 1/2 of its area
+    assert cav[2]["air_fraction"] == pytest.approx(0.5, abs=0.05)
+    assert cav[2]["air_area"] == pytest.approx(0.5 * cav[2]["area"], rel=0.1)

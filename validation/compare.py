@@ -31,6 +31,15 @@ open_channel_flux          mass flux in vs out, or in / out vs rho0 q (options w
                            in_vs_analytic, out_vs_analytic; method: endpoints or fit of the ledgers)
 open_channel_mass_balance  |initial + inflow - outflow - final| / initial (run.json; SPH only)
 open_channel_number_density  number density within h of the inlet vs at L/2, |ratio - 1| (SPH only)
+spillway_surface_vs_foam   time-mean surface height along the chute and tail, mean |difference| / L
+                           against the finest OpenFOAM run (stepped_spillway; validation/stepped_spillway.py)
+spillway_edge_velocity_vs_foam  time-mean velocity along the pseudo-bottom normal to it at the step
+                           edges (options edges: [1, 2, 3, 4]), relative L2 against the finest OpenFOAM run
+spillway_flux_balance      |flux in - flux out| / flux in of water over the window (SPH: ledgers;
+                           OpenFOAM: rho dV/dt of the case's water volume against rho q)
+spillway_steady_passes     passes over the chute (regime pass_time) from the first t after which every
+                           5-pass window balances within 1 % to the run's end (SPH; sense: min)
+spillway_mass_residual     largest |initial + in - out - final| / (initial + in) over the phases (SPH)
 =========================  ==========================================================
 """
 from __future__ import annotations
@@ -45,6 +54,7 @@ import xarray as xr
 
 from validation import metrics as M
 from validation import open_channel as OC
+from validation import stepped_spillway as SS
 from validation import surface as S
 
 SPACE = ("x", "y", "z")
@@ -379,6 +389,29 @@ def m_open_channel_number_density(run, par, opt, ctx):
     return _open_channel(run, ctx)["number_density"]
 
 
+def _spillway(run, ctx):
+    return SS.run_quantities(run, ctx["parameters"], ctx.get("start", 0.0))
+
+
+def m_spillway_surface_vs_foam(run, par, opt, ctx):
+    ref = ctx.get("foam_reference")
+    if ref is None or run is ref:
+        return float("nan")
+    return SS.surface_difference(_spillway(run, ctx)["summary"], _spillway(ref, ctx)["summary"], par.get("L", 1.0))
+
+
+def m_spillway_edge_velocity_vs_foam(run, par, opt, ctx):
+    ref = ctx.get("foam_reference")
+    if ref is None or run is ref:
+        return float("nan")
+    return SS.edge_profile_difference(_spillway(run, ctx)["summary"], _spillway(ref, ctx)["summary"],
+                                      tuple(opt.get("edges", (1, 2, 3, 4))))
+
+
+def m_spillway_quantity(name):
+    return lambda run, par, opt, ctx: float(_spillway(run, ctx).get(name, float("nan")))
+
+
 KINDS = {
     "laminar_u_profile": (m_laminar_u_profile, "analytic u(y)"),
     "laminar_v_max": (m_laminar_v_max, "v = 0"),
@@ -394,6 +427,11 @@ KINDS = {
     "open_channel_flux": (m_open_channel_flux, "flux in, out, rho0 q"),
     "open_channel_mass_balance": (m_open_channel_mass_balance, "mass ledger"),
     "open_channel_number_density": (m_open_channel_number_density, "number density at L/2"),
+    "spillway_surface_vs_foam": (m_spillway_surface_vs_foam, "finest OpenFOAM run"),
+    "spillway_edge_velocity_vs_foam": (m_spillway_edge_velocity_vs_foam, "finest OpenFOAM run"),
+    "spillway_flux_balance": (m_spillway_quantity("flux_imbalance"), "flux in = flux out"),
+    "spillway_steady_passes": (m_spillway_quantity("steady_passes"), "5 passes (issue 9)"),
+    "spillway_mass_residual": (m_spillway_quantity("mass_residual"), "mass ledger per phase"),
 }
 
 
@@ -456,11 +494,16 @@ SOLUTIONS = {
     "front_vs_experiment": ("surge front x(t), 0 < T <= 2.7", front_difference),
     "front_vs_foam": ("surge front x(t), 0 < T <= 2.7", front_difference),
     "surface_distance_vs_foam": ("free surface alpha = 0.5", surface_difference),
+    "spillway_surface_vs_foam": ("time-mean surface height along the chute",
+                                 lambda run, ref, par, opt: SS.surface_difference(
+                                     SS.run_quantities(run, par, opt["_start"])["summary"],
+                                     SS.run_quantities(ref, par, opt["_start"])["summary"], par.get("L", 1.0))),
 }
 SOLUTION_NORM = {
     "laminar_u_profile": "relative L2", "open_channel_u_profile": "relative L2", "log_law_u_plus": "relative L2",
     "rms_intensity": "relative L2", "front_vs_experiment": "relative RMS", "front_vs_foam": "relative RMS",
     "surface_distance_vs_foam": "mean surface distance / L",
+    "spillway_surface_vs_foam": "mean |surface height difference| / step height",
 }
 
 
@@ -483,7 +526,8 @@ def discretisation(bench: dict, runs: list[Run]) -> dict:
                            "note": "no run" if mine == [] else f"no solution defined for metric kind {kind}"}
             continue
         what, diff = SOLUTIONS[kind]
-        opt = trade.get("options", {})
+        # the window start rides along for the solutions that average over time
+        opt = {**trade.get("options", {}), "_start": float(bench.get("statistics", {}).get("start", 0.0))}
         finest = mine[-1]
         rows = []
         for r in mine:

@@ -696,7 +696,9 @@ def peers_table(record: dict) -> str:
     return "".join(out)
 
 
-def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, figure_dir_name) -> None:
+def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, figure_dir_name,
+                   extra_html: str = "") -> None:
+    """One benchmark's page; ``extra_html`` (a benchmark's own tables) goes after the figures."""
     notes = record.get("available", {}).get("notes", [])
     note_html = "".join(f'<p class="note">{html.escape(n)}</p>' for n in notes)
     run_rows = "".join(
@@ -726,6 +728,7 @@ theory or experiment.</p>
 <h2>Runs</h2>
 <table><tr><th>solver</th><th>res</th><th>dx (m)</th><th>particles/cells</th><th>wall time (s)</th><th>max RSS (MB)</th><th>status</th>{metric_heads}</tr>{run_rows}</table>
 <h2>Figures</h2>{figs or '<p>No figures: no run produced data.</p>'}
+{extra_html}
 <h2>Thresholds and their sources</h2><ul>{sources}</ul>
 <h2>What made these results</h2>
 <p>SPH scene: <code>{html.escape(bench['sph']['scene'])}</code> (resolved scene of the finest run below).

@@ -59,6 +59,7 @@ droplets) fit that.
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -206,6 +207,259 @@ def steady_start(time, mass_in, mass_out, window: float, tolerance: float = 0.01
     first = 0 if bad.size == 0 else bad[-1] + 1       # the windows after the last failing one
     return float(t[starts[first]]) if first < ends.size else float("nan")
 
+
+
+# ------------------------------------------------------------------ the time-mean flow
+#
+# Both solvers on the benchmark's grid (config grid: cell centres every 4 mm), averaged over
+# the steady window, then read along lines normal to the bed: the pseudo-bottom through the
+# step edges on the chute, the floor on the tail.  The surface is where the time-mean water
+# fraction falls through 0.5 going out from the bed (the density midpoint, as the paper: the
+# SPH water fraction is the kernel-weighted share of water particles, so its 0.5 level is the
+# midpoint of the kernel-smoothed density between rho_air and rho_water).
+
+def geometry(params: dict | None = None) -> dict:
+    """The chute of ``params`` (keys of ``TWIN``): step edges, the pseudo-bottom's frame."""
+    p = {**TWIN, **(params or {})}
+    th = math.radians(p["theta_deg"])
+    h, n_steps = p["step_height"], int(p["steps"])
+    tread = h / math.tan(th)
+    edges = np.array([[k * tread, (n_steps - k) * h] for k in range(n_steps + 1)])
+    return {
+        "theta": th, "step_height": h, "tread": tread, "steps": n_steps, "edges": edges,
+        "tangent": np.array([math.cos(th), -math.sin(th)]),     # down the slope
+        "normal": np.array([math.sin(th), math.cos(th)]),       # out of the pseudo-bottom
+        "chute_length": n_steps * tread / math.cos(th),
+        "toe_x": n_steps * tread, "outlet_x": n_steps * tread + p["tail"],
+    }
+
+
+def stations(geom: dict, spacing: float, tail_end: float | None = None) -> dict:
+    """Lines normal to the bed every ``spacing`` (m) along the path: the pseudo-bottom from the
+    top edge to the toe, then the floor to ``tail_end`` (default 0.04 m before the outlet,
+    clear of the outflow buffer). ``distance`` is measured along the path from the top edge."""
+    top = geom["edges"][0]
+    s_chute = np.arange(0.0, geom["chute_length"] + 1e-12, spacing)
+    end = geom["outlet_x"] - 0.04 if tail_end is None else tail_end
+    x_tail = np.arange(geom["toe_x"] + spacing, end + 1e-12, spacing)
+    origin = np.vstack([top + s_chute[:, None] * geom["tangent"], np.column_stack([x_tail, 0 * x_tail])])
+    normal = np.vstack([np.repeat(geom["normal"][None], s_chute.size, 0), np.tile([0.0, 1.0], (x_tail.size, 1))])
+    tangent = np.vstack([np.repeat(geom["tangent"][None], s_chute.size, 0), np.tile([1.0, 0.0], (x_tail.size, 1))])
+    distance = np.concatenate([s_chute, geom["chute_length"] + (x_tail - geom["toe_x"])])
+    return {"distance": distance, "origin": origin, "normal": normal, "tangent": tangent,
+            "on_chute": np.arange(distance.size) < s_chute.size}
+
+
+def bilinear(values, x, y, px, py) -> np.ndarray:
+    """``values`` (x, y) on cell centres ``x``, ``y`` at the points (px, py), bilinear over the
+    finite corners only (a corner inside a step, NaN, gives its weight to the others); NaN
+    outside the grid or where no corner is finite."""
+    values = np.asarray(values, float)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    px, py = np.asarray(px, float), np.asarray(py, float)
+    fx = (px - x[0]) / (x[1] - x[0])
+    fy = (py - y[0]) / (y[1] - y[0])
+    i0 = np.clip(np.floor(fx).astype(int), 0, x.size - 2)
+    j0 = np.clip(np.floor(fy).astype(int), 0, y.size - 2)
+    tx, ty = fx - i0, fy - j0
+    out_of = (fx < -0.5) | (fx > x.size - 0.5) | (fy < -0.5) | (fy > y.size - 0.5)
+    tx, ty = np.clip(tx, 0.0, 1.0), np.clip(ty, 0.0, 1.0)
+    num = np.zeros(px.shape)
+    den = np.zeros(px.shape)
+    for di, wx in ((0, 1 - tx), (1, tx)):
+        for dj, wy in ((0, 1 - ty), (1, ty)):
+            v = values[i0 + di, j0 + dj]
+            w = wx * wy * np.isfinite(v)
+            num += w * np.nan_to_num(v)
+            den += w
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = num / den
+    out[(den < 1e-9) | out_of] = np.nan
+    return out
+
+
+def mean_fields(fields, start: float, end: float | None = None) -> dict:
+    """Time means of u, v and the water fraction of a run's gridded fields (Dataset with time, x,
+    y) over start <= t <= end; water fraction NaN (no particles / no cell) counts as air above
+    the water, so it is kept NaN here and read as 0 along the bed normals."""
+    t = fields["time"].values
+    sel = (t >= start - 1e-9) & (t <= (np.inf if end is None else end) + 1e-9)
+    out = {"x": fields["x"].values, "y": fields["y"].values, "samples": int(sel.sum()),
+           "window": [float(t[sel].min()), float(t[sel].max())] if sel.any() else [np.nan, np.nan]}
+    for name in ("u", "v", "alpha_water"):
+        data = fields[name].transpose("time", "x", "y").values[sel]
+        with warnings.catch_warnings():   # a column of cells inside a step is NaN at every time
+            warnings.simplefilter("ignore", RuntimeWarning)
+            out[name] = np.nanmean(data, axis=0) if sel.any() else np.full(data.shape[1:], np.nan)
+    return out
+
+
+def normal_profiles(mean: dict, st: dict, n_max: float = 0.1, dn: float = 0.001) -> dict:
+    """The mean flow along each station's bed normal, n = 0 .. n_max every dn: velocity along
+    the bed (u_t) and the water fraction (NaN read as 0, no water there)."""
+    n = np.arange(0.0, n_max + 1e-12, dn)
+    px = st["origin"][:, 0, None] + n[None] * st["normal"][:, 0, None]
+    py = st["origin"][:, 1, None] + n[None] * st["normal"][:, 1, None]
+    u = bilinear(mean["u"], mean["x"], mean["y"], px, py)
+    v = bilinear(mean["v"], mean["x"], mean["y"], px, py)
+    alpha = np.nan_to_num(bilinear(mean["alpha_water"], mean["x"], mean["y"], px, py), nan=0.0)
+    ut = u * st["tangent"][:, 0, None] + v * st["tangent"][:, 1, None]
+    return {"n": n, "u_t": ut, "alpha": alpha}
+
+
+def surface_height(n, alpha, level: float = 0.5) -> np.ndarray:
+    """Per station: the distance from the bed where the water fraction last falls through
+    ``level`` (linear between samples); NaN where it never reaches it."""
+    out = np.full(alpha.shape[0], np.nan)
+    for i, a in enumerate(alpha):
+        wet = np.flatnonzero(a >= level)
+        if wet.size == 0:
+            continue
+        j = wet[-1]
+        if j + 1 >= a.size:
+            out[i] = n[-1]
+            continue
+        out[i] = n[j] + (a[j] - level) / (a[j] - a[j + 1]) * (n[j + 1] - n[j])
+    return out
+
+
+def boundary_layer(n, u_t, surface, share: float = 0.99) -> np.ndarray:
+    """Per station: the first distance from the bed at which u_t reaches ``share`` of its
+    largest value below the surface (issue 9: the boundary layer's outer edge); NaN where the
+    profile has no water."""
+    out = np.full(u_t.shape[0], np.nan)
+    for i, (u, top) in enumerate(zip(u_t, surface)):
+        inside = np.isfinite(u) & (n <= top) if np.isfinite(top) else np.zeros(n.size, bool)
+        if not inside.any():
+            continue
+        peak = np.nanmax(np.where(inside, u, -np.inf))
+        if not np.isfinite(peak) or peak <= 0:
+            continue
+        out[i] = n[np.flatnonzero(inside & (u >= share * peak))[0]]
+    return out
+
+
+def cavities(mean: dict, geom: dict) -> list[dict]:
+    """Per step cavity (the triangle under the pseudo-bottom between two edges): the
+    recirculation from the stream function of the mean flow, psi(x, y) = integral of u dy up
+    from the tread (psi = 0 on the tread; the mean flow is divergence-free, so psi is 0 on the
+    riser too), its vortex centre (where psi is extreme) and strength (psi there, the
+    recirculating discharge, m2/s), and the air it holds (the cavity's area times its mean air
+    fraction, m2 per m of width)."""
+    x, y = mean["x"], mean["y"]
+    dx, dy = x[1] - x[0], y[1] - y[0]
+    out = []
+    for k in range(1, geom["steps"] + 1):
+        (x0, y_top), (x1, y_bed) = geom["edges"][k - 1], geom["edges"][k]
+        cols = np.flatnonzero((x > x0) & (x < x1))
+        rows = np.flatnonzero(y > y_bed)
+        pb = y_top - (x[cols] - x0) * math.tan(geom["theta"])          # pseudo-bottom over each column
+        inside = (y[None, rows] < pb[:, None])
+        u = np.nan_to_num(mean["u"][np.ix_(cols, rows)])
+        psi = np.cumsum(u * dy, axis=1) - 0.5 * u * dy                   # at the cell centres
+        psi = np.where(inside, psi, np.nan)
+        air = np.where(inside, 1.0 - np.clip(np.nan_to_num(mean["alpha_water"][np.ix_(cols, rows)], nan=0.0), 0, 1),
+                       np.nan)
+        area = 0.5 * (x1 - x0) * (y_top - y_bed)
+        if not np.isfinite(psi).any():
+            out.append({"step": k, "centre": [np.nan, np.nan], "psi": np.nan, "air_area": np.nan,
+                        "air_fraction": np.nan, "area": area})
+            continue
+        i, j = np.unravel_index(np.nanargmin(psi), psi.shape)     # clockwise: psi < 0 under a stream going right
+        frac = float(np.nanmean(air))
+        out.append({"step": k, "centre": [float(x[cols[i]]), float(y[rows[j]])], "psi": float(psi[i, j]),
+                    "air_fraction": frac, "air_area": frac * area, "area": area,
+                    "cells": int(inside.sum()), "cell_area": dx * dy})
+    return out
+
+
+def flow_summary(fields, start: float, end: float | None = None, params: dict | None = None,
+                 spacing: float = 0.01) -> dict:
+    """Everything the report compares, from one run's gridded fields: stations along the path
+    (distance, surface height, boundary-layer edge), the velocity profiles normal to the
+    pseudo-bottom at each step edge, the cavities, and the mean fields themselves."""
+    geom = geometry(params)
+    mean = mean_fields(fields, start, end)
+    st = stations(geom, spacing)
+    prof = normal_profiles(mean, st)
+    surface = surface_height(prof["n"], prof["alpha"])
+    edge_st = {"origin": geom["edges"], "normal": np.repeat(geom["normal"][None], len(geom["edges"]), 0),
+               "tangent": np.repeat(geom["tangent"][None], len(geom["edges"]), 0)}
+    edge = normal_profiles(mean, edge_st)
+    return {
+        "geometry": geom, "mean": mean, "stations": st, "surface": surface,
+        "boundary_layer": boundary_layer(prof["n"], prof["u_t"], surface),
+        "edge_n": edge["n"], "edge_u_t": edge["u_t"], "edge_alpha": edge["alpha"],
+        "edge_surface": surface_height(edge["n"], edge["alpha"]),
+        "cavities": cavities(mean, geom),
+    }
+
+
+def surface_difference(a: dict, b: dict, over: float) -> float:
+    """Mean |surface height a - b| over the stations both have (over ``over``, e.g. the step height)."""
+    d = np.abs(a["surface"] - b["surface"])
+    return float(np.nanmean(d) / over) if np.isfinite(d).any() else float("nan")
+
+
+def edge_profile_difference(a: dict, b: dict, edges=(1, 2, 3, 4)) -> float:
+    """Relative L2 of u_t at the step edges ``edges``, over the water of ``b`` (below its
+    surface at each edge): sqrt(sum (a - b)^2 / sum b^2)."""
+    num = den = 0.0
+    for k in edges:
+        top = b["edge_surface"][k]
+        if not np.isfinite(top):
+            continue
+        sel = (b["edge_n"] <= top) & np.isfinite(a["edge_u_t"][k]) & np.isfinite(b["edge_u_t"][k])
+        num += float(np.sum((a["edge_u_t"][k][sel] - b["edge_u_t"][k][sel]) ** 2))
+        den += float(np.sum(b["edge_u_t"][k][sel] ** 2))
+    return math.sqrt(num / den) if den > 0 else float("nan")
+
+
+# ------------------------------------------------------------------ the workflow's metrics
+def pass_time(params: dict | None = None) -> float:
+    """One pass over the chute and the tail at the inflow's mean speed (s)."""
+    return regime(params)["pass_time"]
+
+
+def run_quantities(run, par: dict, start: float) -> dict:
+    """What the metrics of one ``validation.compare.Run`` need, computed once and kept on it:
+    the flow summary over t >= start, and the flux balance over the same window (SPH: the
+    water ledgers; OpenFOAM: in - out = rho dV/dt from the case's water volume, against rho q)."""
+    if "stepped_spillway" in run.cache:
+        return run.cache["stepped_spillway"]
+    params = {k: par[k] for k in TWIN if k in par}
+    out = {"summary": flow_summary(run.fields, start, params=params)}
+    passes = pass_time(params)
+    t_end = float(run.fields["time"].values.max())
+    out["window"] = [start, t_end]
+    out["window_passes"] = (t_end - start) / passes
+    if run.solver == "sph" and run.run_dir is not None:
+        book = ledger(run.run_dir)
+        t, w = book["time"], book["water"]
+        sel = t >= start - 1e-9
+        if sel.sum() >= 2:
+            a, b = np.flatnonzero(sel)[[0, -1]]
+            f_in = (w["mass_in"][b] - w["mass_in"][a]) / (t[b] - t[a])
+            f_out = (w["mass_out"][b] - w["mass_out"][a]) / (t[b] - t[a])
+            out["flux_in"], out["flux_out"] = float(f_in), float(f_out)
+            out["flux_imbalance"] = abs(f_in - f_out) / abs(f_in)
+        t0 = steady_start(t, w["mass_in"], w["mass_out"], 5 * passes)
+        out["steady_start"] = t0
+        out["steady_passes"] = (t[-1] - t0) / passes if math.isfinite(t0) else 0.0
+        phases = run.info.get("mass_balance", {}).get("phases", {})
+        res = [abs(b["residual"]) / max(abs(b["initial"]) + abs(b["inflow"]), 1e-300) for b in phases.values()]
+        out["mass_residual"] = max(res) if res else float("nan")
+    elif "water_volume" in run.fields:
+        vol = run.fields["water_volume"]
+        t = vol["time"].values
+        sel = t >= start - 1e-9
+        if sel.sum() >= 2:
+            a, b = np.flatnonzero(sel)[[0, -1]]
+            rate = (float(vol.values[b]) - float(vol.values[a])) / (t[b] - t[a])     # m2/s = (in - out) / rho
+            q = regime(params)["q"]
+            out["flux_imbalance"] = abs(rate) / q
+    run.cache["stepped_spillway"] = out
+    return out
 
 if __name__ == "__main__":
     for key, value in regime().items():

@@ -104,7 +104,9 @@ $defs:
               enum: [laminar_u_profile, laminar_v_max, hydrostatic_p, log_law_u_plus, rms_intensity,
                      front_vs_experiment, front_vs_foam, surface_distance_vs_foam, mass_drift,
                      open_channel_u_profile, open_channel_depth, open_channel_flux,
-                     open_channel_mass_balance, open_channel_number_density]
+                     open_channel_mass_balance, open_channel_number_density,
+                     spillway_surface_vs_foam, spillway_edge_velocity_vs_foam, spillway_flux_balance,
+                     spillway_steady_passes, spillway_mass_residual]
             threshold: {type: [number, "null"]}
             sense: {enum: [max, min], default: max}
             source: {type: string, description: "where the threshold comes from"}

@@ -42,7 +42,15 @@ for make in (
         f = None
     if f is not None:
         figures.append(f)
+extra_html = ""
+if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation and tables
+    from validation import stepped_spillway_figures as SF
+    try:
+        more, extra_html = SF.page(record, bench, runs, fig_dir)
+        figures += more
+    except Exception:
+        log.exception("stepped_spillway figures failed")
 if not figures:  # keep the directory non-empty for snakemake's report
     (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
-R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name)
+R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html)
 log.info("page %s with %d figures", sm.output.page, len(figures))

@@ -1,0 +1,304 @@
+"""The stepped_spillway page: figures, the animation and the regime / cavity tables.
+
+Everything here reads the runs the workflow already made (``validation.compare.Run``:
+gridded fields, the SPH run folders with their snapshots and ledgers) and the numbers of
+``validation.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
+fig_dir)`` returns (figures, html) for ``validation.report.benchmark_page``.
+"""
+from __future__ import annotations
+
+import html
+import math
+from pathlib import Path
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from validation import stepped_spillway as SS  # noqa: E402
+
+COLOUR = {"sph": "tab:blue", "foam": "tab:red"}
+NAME = {"sph": "SPH", "foam": "OpenFOAM"}
+WATER, AIR = "#1f77b4", "#ff9f40"
+
+
+def _ok(runs, solver):
+    return sorted([r for r in runs if r.solver == solver and r.ok and "time" in r.fields.dims],
+                  key=lambda r: -r.dx)
+
+
+def _shade(runs, r):
+    """Lighter for coarser runs of the same solver."""
+    mine = _ok(runs, r.solver)
+    return 0.35 + 0.65 * (mine.index(r) + 1) / len(mine)
+
+
+def _label(r):
+    return f"{NAME[r.solver]} {r.res} ({r.dx * 1000:g} mm)"
+
+
+def _steps(ax, geom, **kw):
+    e = geom["edges"]
+    pts = [[-0.02, e[0][1] + 0.02 * math.tan(geom["theta"])], list(e[0])]
+    for k in range(1, len(e)):
+        pts += [[e[k - 1][0], e[k][1]], list(e[k])]
+    pts += [[geom["outlet_x"], 0.0]]
+    pts = np.array(pts)
+    ax.plot(pts[:, 0], pts[:, 1], color="k", lw=1.0, **kw)
+
+
+def fig_flux(runs, bench, path) -> Path | None:
+    """Item 3: the water fluxes in and out over 5-pass windows ending at each snapshot, per SPH
+    resolution, with the steady window (every later 5-pass window within 1 %) shaded."""
+    sph = [r for r in _ok(runs, "sph") if r.run_dir is not None]
+    if not sph:
+        return None
+    passes = SS.pass_time()
+    window = 5 * passes
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for r in sph:
+        book = SS.ledger(r.run_dir)
+        t, w = book["time"], book["water"]
+        a = _shade(runs, r)
+        f = SS.window_fluxes(t, w["mass_in"], w["mass_out"], window)
+        axes[0].plot(t, f["in"], "-", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} in")
+        axes[0].plot(t, f["out"], "--", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} out")
+        axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
+        t0 = SS.steady_start(t, w["mass_in"], w["mass_out"], window)
+        if math.isfinite(t0):
+            axes[1].axvspan(t0, t[-1], color=COLOUR["sph"], alpha=0.08 * a)
+    rho_q = 1000.0 * SS.regime()["q"]
+    axes[0].axhline(rho_q, color="k", ls=":", lw=1, label="rho q of the inflow law")
+    axes[0].set_ylabel(f"mean water flux over {window:.2f} s (kg/(m s))")
+    axes[1].axhline(1.0, color="k", ls=":", lw=1, label="1 %")
+    axes[1].set_ylabel("|in - out| / in (%)")
+    for ax in axes:
+        ax.set_xlabel("t (s), window end")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[1].set_yscale("log")
+    fig.suptitle(f"stepped_spillway: flux balance over windows of 5 passes ({window:.2f} s); "
+                 "shaded: the steady window", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_surface(runs, bench, start, path) -> Path | None:
+    """Item 4: the time-mean surface (water fraction 0.5 along the bed normals) over the chute
+    and the tail, and the boundary-layer edge (0.99 of the profile's maximum), every run."""
+    have = _ok(runs, "sph") + _ok(runs, "foam")
+    if not have:
+        return None
+    par = bench.get("parameters", {})
+    fig, axes = plt.subplots(3, 1, figsize=(11, 8.5), gridspec_kw={"height_ratios": [2.2, 1, 1]})
+    geom = None
+    for r in have:
+        q = SS.run_quantities(r, par, start)
+        s = q["summary"]
+        geom, st = s["geometry"], s["stations"]
+        a = _shade(runs, r)
+        pts = st["origin"] + s["surface"][:, None] * st["normal"]
+        axes[0].plot(pts[:, 0], pts[:, 1], color=COLOUR[r.solver], alpha=a, lw=1.2, label=_label(r))
+        axes[1].plot(st["distance"], 1000 * s["surface"], color=COLOUR[r.solver], alpha=a, lw=1.2)
+        axes[2].plot(st["distance"], 1000 * s["boundary_layer"], color=COLOUR[r.solver], alpha=a, lw=1.2)
+    _steps(axes[0], geom)
+    e = geom["edges"]
+    axes[0].plot([e[0][0], e[-1][0]], [e[0][1], e[-1][1]], "k:", lw=0.8, label="pseudo-bottom")
+    axes[0].set_aspect("equal")
+    axes[0].set_xlim(-0.02, geom["outlet_x"] + 0.01)
+    axes[0].set_ylim(-0.005, 0.25)
+    axes[0].set_xlabel("x (m)")
+    axes[0].set_ylabel("y (m)")
+    axes[0].legend(fontsize=7, ncol=2)
+    d = SS.regime()["depth"]
+    axes[1].axhline(1000 * d, color="k", ls=":", lw=1, label=f"inflow depth d = {1000 * d:.2f} mm")
+    axes[1].set_ylabel("surface height\nnormal to the bed (mm)")
+    axes[2].set_ylabel("boundary layer\n(u = 0.99 u_max, mm)")
+    for ax in axes[1:]:
+        ax.axvline(geom["chute_length"], color="0.5", lw=0.8)
+        ax.text(geom["chute_length"], ax.get_ylim()[1], " toe", va="top", fontsize=7)
+        for k in range(1, geom["steps"]):
+            ax.axvline(k * geom["chute_length"] / geom["steps"], color="0.85", lw=0.8)
+        ax.set_xlabel("distance along the pseudo-bottom, then the floor (m)")
+        ax.grid(True, alpha=0.3)
+    axes[1].legend(fontsize=7)
+    fig.suptitle(f"stepped_spillway: time-mean surface and boundary layer, t >= {start:g} s", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_edge_profiles(runs, bench, start, path) -> Path | None:
+    """Item 4: the time-mean velocity along the pseudo-bottom, normal to it, at each step edge
+    (0: the inlet's edge), with each run's surface there (dotted)."""
+    have = _ok(runs, "sph") + _ok(runs, "foam")
+    if not have:
+        return None
+    par = bench.get("parameters", {})
+    n_edges = SS.geometry()["steps"] + 1
+    fig, axes = plt.subplots(1, n_edges, figsize=(12, 4), sharey=True)
+    for r in have:
+        s = SS.run_quantities(r, par, start)["summary"]
+        a = _shade(runs, r)
+        for k, ax in enumerate(axes):
+            ax.plot(s["edge_u_t"][k], 1000 * s["edge_n"], color=COLOUR[r.solver], alpha=a, lw=1.2,
+                    label=_label(r) if k == 0 else None)
+            if np.isfinite(s["edge_surface"][k]):
+                ax.axhline(1000 * s["edge_surface"][k], color=COLOUR[r.solver], alpha=a, ls=":", lw=1)
+    for k, ax in enumerate(axes):
+        ax.set_title(f"edge {k}" + (" (inlet)" if k == 0 else " (toe)" if k == n_edges - 1 else ""), fontsize=9)
+        ax.set_xlabel("u along the slope (m/s)")
+        ax.set_ylim(0, 60)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("distance normal to the pseudo-bottom (mm)")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"stepped_spillway: time-mean velocity profiles at the step edges, t >= {start:g} s "
+                 "(dotted: each run's surface)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_air(runs, bench, start, path) -> Path | None:
+    """Item 4: the time-mean air fraction of the finest run of each solver, the cavities'
+    stream-function contours and vortex centres (psi extreme), and what each cavity holds."""
+    fin = [m[-1] for m in (_ok(runs, "sph"), _ok(runs, "foam")) if m]
+    if not fin:
+        return None
+    par = bench.get("parameters", {})
+    fig, axes = plt.subplots(len(fin), 1, figsize=(11, 3.4 * len(fin)), squeeze=False)
+    for ax, r in zip(axes[:, 0], fin):
+        s = SS.run_quantities(r, par, start)["summary"]
+        m = s["mean"]
+        air = 1.0 - np.clip(m["alpha_water"], 0, 1)
+        im = ax.pcolormesh(m["x"], m["y"], air.T, vmin=0, vmax=1, cmap="Blues_r", shading="nearest")
+        _steps(ax, s["geometry"])
+        for c in s["cavities"]:
+            if np.isfinite(c["psi"]):
+                ax.plot(*c["centre"], "x", color="tab:red", ms=7)
+                ax.annotate(f"psi {c['psi'] * 1000:.1f} l/(s m)\nair {100 * c['air_fraction']:.0f} %",
+                            c["centre"], xytext=(4, -22), textcoords="offset points", fontsize=7, color="tab:red")
+        ax.set_aspect("equal")
+        ax.set_xlim(-0.01, s["geometry"]["outlet_x"])
+        ax.set_ylim(0, 0.25)
+        ax.set_title(f"{_label(r)}: time-mean air fraction, t in [{m['window'][0]:.2f}, {m['window'][1]:.2f}] s "
+                     f"({m['samples']} samples); x: cavity vortex centres", fontsize=9)
+        fig.colorbar(im, ax=ax, fraction=0.02, pad=0.01, label="air fraction")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
+    """Item 5: the particles of one SPH run, water and air in two colours, as a GIF (every
+    snapshot up to ``frames`` of them, evenly picked; the title says the time)."""
+    import xarray as xr
+    from PIL import Image
+
+    paths = sorted((Path(run_dir) / "snapshots").glob("snap_*.nc"))
+    if not paths:
+        return None
+    pick = paths if len(paths) <= frames else [paths[i] for i in np.linspace(0, len(paths) - 1, frames).astype(int)]
+    geom = SS.geometry()
+    images = []
+    fig, ax = plt.subplots(figsize=(9, 2.7))
+    for p in pick:
+        with xr.open_dataset(p) as s:
+            x, y, ph, t = s["x"].values, s["y"].values, s["phase"].values, float(s.attrs["time"])
+            kind = s["kind"].values if "kind" in s else np.zeros_like(ph)
+        ax.clear()
+        fluid = kind == 0
+        ax.scatter(x[fluid & (ph != 0)], y[fluid & (ph != 0)], s=0.6, c=AIR, lw=0)
+        ax.scatter(x[fluid & (ph == 0)], y[fluid & (ph == 0)], s=0.6, c=WATER, lw=0)
+        _steps(ax, geom)
+        ax.set_aspect("equal")
+        ax.set_xlim(-0.04, geom["outlet_x"] + 0.01)
+        ax.set_ylim(-0.005, 0.26)
+        ax.set_axis_off()
+        ax.set_title(f"stepped_spillway SPH: water (blue), air (orange), t = {t:.2f} s", fontsize=9)
+        fig.tight_layout()
+        fig.canvas.draw()
+        images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).convert("P", palette=Image.ADAPTIVE, colors=32))
+    plt.close(fig)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0, optimize=True)
+    return Path(path)
+
+
+def _table(head, rows) -> str:
+    h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
+    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
+    return f"<table><tr>{h}</tr>{body}</table>"
+
+
+def _fmt(v, digits=3):
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return html.escape(str(v))
+    return "-" if not math.isfinite(v) else f"{v:.{digits}g}"
+
+
+def section(runs, bench, start, animation_name=None) -> str:
+    """The regime numbers, every run's window and flux balance and the cavities, as HTML."""
+    g = SS.regime()
+    regime = _table(["quantity", "value"], [
+        ["q (m2/s)", _fmt(g["q"])], ["mean / surface velocity (m/s)", f"{_fmt(g['mean_velocity'])} / {_fmt(g['surface_velocity'])}"],
+        ["Froude", _fmt(g["froude"])], ["d_c / h (skimming above 1.11 Chanson, 0.8 Rajaratnam)", _fmt(g["dc_over_h"])],
+        ["F* = q / sqrt(g sin theta k^3)", _fmt(g["F_star"])],
+        ["inception length, Chanson 1994 / Hunt & Kadavy 2010 (m)",
+         f"{_fmt(g['inception_length_chanson'])} / {_fmt(g['inception_length_hunt_kadavy'])} (chute {_fmt(g['chute_length'])})"],
+        ["one pass over chute and tail (s)", _fmt(g["pass_time"])],
+    ])
+    par = bench.get("parameters", {})
+    rows, cav_rows = [], []
+    for r in _ok(runs, "sph") + _ok(runs, "foam"):
+        q = SS.run_quantities(r, par, start)
+        s = q["summary"]
+        rows.append([_label(r), f"{_fmt(q['window'][0])}-{_fmt(q['window'][1])}", _fmt(q["window_passes"]),
+                     _fmt(q.get("steady_start")), _fmt(q.get("steady_passes")),
+                     _fmt(100 * q.get("flux_imbalance", float("nan"))), _fmt(q.get("mass_residual"))])
+        for c in s["cavities"]:
+            cav_rows.append([_label(r), c["step"], f"({_fmt(c['centre'][0])}, {_fmt(c['centre'][1])})",
+                             _fmt(1000 * c["psi"]), _fmt(100 * c["air_fraction"]), _fmt(1e4 * c["air_area"])])
+    runs_table = _table(["run", "window (s)", "passes in it", "steady from (s)", "steady passes",
+                         "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
+    cav_table = _table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
+                        "air held (cm2 per m)"], cav_rows)
+    anim = (f'<h2>Animation</h2><p><img src="{animation_name}" alt="animation"></p>'
+            '<p class="small">The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second.</p>'
+            if animation_name else "")
+    return f"""<h2>Flow regime (validation/stepped_spillway.regime)</h2>{regime}
+<h2>Windows and balances</h2>{runs_table}
+<p class="small">Steady from: the first time after which every window of 5 passes has flux in = flux out
+within 1 % (SPH ledgers). OpenFOAM: in - out from the change of the case's water volume over the window.</p>
+<h2>Step cavities</h2>{cav_table}
+<p class="small">psi: the stream function of the time-mean flow, integrated up from the tread; its extreme in a
+cavity is the discharge that recirculates there (negative: clockwise). Air held: cavity area times its mean air
+fraction.</p>{anim}"""
+
+
+def page(record, bench, runs, fig_dir) -> tuple[list[Path], str]:
+    """(figures, extra HTML) of the stepped_spillway page."""
+    fig_dir = Path(fig_dir)
+    start = float(bench.get("statistics", {}).get("start", 0.0))
+    figures = []
+    for make in (lambda: fig_flux(runs, bench, fig_dir / "flux_balance.png"),
+                 lambda: fig_surface(runs, bench, start, fig_dir / "surface.png"),
+                 lambda: fig_edge_profiles(runs, bench, start, fig_dir / "edge_profiles.png"),
+                 lambda: fig_air(runs, bench, start, fig_dir / "air_fraction.png")):
+        f = make()
+        if f is not None:
+            figures.append(f)
+    anim = None
+    sph = [r for r in _ok(runs, "sph") if r.run_dir is not None]
+    if sph:
+        anim = animation(sph[-1].run_dir, fig_dir / "animation.gif")
+    return figures, section(runs, bench, start, f"{fig_dir.name}/{anim.name}" if anim else None)
