@@ -29,7 +29,9 @@ Wall treatments, chosen per scene by name (``walls.treatment``):
 """
 import math
 
-from . import wall_law, walls
+import numpy as np
+
+from . import kernel, wall_law, walls
 from .jit import jit, jit_parallel, prange
 
 NONE, WALL_LAYER, FREE_SLIP, REPULSIVE = 0, 1, 2, 3
@@ -38,23 +40,101 @@ TREATMENTS = {"none": NONE, "wall_layer": WALL_LAYER, "free_slip": FREE_SLIP, "r
 REPULSIVE_P1 = 12  # Monaghan (1994) exponents
 REPULSIVE_P2 = 4
 
+# Options of the wall-layer model (issue 12 item 3), each off by default so
+# that the scenes that predate them run as before:
+# ``walls.wall_stress``: ``row`` (17) as printed, u*^2/r0 per unit mass on
+#     every particle with r_n < h_b; ``layer``: u*^2/L_a with L_a the layer's
+#     local fluid volume per unit wall area (``layer_kernel``,
+#     ``forces.continuity_gradient``).  On the initial lattice the layer
+#     (h_b = 1.3 r0) holds one row, L_a = r0 and both agree; once the particles
+#     disorder it holds ~1.3 rows' volume and ``row`` applies ~1.3 tau_w per
+#     unit wall area, ``layer`` tau_w.
+# ``walls.friction``: ``explicit`` as printed, or ``implicit`` (``implicit_wall_friction``).
+# ``walls.gradient_correction``: (16) renormalised within 2h of a wall (``forces.continuity_gradient``).
+WALL_STRESS = ("row", "layer")
+FRICTION = ("explicit", "implicit")
+
+
+def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float]:
+    """(layer_h, layer_norm) of the wall-layer depth sum L_a (``forces.continuity_gradient``).
+
+    layer_h: the smoothing length of the kernel along the wall, sqrt(4 h^2 - h_b^2)/2, so
+    that its support 2 layer_h reaches no pair that the 2h neighbour loop misses (two
+    particles of the layer are less than h_b apart across it).  layer_norm: r0^(d-1)
+    times the sum of w(|k| r0 / layer_h) over the (d-1)-dimensional square lattice of
+    spacing r0, which makes L_a = r0 for one row of the initial lattice.
+    """
+    layer_h = 0.5 * math.sqrt(4.0 * h * h - hb * hb)
+    reach = int(math.ceil(kernel.SUPPORT * layer_h / r0)) + 1
+    k = np.arange(-reach, reach + 1)
+    if dim == 2:
+        dist = np.abs(k) * r0
+    else:
+        a, b = np.meshgrid(k, k, indexing="ij")
+        dist = np.hypot(a, b).ravel() * r0
+    total = sum(kernel.shape(float(q)) for q in dist / layer_h)
+    return layer_h, r0 ** (dim - 1) * total
+
 
 @jit
 def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t):
+                hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit):
     """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force.
 
-    ``rn`` None: a scene without walls, nothing to add.
+    ``rn`` None: a scene without walls, nothing to add.  ``slip``, ``layer``,
+    ``implicit``: see ``_wall_forces`` and ``implicit_wall_friction``.
     """
     if rn is not None:
         _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                     hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t)
+                     hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer,
+                     implicit)
+
+
+@jit
+def on_slip_plane(px, py, pz, rn, nx, ny, nz, slip):
+    """Whether the nearest wall (distance rn, normal n) is one of the free-slip planes ``slip``."""
+    for k in range(slip.shape[0]):
+        d = (px - slip[k, 0]) * slip[k, 3] + (py - slip[k, 1]) * slip[k, 4] + (pz - slip[k, 2]) * slip[k, 5]
+        same = nx * slip[k, 3] + ny * slip[k, 4] + nz * slip[k, 5]
+        if same > 0.999 and abs(d - rn) <= 1e-9 * (abs(rn) + 1e-6):
+            return True
+    return False
+
+
+@jit
+def shear_rate(U, rn, nu, depth):
+    """g of (17), a_t = -g v_t: u*(U, r_n)^2 / (U depth); depth r0 as printed, or the layer's (see ``_wall_forces``)."""
+    us = wall_law.u_star(U, rn, nu)
+    return us * us / (U * depth)
+
+
+@jit
+def _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
+    """Particle i is in the wall layer of a wall with shear (not a free-slip plane)."""
+    if rn[i] >= hb:
+        return False
+    if slip is not None:
+        pz = 0.0
+        nz = 0.0
+        if z is not None:
+            pz = z[i]
+            nz = nzw[i]
+        if on_slip_plane(x[i], y[i], pz, rn[i], nxw[i], nyw[i], nz, slip):
+            return False
+    return True
 
 
 @jit_parallel
 def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t):
+                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit):
     """The terms of ``wall_forces``.
+
+    Wall shear (17) with ``implicit`` None (explicit, as printed; else it is
+    added by ``implicit_wall_friction`` after gravity).  ``slip``: None, or
+    planes without shear (``walls.Walls.slip``).  ``layer``: None (the stress
+    u*^2/r0 per unit mass, as printed), or each wall-layer particle's local
+    layer depth L_a from ``forces.continuity_gradient``: u*^2/L_a (see
+    ``forces`` for why).
 
     ``apx..``: the pressure part of the acceleration from the momentum pass;
     near a wall its normal and tangential components are divided by
@@ -91,15 +171,17 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 ay[i] += py - apy[i]
                 if w is not None:
                     az[i] += pz - apz[i]
-            if treatment == WALL_LAYER and rn[i] < hb:
+            if treatment == WALL_LAYER and implicit is None and _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
                 vn = ui * nxw[i] + vi * nyw[i] + wi * n2
                 tx = ui - vn * nxw[i]
                 ty = vi - vn * nyw[i]
                 tz = wi - vn * n2
                 U = math.sqrt(tx * tx + ty * ty + tz * tz)
                 if U > 0.0:
-                    us = wall_law.u_star(U, rn[i], phase_nu[phase[i]])
-                    g = us * us / (U * r0)                                    # (17)
+                    depth = r0
+                    if layer is not None:
+                        depth = layer[i]
+                    g = shear_rate(U, rn[i], phase_nu[phase[i]], depth)     # (17)
                     ax[i] -= g * tx
                     ay[i] -= g * ty
                     if w is not None:
@@ -114,6 +196,62 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 ay[i] += f * nyw[i]
                 if w is not None:
                     az[i] += f * n2
+
+
+@jit
+def implicit_wall_friction(treatment, u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
+                           x, y, z, slip, layer, implicit, dt):
+    """The wall shear (17) backward-Euler in the tangential velocity (``walls.friction: implicit``).
+
+    Explicit, a_t = -g v_t^n with g = u*^2/(|v_t| r0) is stable only for
+    g dt < 2; in the viscous sublayer g = nu/(r_n r0), which exceeds 2/dt once
+    r_n < nu dt/(2 r0) (issue 12; nothing in the time step bounds it).  Here,
+    with u* and so g taken at the old state (the law's nonlinearity lagged),
+    the shear acts on the new velocity, v_t^{n+1} = v_t^n + dt (a_t - g v_t^{n+1}):
+
+        a_f = -g (v_t^n + dt a_t) / (1 + g dt)
+
+    added to the other accelerations a (gravity included; a_t their tangential
+    part).  The friction alone then damps v_t by 1/(1 + g dt) per step, never
+    overshooting, for any dt; a steady state (a_t = g v_t) is the explicit
+    scheme's.  (The symplectic scheme applies it in its two half kicks with the
+    full step's dt: the same fixed point, the same damping bound.)
+    ``implicit`` None: the explicit shear of ``_wall_forces`` is used instead.
+    """
+    if rn is not None and implicit is not None and treatment == WALL_LAYER:
+        _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
+                                x, y, z, slip, layer, dt)
+
+
+@jit_parallel
+def _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
+                            x, y, z, slip, layer, dt):
+    for i in prange(u.shape[0]):
+        if not _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
+            continue
+        n2 = 0.0
+        wi = 0.0
+        azi = 0.0
+        if w is not None:
+            n2 = nzw[i]
+            wi = w[i]
+            azi = az[i]
+        vn = u[i] * nxw[i] + v[i] * nyw[i] + wi * n2
+        tx = u[i] - vn * nxw[i]
+        ty = v[i] - vn * nyw[i]
+        tz = wi - vn * n2
+        U = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if U > 0.0:
+            depth = r0
+            if layer is not None:
+                depth = layer[i]
+            g = shear_rate(U, rn[i], phase_nu[phase[i]], depth)
+            an = ax[i] * nxw[i] + ay[i] * nyw[i] + azi * n2
+            c = g / (1.0 + g * dt)
+            ax[i] -= c * (tx + dt * (ax[i] - an * nxw[i]))
+            ay[i] -= c * (ty + dt * (ay[i] - an * nyw[i]))
+            if w is not None:
+                az[i] -= c * (tz + dt * (azi - an * n2))
 
 
 @jit

@@ -38,9 +38,34 @@ from .jit import jit, jit_parallel, prange
 def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
                         C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs,
                         phase, diffusion, phase_c0, phase_rho0_over_c02, gravity,
-                        neighbours, count, stride, reach2, visc_c, visc_fallback):
+                        neighbours, count, stride, reach2, visc_c, visc_fallback,
+                        renormalise, layer, layer_h, layer_norm):
     """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
     and ``div_t`` is given.
+
+    ``renormalise``: None, (16) as printed; True (``walls.gradient_correction:
+    true``): within 2h of a wall the gradient is renormalised, G = g M^-1 with
+    M = -sum_b V_b F_ab r_ab (x) r_ab, the moment the sum (16) delivers for a
+    linear field v = G r (interior lattice: M = I), so it is exact for linear
+    fields next to any wall and arrangement (Randles & Libersky 1996, Comput.
+    Methods Appl. Mech. Eng. 139, 375-408; Bonet & Lok 1999, ibid. 180,
+    97-115), before nu_t, div_t and the local viscous correction use it.  On
+    the lattice's first row (r0/2, h = 1.3 r0) the sum alone gives 0.53 of
+    du/dy.  The flat-wall tables of the pressure correction (``walls``,
+    continuum integrals) were tried first: on the lattice they restore 0.94 of
+    du/dy at the first row (tests/test_turbulent_channel.py), because the
+    discrete row sums differ from the continuum's there.  Particles farther
+    than 2h from every wall keep (16) as printed.
+
+    ``layer``: None, or the array that receives, for each wall-layer particle,
+    the fluid volume of the wall layer per unit wall area around it (m),
+    L_a = sum_{b in layer} V_b w(|r_ab,t| / ``layer_h``) / ``layer_norm``,
+    a kernel sum along the wall over the layer's particles (r_ab,t: the part
+    of r_ab along the wall, from a's normal; w the shape of (12)), normalised
+    by its value on the lattice, ``layer_norm`` = r0^(d-1) sum_k w(|k| r0 /
+    ``layer_h``) over the (d-1)-dimensional lattice, so L_a = r0 on the
+    initial lattice's one row (see ``boundaries.layer_kernel``); the wall
+    stress per unit mass is then u*^2/L_a (``walls.wall_stress: layer``).
 
     ``visc_c``: None, or the array that receives each particle's local
     correction of the viscous sums (``viscosity.local_ratio``; the moments
@@ -90,6 +115,11 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             zi = z[i]
             wi = w[i]
         g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+        near = False
+        if renormalise is not None:
+            near = rn[i] < kernel.SUPPORT * h
+        lsum = 0.0
         rhoi = rho[i]
         drhoi = 0.0
         npair = 0
@@ -132,9 +162,25 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                             gr += gravity[2] * dz
                         drhoi += density_diffusion.diffusion_pair(diffusion * phase_c0[k], rhoi, rho[j], mF / rho[j],
                                                                   phase_rho0_over_c02[k], gr)
+                if layer is not None:
+                    if in_layer and rn[j] < hb:                            # wall-layer depth L_a
+                        dn = dx * nxw[i] + dy * nyw[i]
+                        if z is not None:
+                            dn += dz * nzw[i]
+                        qt = math.sqrt(max(r2 - dn * dn, 0.0)) / layer_h
+                        if qt < kernel.SUPPORT:
+                            lsum += mass[j] * inv_rho[j] * kernel.shape(qt)
                 if not gradient:
                     continue
                 F = mF * inv_rho[j]                                        # (16)
+                if near:
+                    m00 -= F * dx * dx
+                    m01 -= F * dx * dy
+                    m11 -= F * dy * dy
+                    if z is not None:
+                        m02 -= F * dx * dz
+                        m12 -= F * dy * dz
+                        m22 -= F * dz * dz
                 g00 += du * F * dx
                 g01 += du * F * dy
                 g10 += dv * F * dx
@@ -150,6 +196,27 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
         drho[i] = drhoi
         if neighbours is not None:
             count[i] = listed
+        if layer is not None:
+            layer[i] = lsum / layer_norm
+        if near and gradient:               # G = g M^-1 (M symmetric)
+            if z is None:
+                m22 = 1.0
+            c00 = m11 * m22 - m12 * m12
+            c01 = m02 * m12 - m01 * m22
+            c02 = m01 * m12 - m02 * m11
+            det = m00 * c00 + m01 * c01 + m02 * c02
+            if det > 1e-6:                  # a neighbourhood that spans the space
+                c11 = m00 * m22 - m02 * m02
+                c12 = m01 * m02 - m00 * m12
+                c22 = m00 * m11 - m01 * m01
+                inv = 1.0 / det
+                i00, i01, i02, i11, i12, i22 = c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv
+                g00, g01, g02 = (g00 * i00 + g01 * i01 + g02 * i02, g00 * i01 + g01 * i11 + g02 * i12,
+                                 g00 * i02 + g01 * i12 + g02 * i22)
+                g10, g11, g12 = (g10 * i00 + g11 * i01 + g12 * i02, g10 * i01 + g11 * i11 + g12 * i12,
+                                 g10 * i02 + g11 * i12 + g12 * i22)
+                g20, g21, g22 = (g20 * i00 + g21 * i01 + g22 * i02, g20 * i01 + g21 * i11 + g22 * i12,
+                                 g20 * i02 + g21 * i12 + g22 * i22)
         if nu_t is not None:
             if z is None:
                 S = turbulence.strain_rate_norm_2d(g00, g01, g10, g11)

@@ -78,6 +78,8 @@ Constants = namedtuple("Constants", [
     "diffusion", "density_floor", "volume_form", "interface_form",
     "treatment", "D_repulsive", "integrator", "dt_factor", "density_band", "visc_fallback",
     "p_background",
+    # wall-layer options (sph/boundaries.py): None when off
+    "wall_gradient", "layer_h", "layer_norm", "implicit_friction",
 ])
 
 
@@ -130,14 +132,16 @@ def rates_density(P, C, W, G, NL):
                                C.h, C.sigma_d, C.C_S, P.nu_t, P.rn, C.hb, P.nxw, P.nyw, P.nzw, P.div_t,
                                C.volume_form, P.drho, P.pairs, P.phase, C.diffusion, C.phase_c0,
                                C.phase_rho0_over_c02, C.gravity, NL.index, P.listed, NL.stride, NL.reach2,
-                               P.visc_c, C.visc_fallback)
+                               P.visc_c, C.visc_fallback, C.wall_gradient, P.layer_depth, C.layer_h,
+                               C.layer_norm)
     boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
     return cell, first, rlo, rhi, shift, inside
 
 
 @jit
-def rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift):
-    """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity."""
+def rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt):
+    """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity; ``dt`` the step they
+    will be applied over (0 for the initial rates: the implicit wall friction is then explicit)."""
     eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
     effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
     forces.momentum(P.x, P.y, P.z, P.u, P.v, P.w, P.rho, P.p, P.mass, P.mu_eff, cell, first, rlo, rhi, shift,
@@ -145,8 +149,12 @@ def rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift):
                     P.pairs, C.interface_form, NL.index, P.listed, NL.stride)
     boundaries.wall_forces(C.treatment, P.u, P.v, P.w, P.rho, P.p, P.phase, C.phase_nu, P.rn,
                            P.nxw, P.nyw, P.nzw, P.sx, P.sy, P.sz, C.hb, C.r0, C.D_repulsive,
-                           P.ax, P.ay, P.az, P.apx, P.apy, P.apz, C.h, W.psi_n, W.psi_t)
+                           P.ax, P.ay, P.az, P.apx, P.apy, P.apz, C.h, W.psi_n, W.psi_t,
+                           P.x, P.y, P.z, W.slip, P.layer_depth, C.implicit_friction)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
+    boundaries.implicit_wall_friction(C.treatment, P.u, P.v, P.w, P.phase, C.phase_nu, P.rn, P.nxw, P.nyw, P.nzw,
+                                      C.hb, C.r0, P.ax, P.ay, P.az, P.x, P.y, P.z, W.slip, P.layer_depth,
+                                      C.implicit_friction, dt)
 
 
 @jit
@@ -270,7 +278,7 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
         return t, 0, INSIDE_WALL, bad, dt_ref
     if initialise:
         cell, first, rlo, rhi, shift, bad = rates_density(P, C, W, G, NL)
-        rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift)
+        rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
     steps = 0
     while steps < max_steps:
         walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t)
@@ -291,7 +299,7 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
         if C.integrator == EULER:
             _advance_density(P, C, dt)
             _hold(P)
-            rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift)
+            rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt)
             _kick(P, dt)
             boundaries.wall_layer_velocity(P.u, P.v, P.w, P.rn, P.nxw, P.nyw, P.nzw, P.div_t, C.hb)
             _hold(P)
@@ -312,7 +320,7 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
             bad = _geometry(P, W, C)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
-            rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift)
+            rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt)
             _kick(P, 0.5 * dt)
             boundaries.wall_layer_velocity(P.u, P.v, P.w, P.rn, P.nxw, P.nyw, P.nzw, P.div_t, C.hb)
             _hold(P)

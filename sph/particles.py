@@ -99,6 +99,7 @@ FIELDS = (
     Field("listed", "1", "candidates in the neighbour list", role=SCRATCH, dtype="i8"),
     Field("visc_c", "1", "discrete viscous moment of the neighbourhood over the continuum's", role=SCRATCH,
           fill=1.0),
+    Field("layer_depth", "m", "fluid volume of the wall layer per unit wall area", role=SCRATCH),
 )
 BY_NAME = {f.name: f for f in FIELDS}
 
@@ -112,6 +113,7 @@ TERMS = {
     "open_boundaries": ("kind", "u_b", "v_b", "w_b", "rho_b"),
     "neighbour_list": ("listed",),                      # forces.momentum reuses the continuity pass's pairs
     "viscous_local": ("visc_c",),                       # physics.lattice_correction: local
+    "wall_stress_layer": ("layer_depth",),              # walls.wall_stress: layer (sph/boundaries.py)
 }
 
 # the Numba face of the state: every registered field (None when disabled),

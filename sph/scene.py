@@ -43,7 +43,9 @@ WALL = {
         _object({"type": {"const": "segment"}, "start": POINT2, "end": POINT2}, ["type", "start", "end"]),
         _object({"type": {"const": "polyline"}, "points": {"type": "array", "items": POINT2, "minItems": 2}},
                 ["type", "points"]),
-        _object({"type": {"const": "plane"}, "point": VECTOR, "normal": VECTOR}, ["type", "point", "normal"]),
+        # a plane may be free-slip under the scene's wall_layer (a lid: sph/boundaries.py)
+        _object({"type": {"const": "plane"}, "point": VECTOR, "normal": VECTOR,
+                 "treatment": {"enum": ["wall_layer", "free_slip"]}}, ["type", "point", "normal"]),
         _object({"type": {"const": "box"}, "lo": VECTOR, "hi": VECTOR, "motion": MOTION}, ["type", "lo", "hi"]),
     ]
 }
@@ -128,12 +130,18 @@ SCHEMA = _object(
         "open_boundaries": {"type": "array", "items": OPENING},
         "gravity": _object({"magnitude": {"type": "number", "minimum": 0},
                             "slope_deg": {"type": "number", "minimum": -90, "maximum": 90}}),
+        # m/s^2 added to gravity (sph/simulation.gravity_vector): drives a closed channel
+        "body_force": VECTOR,
         "walls": _object(
             {"treatment": {"enum": list(boundaries.TREATMENTS)},
              "geometry": {"type": "array", "items": WALL},
              "repulsive_strength": POSITIVE,
              # the support and wall layer at corners (sph/walls.py)
-             "corners": {"enum": list(walls.CORNERS)}},
+             "corners": {"enum": list(walls.CORNERS)},
+             # wall-layer options (sph/boundaries.py, issue 12), off by default
+             "wall_stress": {"enum": list(boundaries.WALL_STRESS)},
+             "friction": {"enum": list(boundaries.FRICTION)},
+             "gradient_correction": {"type": "boolean"}},
         ),
         "physics": _object(
             {"les": {"oneOf": [{"type": "null"},
@@ -182,7 +190,8 @@ DEFAULTS = {
     "description": "",
     "particles": {"h_over_spacing": 1.3},          # the paper's h = 1.3 r0
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
-    "walls": {"treatment": "wall_layer", "geometry": [], "corners": "faces"},
+    "walls": {"treatment": "wall_layer", "geometry": [], "corners": "faces",
+              "wall_stress": "row", "friction": "explicit", "gradient_correction": False},
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "lattice",
                 # None: the paper's mass form (9) for one phase, the volume form for two
                 "continuity": None,
@@ -433,6 +442,8 @@ def _check_facts(s: dict, origin: str) -> None:
                 initial_velocity.check(block["velocity"], d)
             except ValueError as e:
                 fail(f"{where}.{e}")
+    if "body_force" in s and len(s["body_force"]) != d:
+        fail(f"body_force = {s['body_force']!r}: needs {d} entries for dimension {d}")
     for k, w in enumerate(s["walls"]["geometry"]):
         for key in ("point", "normal", "lo", "hi"):
             if key in w and len(w[key]) != d:

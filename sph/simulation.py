@@ -60,10 +60,21 @@ def phase_names(scene: dict) -> list[str]:
 
 
 def gravity_vector(scene: dict) -> np.ndarray:
-    """g rotated by the slope: (g sin(theta), -g cos(theta), 0); flow down the slope is +x."""
+    """g rotated by the slope: (g sin(theta), -g cos(theta), 0); flow down the slope is +x.
+
+    Plus the scene's ``body_force`` (m/s^2, in the same frame) where it has one: a
+    uniform acceleration that drives a closed channel without gravity (the lid
+    variant of turbulent_channel).  Everything that reads gravity (the momentum
+    equation, the hydrostatic start, the defaults of the initial velocity, the
+    hydrostatic part of delta-SPH) sees the sum.
+    """
     g = scene["gravity"]["magnitude"]
     th = math.radians(scene["gravity"]["slope_deg"])
-    return np.array([g * math.sin(th), -g * math.cos(th), 0.0])
+    vector = np.array([g * math.sin(th), -g * math.cos(th), 0.0])
+    force = scene.get("body_force")
+    if force:
+        vector[:len(force)] += np.asarray(force, float)
+    return vector
 
 
 def lattice_block(lo, hi, r0, clip=()):
@@ -129,6 +140,15 @@ class Simulation:
         floored = [bool(floor) if not isinstance(floor, list) else name in floor for name in self.phases]
         self.density_floor = np.array(floored) if any(floored) else None
         self.p_background = float(phys["background_pressure"])  # Pa, on every phase (see eos)
+        # wall-layer options (sph/boundaries.py), only with the wall layer
+        wl = scene["walls"]
+        layered = self.treatment == boundaries.WALL_LAYER
+        self.wall_gradient = bool(wl["gradient_correction"]) and self.treatment in (boundaries.WALL_LAYER,
+                                                                                  boundaries.FREE_SLIP)
+        self.implicit_friction = True if layered and wl["friction"] == "implicit" else None
+        self.wall_stress_layer = layered and wl["wall_stress"] == "layer"
+        layer_h, layer_norm = (boundaries.layer_kernel(d, self.h, self.h, self.r0) if self.wall_stress_layer
+                               else (None, 1.0))
         self.constants = integrators.Constants(
             h=self.h, r0=self.r0, hb=self.h,  # wall-layer thickness h_b = h = 1.3 r0 (the paper)
             sigma_d=kernel.sigma(d), C_mu=self.C_mu, C_S=self.C_S, av_alpha=self.av_alpha, c_max=self.c_max,
@@ -140,7 +160,9 @@ class Simulation:
             integrator=integrators.INTEGRATORS[num["integrator"]], dt_factor=float(num["dt_factor"]),
             density_band=float(num["density_band"]),
             visc_fallback=viscosity.lattice_ratio(d, scene["particles"]["h_over_spacing"]),
-            p_background=self.p_background)
+            p_background=self.p_background,
+            wall_gradient=True if self.wall_gradient else None,
+            layer_h=layer_h, layer_norm=layer_norm, implicit_friction=self.implicit_friction)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:
@@ -153,6 +175,8 @@ class Simulation:
             terms.append("open_boundaries")
         if phys["lattice_correction"] == "local":
             terms.append("viscous_local")
+        if self.wall_stress_layer:
+            terms.append("wall_stress_layer")
         # the momentum pass visits the pairs the continuity pass listed (forces.momentum):
         # candidates within 2h plus the cells' skin, at most list_stride per particle
         self.list_reach = 2.0 * self.h + skin

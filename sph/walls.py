@@ -206,7 +206,9 @@ def pack(walls: list[dict], dim: int):
 # the support and gradient-deficit tables, whether there is any wall, and the
 # moving boxes (their positions at t = 0 and motions, see ``move_boxes``).
 # ``strip``: ``strip_table``, ``corners``: the ``CORNERS`` code of ``walls.corners``.
-Walls = namedtuple("Walls", "segments planes boxes table psi_n psi_t any boxes0 box_motion strip corners")
+# ``slip``: the planes marked ``treatment: free_slip`` (rows as in ``planes``), or None when
+# there are none: under ``walls.treatment: wall_layer`` they get no wall shear (``boundaries``).
+Walls = namedtuple("Walls", "segments planes boxes table psi_n psi_t any boxes0 box_motion strip corners slip")
 MOTION_COLUMNS = 7  # box index, velocity (3), start, ramp, stop
 
 
@@ -223,9 +225,12 @@ def walls_group(walls: list[dict], dim: int, corners: str = "faces") -> Walls:
             v = np.zeros(3)
             v[:dim] = m["velocity"]
             motion.append([k, *v, m.get("start", 0.0), m.get("ramp", 0.0), m.get("stop", np.inf)])
+    slip = [row for row, w in zip(planes, (w for w in walls if w["type"] == "plane"))
+            if w.get("treatment") == "free_slip"]
     return Walls(segments, planes, boxes, support_table(dim), psi_n, psi_t,
                  bool(segments.size + planes.size + boxes.size), boxes.copy(),
-                 np.array(motion, float).reshape(-1, MOTION_COLUMNS), strip_table(dim), CORNERS[corners])
+                 np.array(motion, float).reshape(-1, MOTION_COLUMNS), strip_table(dim), CORNERS[corners],
+                 np.array(slip, float).reshape(-1, 6) if slip else None)
 
 
 @jit

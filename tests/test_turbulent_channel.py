@@ -1,0 +1,205 @@
+"""The turbulent channel scenes (issue 12) and the wall-layer options they use:
+the free-slip lid, the body force, the wall stress spread over the layer, the
+flat-wall correction of the velocity gradient and the implicit wall friction."""
+import math
+
+import numpy as np
+import pytest
+
+from sph import boundaries, integrators, scene, simulation, turbulence, wall_law
+
+G = 9.81
+H = 0.1
+U_STAR = 0.008
+NU = 1.0e-6
+
+
+def rates(sim, dt=0.0):
+    """Both halves of the right-hand side at the current state (particles sorted by cell)."""
+    P, C, W = sim.state.arrays(), sim.constants, sim.walls
+    NL = sim._neighbour_list()
+    cell, first, rlo, rhi, shift, bad = integrators.rates_density(P, C, W, sim.grid.group(), NL)
+    assert bad < 0
+    integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt)
+    return sim
+
+
+def channel_2d(r0=0.01, u=0.1, h_over=1.3, walls_options=None, lid=True, velocity=None, extra=None):
+    """A 2D periodic channel of depth H between a bed and (optionally) a free-slip lid, no gravity."""
+    geometry = [{"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0]}]
+    if lid:
+        geometry.append({"type": "plane", "point": [0.0, H], "normal": [0.0, -1.0], "treatment": "free_slip"})
+    raw = {
+        "name": "channel", "dimension": 2,
+        "domain": {"lo": [0.0, 0.0], "hi": [0.2, H], "periodic": [True, False]},
+        "particles": {"spacing": r0, "h_over_spacing": h_over},
+        "phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 2.0}},
+        "fluid": [{"phase": "water", "lo": [0.0, 0.0], "hi": [0.2, H],
+                   "velocity": velocity or {"profile": "uniform", "value": [u, 0.0]}}],
+        "gravity": {"magnitude": 0.0},
+        "walls": {"treatment": "wall_layer", "geometry": geometry, **(walls_options or {})},
+        "time": {"end": 0.01, "output_interval": 0.01},
+    }
+    raw.update(extra or {})
+    return simulation.Simulation(scene.resolve(raw))
+
+
+# ------------------------------------------------------------------ the scenes
+def test_both_variants_load_by_name_with_the_imposed_friction_velocity():
+    """u*^2 = F H for the lid's body force and g H sin(theta) for the slope, u* = 0.008 m/s,
+    Re_tau = 800; the lid is the free-slip plane at y = H."""
+    lid = scene.load("turbulent_channel")
+    free = scene.load("turbulent_channel_free_surface")
+    g_lid = simulation.gravity_vector(lid)
+    g_free = simulation.gravity_vector(free)
+    assert g_lid[1] == 0.0 and math.sqrt(g_lid[0] * H) == pytest.approx(U_STAR, rel=1e-12)
+    assert math.sqrt(g_free[0] * H) == pytest.approx(U_STAR, rel=1e-9)
+    for s in (lid, free):
+        nu = s["phases"]["water"]["mu"] / s["phases"]["water"]["rho0"]
+        assert U_STAR * H / nu == pytest.approx(800.0)
+        assert s["domain"]["periodic"] == [True, False, True]
+    lids = [w for w in lid["walls"]["geometry"] if w.get("treatment") == "free_slip"]
+    assert len(lids) == 1 and lids[0]["point"][1] == H and lids[0]["normal"] == [0.0, -1.0, 0.0]
+
+
+def test_sound_speeds_follow_the_flow_with_a_lid_and_gravity_with_a_free_surface():
+    """Lid: c0 >= 10 x the largest initial speed (the log law at the lid, 0.172 m/s);
+    free surface: c0 >= 10 sqrt(g H) to within 1 % (issue 12: 2 m/s compressed the bed 15 %)."""
+    lid = simulation.Simulation(scene.load("turbulent_channel"))
+    speed = np.sqrt(lid.u**2 + lid.v**2 + lid.w**2).max()
+    assert lid.phase_c0[0] >= 10.0 * 0.172 and lid.phase_c0[0] >= 9.0 * speed
+    free = scene.load("turbulent_channel_free_surface")
+    assert free["phases"]["water"]["c0"] >= 0.99 * 10.0 * math.sqrt(G * H)
+
+
+def test_the_lid_start_is_the_log_law_at_rest_density():
+    """The first row (y = r0/2) starts at the log law's u*(ln(y+)/kappa + B) on average, the
+    density is rho_0 everywhere (no gravity across the flow, no hydrostatic column)."""
+    sim = simulation.Simulation(scene.load("turbulent_channel"))
+    r0 = sim.r0
+    first = sim.y < r0
+    expected = U_STAR * (math.log(0.5 * r0 * U_STAR / NU) / wall_law.KAPPA + wall_law.B_LOG)
+    assert sim.u[first].mean() == pytest.approx(expected, rel=0.02)
+    assert np.all(sim.rho == 1000.0)
+
+
+# ------------------------------------------------------------------ the free-slip lid
+def test_a_free_slip_lid_has_no_wall_shear_and_the_bed_has_the_wall_law():
+    """Uniform flow on the lattice at rest density: no pair force, so the accelerations are the
+    wall terms alone: the bed row loses u*^2/r0 (17), the lid row nothing."""
+    sim = rates(channel_2d())
+    bed = sim.y < sim.r0
+    top = sim.y > H - sim.r0
+    us = wall_law.u_star(0.1, 0.5 * sim.r0, NU)
+    assert sim.ax[bed] == pytest.approx(-us * us / sim.r0, rel=1e-9)
+    assert np.abs(sim.ax[top]).max() < 1e-12
+    # without the lid flag both walls have the wall law
+    raw = channel_2d(lid=False)
+    assert raw.walls.slip is None
+
+
+# ------------------------------------------------------------------ (a) the stress over the layer
+@pytest.mark.parametrize("h_over", [1.3, 2.0])
+def test_the_layer_stress_sums_to_tau_w_per_bed_area_on_the_lattice(h_over):
+    """h = 1.3 r0: one row in the layer, both forms give tau_w; h = 2 r0: two rows (r0/2, 3r0/2),
+    the printed form applies tau_w to each (2 tau_w in all), the layer form tau_w."""
+    r0, u = 0.01, 0.1
+    totals = {}
+    for stress in ("row", "layer"):
+        sim = rates(channel_2d(r0=r0, u=u, h_over=h_over, walls_options={"wall_stress": stress}, lid=False))
+        layer = (sim.y < sim.h)
+        stars = np.array([wall_law.u_star(u, float(y), NU) for y in sim.y[layer]])
+        # the force per unit bed length against the layer's own wall law, rows weighted alike
+        force = -(sim.mass[layer] * sim.ax[layer]).sum() / 0.2
+        tau = 1000.0 * (stars**2).mean()
+        totals[stress] = force / tau
+    rows = 1 if h_over == 1.3 else 2
+    assert totals["row"] == pytest.approx(rows, rel=1e-6)
+    assert totals["layer"] == pytest.approx(1.0, rel=1e-6)
+
+
+def test_the_layer_depths_partition_the_bed_when_the_particles_disorder():
+    """Jittered particles (+-0.2 r0 along, +-0.4 r0 across the bed: a quarter of the second row enters the layer): sum over the layer of V_a / L_a,
+    the bed length the layer form's stress acts on, is the bed's length within 3 %; the printed
+    form's sum of V_a / r0 (the layer's particle volume over r0) is 1.25 x the bed."""
+    sim = channel_2d(walls_options={"wall_stress": "layer"}, lid=False)
+    rng = np.random.default_rng(3)
+    r0 = sim.r0
+    sim.x[:] = (sim.x + rng.uniform(-0.2, 0.2, sim.n) * r0) % 0.2
+    sim.y[:] = np.clip(sim.y + rng.uniform(-0.4, 0.4, sim.n) * r0, 0.05 * r0, H - 0.05 * r0)
+    rates(sim)
+    layer = sim.y < sim.h
+    volume = sim.mass[layer] / sim.rho[layer]
+    assert (volume / sim.layer_depth[layer]).sum() / 0.2 == pytest.approx(1.0, abs=0.03)
+    assert (volume / r0).sum() / 0.2 > 1.15, (volume / r0).sum() / 0.2
+
+
+# ------------------------------------------------------------------ (b) the velocity gradient at a wall
+def test_the_renormalised_gradient_sees_the_whole_shear_at_the_wall():
+    """Simple shear u = gamma y with LES, nu_t = C_S h^2 |S(gamma)|: on the first row the truncated
+    sum (16) gives about half of it, the renormalised gradient all of it (exact for a linear
+    field); in the interior both are (16) on the lattice, within 2 % of it."""
+    velocity = {"profile": "uniform", "value": [0.0, 0.0]}
+    gamma = 2.0
+    ratio = {}
+    for corrected in (False, True):
+        sim = channel_2d(velocity=velocity, walls_options={"gradient_correction": corrected}, lid=False,
+                         extra={"physics": {"les": {"model": "smagorinsky", "C_S": 0.01}}})
+        sim.u[:] = gamma * sim.y
+        rates(sim)
+        exact = turbulence.smagorinsky_nu_t(0.01, sim.h, turbulence.strain_rate_norm_2d(0.0, gamma, 0.0, 0.0))
+        first = sim.y < sim.r0
+        interior = np.abs(sim.y - 0.055) < 0.1 * sim.r0
+        ratio[corrected] = sim.nu_t[first] / exact
+        assert sim.nu_t[interior] / exact == pytest.approx(1.0, abs=0.02)
+    assert ratio[False].max() < 0.6
+    assert ratio[True] == pytest.approx(1.0, rel=1e-9)
+
+
+# ------------------------------------------------------------------ (c) the wall friction's stability
+def _one_particle(u, rn, r0, a_other):
+    """A particle at distance rn above a bed (normal +y) with velocity (u, 0) and acceleration a_other."""
+    arr = lambda *v: np.array(v, float)
+    return dict(u=arr(u), v=arr(0.0), rn=arr(rn), nxw=arr(0.0), nyw=arr(1.0), ax=arr(a_other), ay=arr(0.0),
+                x=arr(0.0), y=arr(rn), r0=r0)
+
+
+@pytest.mark.parametrize("g_dt", [0.01, 10.0])
+def test_implicit_wall_friction_damps_without_overshoot_for_any_step(g_dt):
+    """Sublayer shear rate g = nu/(r_n r0): the implicit friction alone takes v_t to v_t/(1 + g dt),
+    positive for any dt (explicit: 1 - g dt, -9 at g dt = 10); at g dt = 0.01 the two agree to
+    O((g dt)^2)."""
+    r0, rn, u = 0.01, 1e-4, 1e-3
+    g = NU / (rn * r0)
+    assert u * rn / NU < wall_law.Y_SUB**2               # in the sublayer
+    dt = g_dt / g
+    p = _one_particle(u, rn, r0, 0.0)
+    boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
+                                      np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
+                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, dt)
+    new = u + dt * p["ax"][0]
+    assert new == pytest.approx(u / (1.0 + g_dt), rel=1e-12)
+    assert new > 0.0
+    if g_dt < 1:
+        assert new == pytest.approx(u * (1.0 - g_dt), abs=2 * u * g_dt**2)
+
+
+def test_implicit_wall_friction_keeps_the_explicit_steady_state():
+    """Driven by a_t = g v_t (the balance of explicit (17)), the implicit form adds exactly -a_t."""
+    r0, rn, u = 0.01, 1e-4, 1e-3
+    g = NU / (rn * r0)
+    p = _one_particle(u, rn, r0, g * u)
+    boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
+                                      np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
+                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, 5.0 / g)
+    assert abs(p["ax"][0]) < 1e-12 * g * u
+
+
+def test_wall_options_are_checked_by_the_scene():
+    base = scene.load("turbulent_channel")
+    raw = {k: v for k, v in base.items()}
+    raw = dict(raw, body_force=[1.0, 0.0])
+    with pytest.raises(scene.SceneError, match="body_force"):
+        scene.resolve(raw)
+    with pytest.raises(scene.SceneError, match="friction"):
+        scene.load("turbulent_channel", ["walls.friction=sometimes"])
