@@ -114,9 +114,20 @@ def _wall_geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
         return -1
     walls.geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
                    rn, nxw, nyw, nzw, sx, sy, sz, signed)
+    moved = False
     for i in range(x.shape[0]):
         if signed[i] < 0.0:
-            return i
+            # round-off at a concave corner, not a crossing: back on the fluid side (walls.WALL_SLACK)
+            if z is not None or signed[i] < -walls.WALL_SLACK * h or not walls.put_back(
+                    x, y, i, segments, walls.WALL_SLACK * h):
+                return i
+            moved = True
+    if moved:
+        walls.geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
+                       rn, nxw, nyw, nzw, sx, sy, sz, signed)
+        for i in range(x.shape[0]):
+            if signed[i] < 0.0:
+                return i
     return -1
 
 

@@ -472,3 +472,42 @@ def geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
         if z is not None:
             nz[i] = bnz
             sz[i] = accz
+
+
+# A particle found inside a wall by less than this fraction of h is put back on the fluid side
+# of the faces it is behind, not reported as a blow-up. Measured: stepped_spillway at r0 = 4 mm
+# ran 237,138 steps (2.84 s) and stopped with one water particle 4.3e-7 m (1e-4 h) inside the
+# concave corner at the foot of a riser, where the cavity's eddy drives particles into the corner
+# and the two faces' supports meet; a real crossing moves a particle by up to |u| dt ~ 0.01 h a
+# step, so 1e-3 h separates round-off at a corner from a particle going through a wall.
+# Project choice; 2D segments only (3D planes and boxes keep the strict test).
+WALL_SLACK = 1.0e-3
+
+
+@jit
+def put_back(x, y, i, segments, slack):
+    """Move particle ``i`` out along the normal of every segment it is less than ``slack``
+    behind (its projection on the segment or within ``slack`` of its ends, so a particle behind
+    a concave corner's vertex meets both faces; fluid on the segment's left); False if it is
+    behind none within ``slack`` (deeper: a crossing, reported as before)."""
+    moved = False
+    for k in range(segments.shape[0]):
+        x0 = segments[k, 0]
+        y0 = segments[k, 1]
+        dx = segments[k, 2] - x0
+        dy = segments[k, 3] - y0
+        L2 = dx * dx + dy * dy
+        t = ((x[i] - x0) * dx + (y[i] - y0) * dy) / L2
+        L = math.sqrt(L2)
+        if t < -slack / L or t > 1.0 + slack / L:     # behind a vertex: both faces' ends count
+            continue
+        lnx = -dy / L
+        lny = dx / L
+        side = (x[i] - x0) * lnx + (y[i] - y0) * lny
+        tc = min(max(t, 0.0), 1.0)
+        if side < 0.0 and math.hypot(x[i] - x0 - tc * dx, y[i] - y0 - tc * dy) < slack:
+            # behind this face and near it (a face far behind, beyond a convex bend, is no business)
+            x[i] += (1e-3 * slack - side) * lnx
+            y[i] += (1e-3 * slack - side) * lny
+            moved = True
+    return moved

@@ -137,3 +137,30 @@ def test_a_stream_leaves_a_sharp_edge_freely_with_exact_corners():
         below[corners] = int(np.count_nonzero(past & (sim.y < -(0.5 * 9.81 * 0.04**2 + sim.r0))))
     assert below["exact"] == 0
     assert below["faces"] > 0
+
+
+def test_a_particle_a_hair_inside_a_concave_corner_is_put_back_a_deeper_one_is_not():
+    """walls.put_back (the WALL_SLACK round-off at a concave corner): a particle 1e-4 h behind
+    the tread at the foot of a riser comes out on the fluid side of both faces; one 1e-2 h
+    behind stays where it is and is reported (the run stops as before)."""
+    import numpy as np
+    from sph import walls
+
+    # the foot of a riser: down the riser x = 0 (fluid at x > 0), then along the tread y = 0
+    segs = np.array([[0.0, 0.1, 0.0, 0.0], [0.0, 0.0, 0.1, 0.0]])
+    h = 0.0052
+    slack = walls.WALL_SLACK * h
+    x, y = np.array([0.002]), np.array([-1e-4 * h])
+    assert walls.put_back(x, y, 0, segs, slack)
+    assert y[0] > 0.0 and x[0] == 0.002
+    x, y = np.array([1e-4 * h * 0.5]), np.array([-1e-4 * h])   # behind the tread, in front of the riser
+    assert walls.put_back(x, y, 0, segs, slack) and y[0] > 0.0 and x[0] > 0.0
+    x, y = np.array([-0.5e-4 * h]), np.array([-1e-4 * h])     # behind the vertex, the diagonal
+    assert walls.put_back(x, y, 0, segs, slack) and y[0] > 0.0 and x[0] > 0.0
+    # the step above: its tread ends over the riser's top, far behind the particle (the case met)
+    steps = np.vstack([[[-0.1, 0.1, 0.0, 0.1]], segs])
+    x, y = np.array([1.5e-7]), np.array([-4.3e-7])
+    assert walls.put_back(x, y, 0, steps, slack) and y[0] > 0.0 and x[0] == 1.5e-7
+    x, y = np.array([0.002]), np.array([-1e-2 * h])
+    assert not walls.put_back(x, y, 0, segs, slack)
+    assert y[0] == -1e-2 * h
