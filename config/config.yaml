@@ -351,10 +351,11 @@ benchmarks:
       # 6 mm (1,800 particles, dt 1.8e-5 s), 360-630 s at 4 mm (3,700-4,100, dt 1.2e-5 s), ~720-980 s
       # at 3 mm (7,250, dt 9.3e-6 s), 3,300-5,200 s at 2 mm (16,800, dt 6.2e-6 s; c0_air = 100 m/s
       # sets dt). Issue 9 asks for 8 particles across the inflow depth d = 0.01575 m (2 mm) at this
-      # profile: 3 s of it is 3-4 h, beyond the profile's hour; here 2.6 and 3.9 across (6, 4 mm),
-      # ~5 min and ~25 min; the 2 mm run is the paper profile's (config/paper.yaml).
-      # 3 s: the start-up drains the chute (~1 s), then 1.5 s of window (6.4 passes of 0.236 s).
-      set: {time.end: 3.0, time.output_interval: 0.05}
+      # profile: 2.5 s of it is 2.5-3.5 h, beyond the profile's hour; here 2.6 and 3.9 across (6, 4 mm),
+      # ~4 min and ~15-25 min; the 2 mm run is the paper profile's (config/paper.yaml).
+      # 2.5 s: at 4 mm every 5-pass window from t = 0.62 s on balances within 1 % (a run to 2.84 s),
+      # so the window from 1.0 s (6.4 passes of 0.236 s) is steady with a margin
+      set: {time.end: 2.5, time.output_interval: 0.05}
       spacings: [0.006, 0.004]
     foam:
       case: stepped_spillway
@@ -368,7 +369,7 @@ benchmarks:
     # 4 mm cells: 4-9 grid points across the stream (d = 16-35 mm)
     grid: {x: [0.0, 1.044, 261], y: [0.0, 0.3, 75]}
     normalisation: shepard
-    statistics: {start: 1.5, interval: 0.05}
+    statistics: {start: 1.0, interval: 0.05}
     snapshot_times: [1.0, 2.5]
     metrics:
       - name: surface_vs_openfoam_over_L
