@@ -1,0 +1,112 @@
+"""The turbulent channel's mean profile from particle snapshots, against time (issue 12).
+
+Reads ``DIR/snapshots/snap_*.nc`` of a run of ``turbulent_channel`` (lid) or
+``turbulent_channel_free_surface`` and measures, per snapshot:
+
+- the mean streamwise velocity of each particle row, binned in y by the
+  spacing r0 (row k holds k r0 <= y < (k+1) r0, so on the initial lattice the
+  first row is the particles at r0/2);
+- the bulk velocity U_b (the mean u of every particle: equal masses and
+  volumes to within the density's swing);
+- u* of the wall model: the three-layer law (``sph.wall_law.u_star``)
+  solved for each wall-layer particle (y < h) from its tangential speed at its
+  own distance, averaged; and the first row's mean speed beside the log law's
+  u*(ln(y+)/kappa + B) at the row's mean height with the imposed u*;
+- the RMS of u, v, w over each row, in units of the imposed u*.
+
+Straight from the particles, no kernel interpolation (issue 12 item 4 asks
+for both; this is the particle-binned one).
+
+    python -m validation.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from sph import wall_law
+
+U_STAR = 0.008    # m/s, the imposed friction velocity of the scenes (issue 12)
+NU = 1.0e-6       # m^2/s, water in the scenes
+
+
+def log_law(y, u_star=U_STAR, nu=NU, kappa=wall_law.KAPPA, B=wall_law.B_LOG):
+    """u = u* (ln(y u*/nu)/kappa + B)."""
+    return u_star * (np.log(np.asarray(y) * u_star / nu) / kappa + B)
+
+
+def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU) -> dict:
+    """The row means, bulk velocity, wall-model u* and row RMS of one snapshot (see the module)."""
+    y = ds["y"].values
+    u = ds["u"].values
+    v = ds["v"].values
+    w = ds["w"].values if "w" in ds else np.zeros_like(u)
+    fluid = y <= depth + 0.5 * r0
+    rows = np.floor(y[fluid] / r0).astype(int)
+    nrow = int(round(depth / r0))
+    means, heights, rms = [], [], []
+    for k in range(nrow):
+        m = rows == k
+        if not m.any():
+            means.append(float("nan")); heights.append(float("nan")); rms.append([float("nan")] * 3)
+            continue
+        uk, vk, wk = u[fluid][m], v[fluid][m], w[fluid][m]
+        means.append(float(uk.mean()))
+        heights.append(float(y[fluid][m].mean()))
+        rms.append([float(np.sqrt(np.mean((c - c.mean()) ** 2)) / u_star) for c in (uk, vk, wk)])
+    layer = y < h
+    speeds = np.hypot(u[layer], w[layer])
+    stars = np.array([wall_law.u_star(float(s), float(d), nu) for s, d in zip(speeds, y[layer])])
+    y1 = heights[0]
+    return {"time": float(ds.attrs["time"]), "step": int(ds.attrs["step"]),
+            "bulk": float(u[fluid].mean()), "first_row": means[0], "first_row_y": y1,
+            "first_row_log_law": float(log_law(y1, u_star, nu)) if np.isfinite(y1) else float("nan"),
+            "u_star_wall": float(stars.mean()) if stars.size else float("nan"),
+            "layer_particles": int(layer.sum()),
+            "rows": means, "row_y": heights, "row_rms": rms,
+            "rho_range": [float(ds["rho"].values.min()), float(ds["rho"].values.max())]}
+
+
+def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
+    """Every snapshot's ``snapshot_profile`` of one run, with its scene's r0, h and depth."""
+    run_dir = Path(run_dir)
+    record = json.loads((run_dir / "run.json").read_text())
+    scene = record["scene"]
+    r0 = scene["particles"]["spacing"]
+    h = r0 * scene["particles"]["h_over_spacing"]
+    depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
+    out = []
+    for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
+        with xr.open_dataset(path) as ds:
+            out.append(snapshot_profile(ds.load(), r0, h, depth, u_star, nu))
+    return {"run": str(run_dir), "scene": scene["name"], "r0": r0, "particles": record.get("particles"),
+            "steps": record.get("steps"), "wall_time_s": record.get("wall_time_s"), "history": out}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--u-star", type=float, default=U_STAR)
+    p.add_argument("--json")
+    a = p.parse_args(argv)
+    results = [run_history(r, a.u_star) for r in a.runs]
+    for res in results:
+        print(f"{res['run']}  ({res['scene']}, r0 = {res['r0']}, {res['particles']} particles)")
+        print("     t      U_b    row1   loglaw1  u*_wall  u'/u* v'/u* w'/u* (row 5)   rho min..max")
+        for s in res["history"]:
+            k = min(4, len(s["row_rms"]) - 1)
+            r = s["row_rms"][k]
+            print(f"  {s['time']:6.2f}  {s['bulk']:.4f}  {s['first_row']:.4f}  {s['first_row_log_law']:.4f}"
+                  f"  {s['u_star_wall']:.5f}   {r[0]:.2f}  {r[1]:.2f}  {r[2]:.2f}"
+                  f"   {s['rho_range'][0]:.1f}..{s['rho_range'][1]:.1f}")
+    if a.json:
+        Path(a.json).write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()
