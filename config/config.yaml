@@ -146,9 +146,13 @@ benchmarks:
       Nezu & Nakagawa (1993).
     parameters: {depth: 0.1, nu: 1.0e-6, u_star: 0.008, kappa: 0.41, B: 5.2}
     sph:
+      # the lid variant (sph/scenes/turbulent_channel.yaml: free-slip lid, body force, c0 = 2 m/s),
+      # the twin's form; 4,000 particles at H/10 ran 30-60 steps/s on one thread (dt 1.5e-3 s,
+      # ~670 steps per simulated s, issue 12 probes), so 10 s of H/8, H/10, H/13 (2,048, 4,000,
+      # 8,957 particles) is ~1, ~3 and ~8 min; H/20 (32,000) would be ~1 h, beyond the profile's hour
       scene: turbulent_channel
       set: {time.end: 10.0, time.output_interval: 0.25}
-      spacings: [0.01, 0.0075, 0.005]
+      spacings: [0.0125, 0.01, 0.0075]
     foam:
       case: turbulent_channel
       set: {endTime: 10.0, writeInterval: 2.5, averageStart: 5.0}
@@ -366,6 +370,10 @@ benchmarks:
         - {dx: 0.012, set: {nx: 104, ny: 25}}
         - {dx: 0.008, set: {nx: 156, ny: 38}}
         - {dx: 0.006, set: {nx: 208, ny: 50}}
+      # issue 9: the twin with the SPH scene's sub-filter model (Smagorinsky, C_S = 0.01), beside the
+      # RANS twin on the page (foam_cases/stepped_spillway/constant/turbulenceProperties)
+      variants:
+        - {name: les, label: "LES, Smagorinsky C_S = 0.01", set: {turbulence: LES}}
     # 4 mm cells: 4-9 grid points across the stream (d = 16-35 mm)
     grid: {x: [0.0, 1.044, 261], y: [0.0, 0.3, 75]}
     normalisation: shepard

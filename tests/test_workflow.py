@@ -45,3 +45,18 @@ def test_config_schema_rejects_an_unknown_benchmark(tmp_path):
     bad.write_text("benchmarks:\n  no_such_benchmark: {enabled: true}\n")
     out = snakemake("validate", "-n", "--configfile", str(bad), tmp_path=tmp_path)
     assert out.returncode != 0
+
+
+def test_a_twin_variant_runs_once_at_its_resolution_and_reaches_the_page(tmp_path):
+    """config foam.variants (stepped_spillway: the LES twin): one foam_run v_les with the finest
+    resolution's cells and the variant's turbulence, sampled, and an input of the page."""
+    out = snakemake(f"{tmp_path}/html/stepped_spillway.html", "-n", "-p", tmp_path=tmp_path)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert f"{tmp_path}/results/stepped_spillway/foam/v_les/case" in text
+    assert f"{tmp_path}/results/stepped_spillway/foam/v_les/fields.nc" in text
+    # the same cells as the finest resolution r2 (its memory and run-time requests follow from them)
+    blocks = {b.split("output: ")[1].split()[0]: b for b in text.split("\n\n") if "output: " in b}
+    resources = {k: next(line for line in b.splitlines() if "resources:" in line) for k, b in blocks.items()}
+    les, r2 = (f"{tmp_path}/results/stepped_spillway/foam/{r}/case" for r in ("v_les", "r2"))
+    assert resources[les] == resources[r2]

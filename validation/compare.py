@@ -165,6 +165,24 @@ def load_runs(inputs: dict, bench: dict) -> list[Run]:
     return runs
 
 
+def load_variants(inputs: dict, bench: dict) -> list[Run]:
+    """The twin's variants (config foam.variants; inputs foam_variant_fields / _cases), as runs
+    labelled v_<name> at the dx of the resolution each ran at; no metric looks at them."""
+    runs = []
+    defs = {f"v_{v['name']}": v for v in bench.get("foam", {}).get("variants", [])}
+    for path, case in zip(inputs.get("foam_variant_fields", []), inputs.get("foam_variant_cases", [])):
+        case = Path(case)
+        label = case.parent.name
+        v = defs.get(label, {})
+        dx = float(bench["foam"]["resolutions"][v.get("resolution", -1)]["dx"])
+        info = dict(_json(case / "foam_run.json"), label=v.get("label", label))
+        fields = _open(path)
+        status = _json(case / "workflow_status.json")
+        runs.append(Run("foam", label, dx, fields, xr.Dataset(), xr.Dataset(), info,
+                        ok=status.get("ok", True) and fields.attrs.get("status") != "failed"))
+    return runs
+
+
 def _record(path) -> dict:
     if not path or not Path(path).exists():
         return {}

@@ -44,7 +44,7 @@ INSTALL_HINT = (
     "package with `sudo apt-get install openfoam` (or run `make setup`)."
 )
 # Parameters that take one of a few words; every other parameter is a number.
-CHOICES = {"LESModel": ("Smagorinsky", "WALE")}
+CHOICES = {"LESModel": ("Smagorinsky", "WALE"), "turbulence": ("RAS", "LES")}
 # Parameters that are counts (cells, MPI ranks): whole numbers.
 COUNTS = ("nx", "ny", "nz", "nProcs")
 RECORD_NAME = "foam_run.json"

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from validation import stepped_spillway as SS  # noqa: E402
 
-COLOUR = {"sph": "tab:blue", "foam": "tab:red"}
+COLOUR = {"sph": "tab:blue", "foam": "tab:red", "variant": "tab:green"}
 NAME = {"sph": "SPH", "foam": "OpenFOAM"}
 WATER, AIR = "#1f77b4", "#ff9f40"
 
@@ -31,13 +31,24 @@ def _ok(runs, solver):
 
 
 def _shade(runs, r):
-    """Lighter for coarser runs of the same solver."""
+    """Lighter for coarser runs of the same solver; a variant full."""
     mine = _ok(runs, r.solver)
-    return 0.35 + 0.65 * (mine.index(r) + 1) / len(mine)
+    return 0.35 + 0.65 * (mine.index(r) + 1) / len(mine) if r in mine else 1.0
 
 
 def _label(r):
+    if r.res.startswith("v_"):
+        return f"{NAME[r.solver]} {r.info.get('label', r.res)} ({r.dx * 1000:g} mm)"
     return f"{NAME[r.solver]} {r.res} ({r.dx * 1000:g} mm)"
+
+
+def _colour(r):
+    return COLOUR["variant"] if r.res.startswith("v_") else COLOUR[r.solver]
+
+
+def _curves(runs, variants):
+    """Every run to draw: SPH and the twin, coarse to fine, then the twin's variants."""
+    return _ok(runs, "sph") + _ok(runs, "foam") + [v for v in variants if v.ok and "time" in v.fields.dims]
 
 
 def _steps(ax, geom, **kw):
@@ -88,10 +99,10 @@ def fig_flux(runs, bench, path) -> Path | None:
     return Path(path)
 
 
-def fig_surface(runs, bench, start, path) -> Path | None:
+def fig_surface(runs, bench, start, path, variants=()) -> Path | None:
     """Item 4: the time-mean surface (water fraction 0.5 along the bed normals) over the chute
     and the tail, and the boundary-layer edge (0.99 of the profile's maximum), every run."""
-    have = _ok(runs, "sph") + _ok(runs, "foam")
+    have = _curves(runs, variants)
     if not have:
         return None
     par = bench.get("parameters", {})
@@ -103,9 +114,9 @@ def fig_surface(runs, bench, start, path) -> Path | None:
         geom, st = s["geometry"], s["stations"]
         a = _shade(runs, r)
         pts = st["origin"] + s["surface"][:, None] * st["normal"]
-        axes[0].plot(pts[:, 0], pts[:, 1], color=COLOUR[r.solver], alpha=a, lw=1.2, label=_label(r))
-        axes[1].plot(st["distance"], 1000 * s["surface"], color=COLOUR[r.solver], alpha=a, lw=1.2)
-        axes[2].plot(st["distance"], 1000 * s["boundary_layer"], color=COLOUR[r.solver], alpha=a, lw=1.2)
+        axes[0].plot(pts[:, 0], pts[:, 1], color=_colour(r), alpha=a, lw=1.2, label=_label(r))
+        axes[1].plot(st["distance"], 1000 * s["surface"], color=_colour(r), alpha=a, lw=1.2)
+        axes[2].plot(st["distance"], 1000 * s["boundary_layer"], color=_colour(r), alpha=a, lw=1.2)
     _steps(axes[0], geom)
     e = geom["edges"]
     axes[0].plot([e[0][0], e[-1][0]], [e[0][1], e[-1][1]], "k:", lw=0.8, label="pseudo-bottom")
@@ -134,10 +145,10 @@ def fig_surface(runs, bench, start, path) -> Path | None:
     return Path(path)
 
 
-def fig_edge_profiles(runs, bench, start, path) -> Path | None:
+def fig_edge_profiles(runs, bench, start, path, variants=()) -> Path | None:
     """Item 4: the time-mean velocity along the pseudo-bottom, normal to it, at each step edge
     (0: the inlet's edge), with each run's surface there (dotted)."""
-    have = _ok(runs, "sph") + _ok(runs, "foam")
+    have = _curves(runs, variants)
     if not have:
         return None
     par = bench.get("parameters", {})
@@ -147,10 +158,10 @@ def fig_edge_profiles(runs, bench, start, path) -> Path | None:
         s = SS.run_quantities(r, par, start)["summary"]
         a = _shade(runs, r)
         for k, ax in enumerate(axes):
-            ax.plot(s["edge_u_t"][k], 1000 * s["edge_n"], color=COLOUR[r.solver], alpha=a, lw=1.2,
+            ax.plot(s["edge_u_t"][k], 1000 * s["edge_n"], color=_colour(r), alpha=a, lw=1.2,
                     label=_label(r) if k == 0 else None)
             if np.isfinite(s["edge_surface"][k]):
-                ax.axhline(1000 * s["edge_surface"][k], color=COLOUR[r.solver], alpha=a, ls=":", lw=1)
+                ax.axhline(1000 * s["edge_surface"][k], color=_colour(r), alpha=a, ls=":", lw=1)
     for k, ax in enumerate(axes):
         ax.set_title(f"edge {k}" + (" (inlet)" if k == 0 else " (toe)" if k == n_edges - 1 else ""), fontsize=9)
         ax.set_xlabel("u along the slope (m/s)")
@@ -166,10 +177,11 @@ def fig_edge_profiles(runs, bench, start, path) -> Path | None:
     return Path(path)
 
 
-def fig_air(runs, bench, start, path) -> Path | None:
-    """Item 4: the time-mean air fraction of the finest run of each solver, the cavities'
-    stream-function contours and vortex centres (psi extreme), and what each cavity holds."""
+def fig_air(runs, bench, start, path, variants=()) -> Path | None:
+    """Item 4: the time-mean air fraction of the finest run of each solver (and of the twin's
+    variants), the cavities' vortex centres (psi extreme), and what each cavity holds."""
     fin = [m[-1] for m in (_ok(runs, "sph"), _ok(runs, "foam")) if m]
+    fin += [v for v in variants if v.ok and "time" in v.fields.dims]
     if not fin:
         return None
     par = bench.get("parameters", {})
@@ -239,6 +251,8 @@ def _table(head, rows) -> str:
 
 
 def _fmt(v, digits=3):
+    if v is None:
+        return "-"
     try:
         v = float(v)
     except (TypeError, ValueError):
@@ -246,7 +260,7 @@ def _fmt(v, digits=3):
     return "-" if not math.isfinite(v) else f"{v:.{digits}g}"
 
 
-def section(runs, bench, start, animation_name=None) -> str:
+def section(runs, bench, start, animation_name=None, variants=()) -> str:
     """The regime numbers, every run's window and flux balance and the cavities, as HTML."""
     g = SS.regime()
     regime = _table(["quantity", "value"], [
@@ -259,7 +273,7 @@ def section(runs, bench, start, animation_name=None) -> str:
     ])
     par = bench.get("parameters", {})
     rows, cav_rows = [], []
-    for r in _ok(runs, "sph") + _ok(runs, "foam"):
+    for r in _curves(runs, variants):
         q = SS.run_quantities(r, par, start)
         s = q["summary"]
         rows.append([_label(r), f"{_fmt(q['window'][0])}-{_fmt(q['window'][1])}", _fmt(q["window_passes"]),
@@ -268,6 +282,22 @@ def section(runs, bench, start, animation_name=None) -> str:
         for c in s["cavities"]:
             cav_rows.append([_label(r), c["step"], f"({_fmt(c['centre'][0])}, {_fmt(c['centre'][1])})",
                              _fmt(1000 * c["psi"]), _fmt(100 * c["air_fraction"]), _fmt(1e4 * c["air_area"])])
+    vs_rows = []
+    sph = _ok(runs, "sph")
+    twins = ([_ok(runs, "foam")[-1]] if _ok(runs, "foam") else []) + [v for v in variants if v.ok and "time" in v.fields.dims]
+    L = par.get("L", 0.05)
+    for s_run in sph:
+        a = SS.run_quantities(s_run, par, start)["summary"]
+        for t_run in twins:
+            b = SS.run_quantities(t_run, par, start)["summary"]
+            vs_rows.append([_label(s_run), _label(t_run), _fmt(SS.surface_difference(a, b, L)),
+                            _fmt(SS.edge_profile_difference(a, b))])
+    if len(twins) == 2:   # the twin's two models against each other: how much the model matters
+        a, b = (SS.run_quantities(t, par, start)["summary"] for t in twins)
+        vs_rows.append([_label(twins[1]), _label(twins[0]), _fmt(SS.surface_difference(b, a, L)),
+                        _fmt(SS.edge_profile_difference(b, a))])
+    vs_table = _table(["run", "against", "surface, mean |difference| / step height",
+                       "velocity at step edges 1-4, relative L2"], vs_rows)
     runs_table = _table(["run", "window (s)", "passes in it", "steady from (s)", "steady passes",
                          "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
     cav_table = _table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
@@ -276,6 +306,9 @@ def section(runs, bench, start, animation_name=None) -> str:
             '<p class="small">The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second.</p>'
             if animation_name else "")
     return f"""<h2>Flow regime (validation/stepped_spillway.regime)</h2>{regime}
+<h2>SPH against the twin's RANS and LES runs</h2>{vs_table}
+<p class="small">Every SPH resolution against the finest RANS twin and the twin's variants (the metrics above
+use the RANS twin); the last row compares the twin's two models with each other.</p>
 <h2>Windows and balances</h2>{runs_table}
 <p class="small">Steady from: the first time after which every window of 5 passes has flux in = flux out
 within 1 % (SPH ledgers). OpenFOAM: in - out from the change of the case's water volume over the window.</p>
@@ -285,15 +318,16 @@ cavity is the discharge that recirculates there (negative: clockwise). Air held:
 fraction.</p>{anim}"""
 
 
-def page(record, bench, runs, fig_dir) -> tuple[list[Path], str]:
-    """(figures, extra HTML) of the stepped_spillway page."""
+def page(record, bench, runs, fig_dir, variants=()) -> tuple[list[Path], str]:
+    """(figures, extra HTML) of the stepped_spillway page; ``variants``: the twin's other models
+    (``validation.compare.load_variants``)."""
     fig_dir = Path(fig_dir)
     start = float(bench.get("statistics", {}).get("start", 0.0))
     figures = []
     for make in (lambda: fig_flux(runs, bench, fig_dir / "flux_balance.png"),
-                 lambda: fig_surface(runs, bench, start, fig_dir / "surface.png"),
-                 lambda: fig_edge_profiles(runs, bench, start, fig_dir / "edge_profiles.png"),
-                 lambda: fig_air(runs, bench, start, fig_dir / "air_fraction.png")):
+                 lambda: fig_surface(runs, bench, start, fig_dir / "surface.png", variants),
+                 lambda: fig_edge_profiles(runs, bench, start, fig_dir / "edge_profiles.png", variants),
+                 lambda: fig_air(runs, bench, start, fig_dir / "air_fraction.png", variants)):
         f = make()
         if f is not None:
             figures.append(f)
@@ -301,4 +335,4 @@ def page(record, bench, runs, fig_dir) -> tuple[list[Path], str]:
     sph = [r for r in _ok(runs, "sph") if r.run_dir is not None]
     if sph:
         anim = animation(sph[-1].run_dir, fig_dir / "animation.gif")
-    return figures, section(runs, bench, start, f"{fig_dir.name}/{anim.name}" if anim else None)
+    return figures, section(runs, bench, start, f"{fig_dir.name}/{anim.name}" if anim else None, variants)

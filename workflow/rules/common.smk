@@ -96,9 +96,23 @@ def sph_settings(wildcards):
     return settings
 
 
+def foam_variants(benchmark):
+    """The twin's variants (config foam.variants): labels v_<name>, each run at one resolution."""
+    if not AVAILABLE.get(benchmark, {}).get("foam"):
+        return []
+    return [f"v_{v['name']}" for v in BENCHMARKS[benchmark]["foam"].get("variants", [])]
+
+
 def foam_settings(wildcards):
+    """The twin's parameters for a resolution r<i>, or for a variant v_<name>: the settings of
+    its resolution (default the finest) and then its own."""
     b = BENCHMARKS[wildcards.benchmark]
     settings = dict(b["foam"].get("set", {}))
+    if wildcards.res.startswith("v_"):
+        variant = next(v for v in b["foam"].get("variants", []) if f"v_{v['name']}" == wildcards.res)
+        settings.update(b["foam"]["resolutions"][variant.get("resolution", -1)]["set"])
+        settings.update(variant.get("set", {}))
+        return settings
     settings.update(b["foam"]["resolutions"][_index(wildcards.res)]["set"])
     return settings
 
@@ -119,7 +133,7 @@ def benchmark_records(benchmark, solver):
 
 wildcard_constraints:
     benchmark="|".join(BENCHMARKS) or "none",
-    res=r"r\d+",
+    res=r"r\d+|v_[a-z0-9_]+",
 
 
 def compare_inputs(wildcards):
@@ -133,6 +147,9 @@ def compare_inputs(wildcards):
         "foam_fields": solver_outputs(b, "foam", "fields.nc"),
         "foam_cases": solver_outputs(b, "foam", "case"),
         "foam_costs": benchmark_records(b, "foam"),
+        # the twin's variants (config foam.variants), for the benchmark's own figures
+        "foam_variant_fields": [f"{RESULTS}/{b}/foam/{v}/fields.nc" for v in foam_variants(b)],
+        "foam_variant_cases": [f"{RESULTS}/{b}/foam/{v}/case" for v in foam_variants(b)],
     }
 
 

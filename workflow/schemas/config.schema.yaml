@@ -78,6 +78,20 @@ $defs:
               properties:
                 dx: {type: number, exclusiveMinimum: 0, description: "characteristic cell size (m)"}
                 set: {$ref: "#/$defs/settings"}
+          variants:
+            type: array
+            description: >
+              other models of the twin, each run at one resolution (results/<benchmark>/foam/v_<name>)
+              and shown beside the twin on the benchmark's page; not part of its metrics
+            items:
+              type: object
+              required: [name, set]
+              additionalProperties: false
+              properties:
+                name: {type: string, pattern: "^[a-z0-9_]+$"}
+                label: {type: string}
+                resolution: {type: integer, description: "index into resolutions (default -1, the finest)"}
+                set: {$ref: "#/$defs/settings"}
       grid:
         type: object
         required: [x, y]

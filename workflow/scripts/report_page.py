@@ -46,7 +46,8 @@ extra_html = ""
 if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation and tables
     from validation import stepped_spillway_figures as SF
     try:
-        more, extra_html = SF.page(record, bench, runs, fig_dir)
+        from validation.compare import load_variants
+        more, extra_html = SF.page(record, bench, runs, fig_dir, load_variants(inputs, bench))
         figures += more
     except Exception:
         log.exception("stepped_spillway figures failed")
