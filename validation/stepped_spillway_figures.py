@@ -168,10 +168,10 @@ def fig_edge_profiles(runs, bench, start, path, variants=()) -> Path | None:
         ax.set_ylim(0, 60)
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel("distance normal to the pseudo-bottom (mm)")
-    axes[0].legend(fontsize=7)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=7)
     fig.suptitle(f"stepped_spillway: time-mean velocity profiles at the step edges, t >= {start:g} s "
                  "(dotted: each run's surface)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
@@ -196,7 +196,8 @@ def fig_air(runs, bench, start, path, variants=()) -> Path | None:
             if np.isfinite(c["psi"]):
                 ax.plot(*c["centre"], "x", color="tab:red", ms=7)
                 ax.annotate(f"psi {c['psi'] * 1000:.1f} l/(s m)\nair {100 * c['air_fraction']:.0f} %",
-                            c["centre"], xytext=(4, -22), textcoords="offset points", fontsize=7, color="tab:red")
+                            c["centre"], xytext=(6, -4), textcoords="offset points", fontsize=7, color="tab:red",
+                            va="top", bbox=dict(fc="white", alpha=0.75, lw=0, pad=1))
         ax.set_aspect("equal")
         ax.set_xlim(-0.01, s["geometry"]["outlet_x"])
         ax.set_ylim(0, 0.25)
