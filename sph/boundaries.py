@@ -78,7 +78,8 @@ def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float
 
 @jit
 def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit):
+                hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
+                support):
     """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force.
 
     ``rn`` None: a scene without walls, nothing to add.  ``slip``, ``layer``,
@@ -87,7 +88,7 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
     if rn is not None:
         _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                      hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer,
-                     implicit)
+                     implicit, support)
 
 
 @jit
@@ -126,8 +127,12 @@ def _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
 
 @jit_parallel
 def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit):
+                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
+                 support):
     """The terms of ``wall_forces``.
+
+    ``support``: the factor of the mirror support, 2 for (8) (p_a/rho_a^2 + p_b/rho_b^2 with
+    the mirror's p_b = p_a), 0 for the difference form (``forces.momentum``).
 
     Wall shear (17) with ``implicit`` None (explicit, as printed; else it is
     added by ``implicit_wall_friction`` after gravity).  ``slip``: None, or
@@ -151,7 +156,7 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
             n2 = nzw[i]
         if treatment == WALL_LAYER or treatment == FREE_SLIP:
             if apx is not None:  # always given with these treatments; None types the others
-                f = 2.0 * p[i] / rho[i]
+                f = support * p[i] / rho[i]
                 px = apx[i] + f * sx[i]
                 py = apy[i] + f * sy[i]
                 pz = 0.0

@@ -289,6 +289,9 @@ def _viscous_moments(i, xi, yi, zi, x, y, z, rho, mass, c, first, rlo, rhi, shif
     return T, T_iso
 
 
+# ``interface_form`` codes of the pressure term (None: (8) as printed)
+INTERFACE, DIFFERENCE = 1, 2
+
 # neighbour-list entries: the particle index in the low bits, the index of
 # its link-cell range among the cell's ranges (< 81 for k <= 4 in 3D) above
 INDEX_BITS = 24
@@ -320,7 +323,10 @@ def _momentum_pair(ui, vi, wi, rhoi, pi, pi_rho2, mui, j, u, v, w, rho, p, p_rho
     if av_alpha is not None:
         Pi += viscosity.monaghan_artificial(av_alpha, c_ab, 0.5 * (rhoi + rhoj), vdotr, r2, h)
     if interface_form is not None:
-        pp = (pi + p[j]) * pi_rho2 * p_rho2[j]                # Colagrossi & Landrini (2003)
+        if interface_form == DIFFERENCE:
+            pp = (p[j] - pi) * pi_rho2 * p_rho2[j]            # zeroth-order consistent (see ``momentum``)
+        else:
+            pp = (pi + p[j]) * pi_rho2 * p_rho2[j]            # Colagrossi & Landrini (2003)
     else:
         pp = pi_rho2 + p_rho2[j]                               # (8)
     return -mj * (pp + Pi) * F, -mj * pp * F                   # (8)
@@ -352,6 +358,26 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
     interface as it does inside one phase.  Pairs stay antisymmetric
     (m_a m_b (p_a+p_b)/(rho_a rho_b)), so momentum is still conserved.  For
     one phase of uniform density the two forms agree to O((rho_a - rho_b)^2).
+
+    ``interface_form`` DIFFERENCE (``physics.pressure_gradient: difference``):
+    m_b (p_b - p_a)/(rho_a rho_b), i.e. -(1/rho_a) sum_b V_b (p_b - p_a) grad_a W_ab,
+    the gradient estimate that a uniform pressure leaves without force on any
+    arrangement (zeroth-order consistent; e.g. Monaghan 2005, Rep. Prog. Phys.
+    68, 1703, sec. 2.2; Price 2012, J. Comput. Phys. 231, 759), at the price of
+    momentum conservation (pairs are not antisymmetric).  The symmetric form's
+    force from a uniform p on disordered particles, p/rho^2 sum_b m_b grad W,
+    is what turns the absolute pressure into lattice rigidity: in the
+    turbulent channel with a lid (no hydrostatic pressure) the first row keeps
+    its log-law speed, with a uniform 1000 Pa added (rho g H, the free
+    surface's bed pressure) it reaches the bulk speed within 0.2 s, as the
+    free-surface variant does (issue 12 probe; sph/scenes/turbulent_channel*.yaml).
+    The walls' mirror support of the constant part is then zero
+    (``boundaries.wall_forces``, ``support``).  With that 1000 Pa and this
+    form the lid's first row kept its speed as without it (0.1136 -> 0.1090
+    m/s in 1 s against 0.1091, bulk unchanged to 1e-4).  Not for free
+    surfaces: the truncated sum there misses the p = 0 outside, which the
+    symmetric form supplies; turbulent_channel_free_surface at H/10 left the
+    density band at its surface after 87 steps (0.69 rho_0, t = 0.027 s).
 
     ``apx, apy, apz``: None, or arrays that receive the pressure part of the
     acceleration alone (the wall treatment corrects it near walls).

@@ -164,7 +164,7 @@ SCHEMA = _object(
              "background_pressure": {"type": "number", "minimum": 0},
              "continuity": {"enum": [None, "mass", "volume"]},
              # the pressure term of (8); "interface": Colagrossi & Landrini (2003), see sph/forces.py
-             "pressure_gradient": {"enum": ["symmetric", "interface"]}},
+             "pressure_gradient": {"enum": ["symmetric", "interface", "difference"]}},
         ),
         "numerics": _object(
             {"integrator": {"enum": list(integrators.INTEGRATORS)},

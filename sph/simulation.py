@@ -131,7 +131,8 @@ class Simulation:
         form = phys["continuity"] or ("volume" if len(self.phases) > 1 else "mass")
         self.volume_form = True if form == "volume" else None
         # Colagrossi & Landrini (2003) pressure term (forces.momentum); None: (8) as printed
-        self.interface_form = True if phys["pressure_gradient"] == "interface" else None
+        self.interface_form = {"symmetric": None, "interface": forces.INTERFACE,
+                               "difference": forces.DIFFERENCE}[phys["pressure_gradient"]]
         dd = phys["density_diffusion"]  # delta-SPH (see density_diffusion); None: off
         self.diffusion = 2.0 * float(dd["delta"]) * self.h if dd else None
         hydro = bool(dd and dd.get("hydrostatic", True))  # Fourtakas et al. (2019) by default
@@ -162,7 +163,9 @@ class Simulation:
             visc_fallback=viscosity.lattice_ratio(d, scene["particles"]["h_over_spacing"]),
             p_background=self.p_background,
             wall_gradient=True if self.wall_gradient else None,
-            layer_h=layer_h, layer_norm=layer_norm, implicit_friction=self.implicit_friction)
+            layer_h=layer_h, layer_norm=layer_norm, implicit_friction=self.implicit_friction,
+            # the mirror support 2 p/rho S of the walls; none for the difference form (forces.momentum)
+            wall_support=0.0 if self.interface_form == forces.DIFFERENCE else 2.0)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sph import boundaries, integrators, scene, simulation, turbulence, wall_law
+from sph import boundaries, eos, integrators, scene, simulation, turbulence, wall_law
 
 G = 9.81
 H = 0.1
@@ -203,3 +203,38 @@ def test_wall_options_are_checked_by_the_scene():
         scene.resolve(raw)
     with pytest.raises(scene.SceneError, match="friction"):
         scene.load("turbulent_channel", ["walls.friction=sometimes"])
+
+
+# ------------------------------------------------------------------ the difference form of the pressure term
+def _pressure_channel(form, jitter, p0=1000.0, k=1000.0):
+    """The 2D channel at rest with p = p0 + k (H - y) (rho from (11)), particles jittered by +-jitter r0;
+    c0 = 50 m/s, so that rho stays within 0.05 % of rho_0 and the particle volumes m/rho match the lattice."""
+    sim = channel_2d(u=0.0, extra={"physics": {"pressure_gradient": form},
+                                   "phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 50.0}}})
+    rng = np.random.default_rng(5)
+    r0 = sim.r0
+    sim.x[:] = (sim.x + rng.uniform(-jitter, jitter, sim.n) * r0) % 0.2
+    sim.y[:] = sim.y + rng.uniform(-jitter, jitter, sim.n) * r0
+    pressure = p0 + k * (H - sim.y)
+    sim.rho[:] = [eos.tait_density(p, 1000.0, sim.phase_B[0], 7.0) for p in pressure]
+    assert np.abs(sim.rho / 1000.0 - 1.0).max() < 5e-4
+    rates(sim)
+    interior = (sim.y > 3 * sim.h) & (sim.y < H - 3 * sim.h)
+    return sim, interior
+
+
+def test_the_difference_form_gives_the_pressure_gradient_without_the_absolute_pressure():
+    """p = 1000 Pa + 1000 Pa/m (H - y), particles jittered by +-0.1 r0: in the interior the
+    difference form's a_y is -grad p / rho = +1 m/s^2 within 10 % RMS; the symmetric form (8) adds
+    the absolute pressure's p/rho^2 sum_b m_b grad W (measured: 12 m/s^2 RMS against 0.04). On the
+    lattice both give the gradient within 2 % (1.009, 1.010 of it)."""
+    errors = {}
+    for form in ("symmetric", "difference"):
+        sim, interior = _pressure_channel(form, 0.0)
+        expected = 1000.0 / sim.rho[interior]
+        assert sim.ay[interior] == pytest.approx(expected, rel=0.02)
+        sim, interior = _pressure_channel(form, 0.1)
+        expected = 1000.0 / sim.rho[interior]
+        errors[form] = np.sqrt(np.mean((sim.ay[interior] - expected) ** 2 + sim.ax[interior] ** 2))
+    assert errors["difference"] < 0.1
+    assert errors["symmetric"] > 100 * errors["difference"]
