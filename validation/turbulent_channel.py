@@ -72,6 +72,42 @@ def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU
             "rho_range": [float(ds["rho"].values.min()), float(ds["rho"].values.max())]}
 
 
+def wall_force_per_area(run_dir, snapshot_path) -> dict:
+    """The bed's wall-law force per unit bed area (Pa) at one snapshot, as the solver applies it.
+
+    The snapshot is loaded into the run's scene, pass A of the solver gives the wall geometry and,
+    with ``walls.wall_stress: layer``, each layer particle's L_a; the force is
+    sum_layer m_a u*(|v_t|, r_n)^2 / depth_a (x-component along v_t) over the bed area, with
+    depth_a = L_a or r0 (the printed form).  Free-slip planes are left out as the solver does.
+    """
+    from sph import boundaries, integrators, scene as scene_mod, simulation
+
+    record = json.loads((Path(run_dir) / "run.json").read_text())
+    sim = simulation.Simulation(scene_mod.resolve(record["scene"]))
+    with xr.open_dataset(snapshot_path) as ds:
+        sim.load_state(ds.load())
+    P, C, W = sim.state.arrays(), sim.constants, sim.walls
+    integrators.rates_density(P, C, W, sim.grid.group(), sim._neighbour_list())
+    nu = float(sim.phase_nu[0])
+    force = 0.0
+    for i in range(sim.n):
+        if sim.rn[i] >= sim.h:
+            continue
+        if W.slip is not None and boundaries.on_slip_plane(sim.x[i], sim.y[i], sim.z[i], sim.rn[i], sim.nxw[i],
+                                                           sim.nyw[i], sim.nzw[i], W.slip):
+            continue
+        vn = sim.u[i] * sim.nxw[i] + sim.v[i] * sim.nyw[i] + sim.w[i] * sim.nzw[i]
+        tx = sim.u[i] - vn * sim.nxw[i]
+        tz = sim.w[i] - vn * sim.nzw[i]
+        U = math.hypot(tx, tz)
+        if U > 0:
+            depth = sim.layer_depth[i] if sim.layer_depth is not None else sim.r0
+            force += sim.mass[i] * boundaries.shear_rate(U, sim.rn[i], nu, depth) * tx
+    lo, hi = sim.scene["domain"]["lo"], sim.scene["domain"]["hi"]
+    area = (hi[0] - lo[0]) * (hi[2] - lo[2])
+    return {"time": sim.t, "wall_force_per_area": force / area}
+
+
 def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
     """Every snapshot's ``snapshot_profile`` of one run, with its scene's r0, h and depth."""
     run_dir = Path(run_dir)
