@@ -309,6 +309,27 @@ def face_support(d, t0, t1, h, strip):
     return (_cumulative(delta, t1 / h, strip) - _cumulative(delta, t0 / h, strip)) / h
 
 
+@jit
+def segment_frame(segments, k, px, py):
+    """The point (px, py) against segment k (fluid on its left): the projection's parameter
+    t_raw along it (0..1 on it), the offset (qx, qy) from its nearest point and that distance,
+    its length, its unit normal (lnx, lny) into the fluid, and the signed distance ``side``
+    from its line."""
+    x0 = segments[k, 0]
+    y0 = segments[k, 1]
+    dx = segments[k, 2] - x0
+    dy = segments[k, 3] - y0
+    L2 = dx * dx + dy * dy
+    t_raw = ((px - x0) * dx + (py - y0) * dy) / L2
+    t = min(max(t_raw, 0.0), 1.0)
+    qx = px - (x0 + t * dx)
+    qy = py - (y0 + t * dy)
+    L = math.sqrt(L2)
+    lnx = -dy / L
+    lny = dx / L
+    return t_raw, qx, qy, math.sqrt(qx * qx + qy * qy), L, lnx, lny, (px - x0) * lnx + (py - y0) * lny
+
+
 @jit_parallel
 def geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
              rn, nx, ny, nz, sx, sy, sz, signed):
@@ -337,21 +358,8 @@ def geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
         accy = 0.0
         accz = 0.0
         for k in range(segments.shape[0]):
-            x0 = segments[k, 0]
-            y0 = segments[k, 1]
-            dx = segments[k, 2] - x0
-            dy = segments[k, 3] - y0
-            L2 = dx * dx + dy * dy
-            t_raw = ((px - x0) * dx + (py - y0) * dy) / L2
+            t_raw, qx, qy, dist, L, lnx, lny, side = segment_frame(segments, k, px, py)
             interior = 0.0 < t_raw < 1.0
-            t = min(max(t_raw, 0.0), 1.0)
-            qx = px - (x0 + t * dx)
-            qy = py - (y0 + t * dy)
-            dist = math.sqrt(qx * qx + qy * qy)
-            L = math.sqrt(L2)
-            lnx = -dy / L
-            lny = dx / L
-            side = (px - x0) * lnx + (py - y0) * lny
             if exact:
                 if dist < kernel.SUPPORT * h:
                     c = face_support(abs(side), -t_raw * L, (1.0 - t_raw) * L, h, strip)
@@ -487,26 +495,14 @@ WALL_SLACK = 1.0e-3
 @jit
 def put_back(x, y, i, segments, slack):
     """Move particle ``i`` out along the normal of every segment it is less than ``slack``
-    behind (its projection on the segment or within ``slack`` of its ends, so a particle behind
-    a concave corner's vertex meets both faces; fluid on the segment's left); False if it is
-    behind none within ``slack`` (deeper: a crossing, reported as before)."""
+    behind and from (the distance to the segment's nearest point, so a particle behind a
+    concave corner's vertex meets both faces, and a face far behind, beyond a convex bend, none;
+    fluid on the segment's left); False if it is behind none that near (deeper: a crossing,
+    reported as before)."""
     moved = False
     for k in range(segments.shape[0]):
-        x0 = segments[k, 0]
-        y0 = segments[k, 1]
-        dx = segments[k, 2] - x0
-        dy = segments[k, 3] - y0
-        L2 = dx * dx + dy * dy
-        t = ((x[i] - x0) * dx + (y[i] - y0) * dy) / L2
-        L = math.sqrt(L2)
-        if t < -slack / L or t > 1.0 + slack / L:     # behind a vertex: both faces' ends count
-            continue
-        lnx = -dy / L
-        lny = dx / L
-        side = (x[i] - x0) * lnx + (y[i] - y0) * lny
-        tc = min(max(t, 0.0), 1.0)
-        if side < 0.0 and math.hypot(x[i] - x0 - tc * dx, y[i] - y0 - tc * dy) < slack:
-            # behind this face and near it (a face far behind, beyond a convex bend, is no business)
+        _, _, _, dist, _, lnx, lny, side = segment_frame(segments, k, x[i], y[i])
+        if side < 0.0 and dist < slack:
             x[i] += (1e-3 * slack - side) * lnx
             y[i] += (1e-3 * slack - side) * lny
             moved = True
