@@ -378,6 +378,10 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
     surfaces: the truncated sum there misses the p = 0 outside, which the
     symmetric form supplies; turbulent_channel_free_surface at H/10 left the
     density band at its surface after 87 steps (0.69 rho_0, t = 0.027 s).
+    Nor, as it stands, for long runs: in turbulent_channel (H/10, wall-layer
+    options on) the particle noise grew from ~3 s (u' 0.9 u* at 4 s, 23 u* at
+    8 s) and the run left the density band at 9.7 s; the symmetric form's
+    pairwise repulsion, which it drops, is what keeps particles apart.
 
     ``apx, apy, apz``: None, or arrays that receive the pressure part of the
     acceleration alone (the wall treatment corrects it near walls).

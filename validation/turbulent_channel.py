@@ -72,22 +72,32 @@ def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU
             "rho_range": [float(ds["rho"].values.min()), float(ds["rho"].values.max())]}
 
 
-def wall_force_per_area(run_dir, snapshot_path) -> dict:
-    """The bed's wall-law force per unit bed area (Pa) at one snapshot, as the solver applies it.
+def bed_forces(run_dir, snapshot_path) -> dict:
+    """The streamwise forces per unit bed area (Pa) at one snapshot, as the solver applies them.
 
-    The snapshot is loaded into the run's scene, pass A of the solver gives the wall geometry and,
-    with ``walls.wall_stress: layer``, each layer particle's L_a; the force is
-    sum_layer m_a u*(|v_t|, r_n)^2 / depth_a (x-component along v_t) over the bed area, with
-    depth_a = L_a or r0 (the printed form).  Free-slip planes are left out as the solver does.
+    The snapshot is loaded into the run's scene and both passes of the solver are evaluated:
+
+    - ``wall_law``: the bed's wall-law force, sum_layer m_a u*(|v_t|, r_n)^2 / depth_a
+      (x-component along v_t), depth_a = L_a with ``walls.wall_stress: layer``, else r0;
+      free-slip planes left out as the solver does;
+    - ``net``: sum_a m_a a_x, everything together (drive, wall law, walls' corrections);
+      pair forces cancel, so net = drive - wall_law + whatever is not conservative;
+    - ``drive``: sum_a m_a times the body force;
+    - ``pressure_correction``: sum_a m_a (c_t - 1) a_p,x over the particles within 2h of a
+      wall, the part of the tangential pressure-gradient correction (``boundaries``,
+      1/(1 - psi_t)) that no other particle feels back.
+
+    All over the bed area (x and z extent of the domain).
     """
-    from sph import boundaries, integrators, scene as scene_mod, simulation
+    from sph import boundaries, integrators, scene as scene_mod, simulation, walls
 
     record = json.loads((Path(run_dir) / "run.json").read_text())
     sim = simulation.Simulation(scene_mod.resolve(record["scene"]))
     with xr.open_dataset(snapshot_path) as ds:
         sim.load_state(ds.load())
     P, C, W = sim.state.arrays(), sim.constants, sim.walls
-    integrators.rates_density(P, C, W, sim.grid.group(), sim._neighbour_list())
+    NL = sim._neighbour_list()
+    cell, first, rlo, rhi, shift, _ = integrators.rates_density(P, C, W, sim.grid.group(), NL)
     nu = float(sim.phase_nu[0])
     force = 0.0
     for i in range(sim.n):
@@ -103,9 +113,14 @@ def wall_force_per_area(run_dir, snapshot_path) -> dict:
         if U > 0:
             depth = sim.layer_depth[i] if sim.layer_depth is not None else sim.r0
             force += sim.mass[i] * boundaries.shear_rate(U, sim.rn[i], nu, depth) * tx
+    integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
     lo, hi = sim.scene["domain"]["lo"], sim.scene["domain"]["hi"]
     area = (hi[0] - lo[0]) * (hi[2] - lo[2])
-    return {"time": sim.t, "wall_force_per_area": force / area}
+    q = np.minimum(sim.rn / sim.h, 2.0)
+    ct = np.array([1.0 / (1.0 - walls.lookup(float(a), W.psi_t)) - 1.0 for a in q])
+    correction = float((sim.mass * ct * sim.apx).sum()) if sim.apx is not None else 0.0
+    return {"time": sim.t, "wall_law": force / area, "net": float((sim.mass * sim.ax).sum()) / area,
+            "drive": float(sim.mass.sum() * C.gravity[0]) / area, "pressure_correction": correction / area}
 
 
 def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
