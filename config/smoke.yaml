@@ -38,8 +38,12 @@ benchmarks:
     snapshot_times: [1.0]
   turbulent_channel:
     sph:
+      # 256, 500 and 864 particles, 204 steps to 0.5 s at the finest (9 s on one busy thread, plus the
+      # compile). 0.01666, not 0.0167: the lattice divides H = 0.1 m into 6 rows of 0.016667 m, whose
+      # first row at 0.00833 m lies closer than r0/2 = 0.00835 m to the bed and is not placed (nor the
+      # lid's): 576 particles in 4 rows, 1.5 r0 off both walls
       set: {time.end: 0.5, time.output_interval: 0.1}
-      spacings: [0.025, 0.02, 0.0167]
+      spacings: [0.025, 0.02, 0.01666]
     foam:
       set: {endTime: 0.5, writeInterval: 0.1, averageStart: 0.2}
       resolutions:
