@@ -79,8 +79,8 @@ def fig_flux(runs, bench, path) -> Path | None:
         axes[0].plot(t, f["out"], "--", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} out")
         axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
         t0 = SS.steady_start(t, w["mass_in"], w["mass_out"], window)
-        if math.isfinite(t0):
-            axes[1].axvspan(t0, t[-1], color=COLOUR["sph"], alpha=0.08 * a)
+        if math.isfinite(t0):   # the windows from t0 on: they end from t0 + window
+            axes[1].axvspan(t0 + window, t[-1], color=COLOUR["sph"], alpha=0.08 * a)
     rho_q = 1000.0 * SS.regime()["q"]
     axes[0].axhline(rho_q, color="k", ls=":", lw=1, label="rho q of the inflow law")
     axes[0].set_ylabel(f"mean water flux over {window:.2f} s (kg/(m s))")
@@ -91,8 +91,8 @@ def fig_flux(runs, bench, path) -> Path | None:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    fig.suptitle(f"stepped_spillway: flux balance over windows of 5 passes ({window:.2f} s); "
-                 "shaded: the steady window", fontsize=10)
+    fig.suptitle(f"stepped_spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
+                 "window ends from which every window balances within 1 %", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

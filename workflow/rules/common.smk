@@ -10,8 +10,10 @@ REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
 # the library code a stage runs: a change to it re-runs the stage (not the solvers)
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
-COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/open_channel.py", "validation/surface.py"]
-REPORT_CODE = ["validation/report.py", "validation/open_channel.py"]
+COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/open_channel.py", "validation/surface.py",
+                "validation/stepped_spillway.py"]
+REPORT_CODE = ["validation/report.py", "validation/open_channel.py", "validation/stepped_spillway.py",
+               "validation/stepped_spillway_figures.py"]
 FOAM_SAMPLE_CODE = ["validation/foam_read.py"]
 
 
