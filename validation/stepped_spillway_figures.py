@@ -222,15 +222,16 @@ def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
     pick = paths if len(paths) <= frames else [paths[i] for i in np.linspace(0, len(paths) - 1, frames).astype(int)]
     geom = SS.geometry()
     images = []
-    fig, ax = plt.subplots(figsize=(9, 2.7))
+    fig, ax = plt.subplots(figsize=(11, 3.0), dpi=90)
     for p in pick:
         with xr.open_dataset(p) as s:
             x, y, ph, t = s["x"].values, s["y"].values, s["phase"].values, float(s.attrs["time"])
             kind = s["kind"].values if "kind" in s else np.zeros_like(ph)
         ax.clear()
         fluid = kind == 0
-        ax.scatter(x[fluid & (ph != 0)], y[fluid & (ph != 0)], s=0.6, c=AIR, lw=0)
-        ax.scatter(x[fluid & (ph == 0)], y[fluid & (ph == 0)], s=0.6, c=WATER, lw=0)
+        size = 2.5   # points^2: particles of 4-6 mm on a 1 m wide frame of 990 px
+        ax.scatter(x[fluid & (ph != 0)], y[fluid & (ph != 0)], s=size, c=AIR, lw=0)
+        ax.scatter(x[fluid & (ph == 0)], y[fluid & (ph == 0)], s=size, c=WATER, lw=0)
         _steps(ax, geom)
         ax.set_aspect("equal")
         ax.set_xlim(-0.04, geom["outlet_x"] + 0.01)
@@ -239,7 +240,7 @@ def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
         ax.set_title(f"stepped_spillway SPH: water (blue), air (orange), t = {t:.2f} s", fontsize=9)
         fig.tight_layout()
         fig.canvas.draw()
-        images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).convert("P", palette=Image.ADAPTIVE, colors=32))
+        images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).convert("P", palette=Image.ADAPTIVE, colors=16))
     plt.close(fig)
     images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0, optimize=True)
     return Path(path)
