@@ -533,3 +533,23 @@ def test_open_channel_metrics_read_the_snapshot_contract(tmp_path):
         assert m["sph_pass"] is True, m
     assert values["u_profile_mid_rel_l2"] < 1e-12 and values["depth_max_rel_error"] < 1e-12
     assert values["flux_in_vs_out"] < 1e-12 and values["mass_balance"] < 1e-15
+
+
+@requires_openfoam
+def test_spillway_twin_starts_with_water_filled_cavities_and_runs_as_les(runs, tmp_path):
+    """waterCavities 1 (the default, as the SPH scene): at t = 0 the cells under the pseudo-bottom
+    are water and the chute above is air; turbulence LES selects Smagorinsky with the SPH scene's
+    C_S = 0.01 (Ck = 2.19e-3 at Ce = 1.048: Ck^1.5 / Ce^0.5 = C_S^2)."""
+    _, ds = runs("stepped_spillway")
+    a0 = ds["alpha_water"].sel(time=0.0)
+    # the foot of riser 2, 44 mm under the pseudo-bottom (cells of ~20 mm, cellPoint sampling)
+    assert float(a0.sel(x=0.195, y=0.11, method="nearest")) > 0.9
+    assert float(a0.sel(x=0.15, y=0.25, method="nearest")) == pytest.approx(0.0)    # above the pseudo-bottom
+    record = run_case("stepped_spillway", tmp_path, {**TINY["stepped_spillway"], "turbulence": "LES",
+                                                     "endTime": 0.01})
+    log = (tmp_path / "log.interFoam").read_text()
+    assert "Selecting LES turbulence model Smagorinsky" in log
+    ck = float(log.split("Ck")[1].split(";")[0])
+    ce = float(log.split("Ce")[1].split(";")[0])
+    assert ck**1.5 / ce**0.5 == pytest.approx(0.01**2, rel=0.01)
+    assert record["time_steps"] > 0
