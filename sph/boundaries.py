@@ -79,7 +79,7 @@ def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float
 @jit
 def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
-                support):
+                support, tangential):
     """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force.
 
     ``rn`` None: a scene without walls, nothing to add.  ``slip``, ``layer``,
@@ -88,7 +88,7 @@ def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, 
     if rn is not None:
         _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                      hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer,
-                     implicit, support)
+                     implicit, support, tangential)
 
 
 @jit
@@ -128,8 +128,19 @@ def _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
 @jit_parallel
 def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                  hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
-                 support):
+                 support, tangential):
     """The terms of ``wall_forces``.
+
+    ``tangential``: 1 (the default), or 0 (``walls.tangential_pressure_correction: false``):
+    the factor of the tangential part of the gradient-deficit correction below.  That part
+    is felt by the particle near the wall alone, no neighbour feels it back, so it adds
+    momentum wherever the wall rows feel a mean tangential pressure force: in
+    turbulent_channel (lid, H/10, 12-20 s) the rows above dragged the bed's rows forward
+    through the pressure term, and its correction added +0.14-0.18 rho u*^2 per bed area
+    (``validation.turbulent_channel.bed_forces``), so the bulk kept accelerating at ~1e-4 m/s^2
+    with the bed's wall-law force at rho u*^2.  Along a flat bed the tangential pressure
+    gradient of a channel has no mean, and the correction exists for walls along gravity
+    (a tank's side walls: the first row sinks without it), so a channel may switch it off.
 
     ``support``: the factor of the mirror support, 2 for (8) (p_a/rho_a^2 + p_b/rho_b^2 with
     the mirror's p_b = p_a), 0 for the difference form (``forces.momentum``).
@@ -166,7 +177,7 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 if q < 2.0:
                     pn = px * nxw[i] + py * nyw[i] + pz * n2
                     cn = 1.0 / (1.0 - walls.lookup(q, psi_n)) - 1.0
-                    ct = 1.0 / (1.0 - walls.lookup(q, psi_t)) - 1.0
+                    ct = (1.0 / (1.0 - walls.lookup(q, psi_t)) - 1.0) * tangential
                     # corrected = p_t/(1-psi_t) + p_n/(1-psi_n): add the excess over p
                     px += ct * (px - pn * nxw[i]) + cn * pn * nxw[i]
                     py += ct * (py - pn * nyw[i]) + cn * pn * nyw[i]

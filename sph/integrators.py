@@ -80,6 +80,7 @@ Constants = namedtuple("Constants", [
     "p_background",
     # wall-layer options (sph/boundaries.py): None when off
     "wall_gradient", "layer_h", "layer_norm", "implicit_friction", "wall_support",
+    "wall_tangential",
 ])
 
 
@@ -161,7 +162,8 @@ def rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt):
     boundaries.wall_forces(C.treatment, P.u, P.v, P.w, P.rho, P.p, P.phase, C.phase_nu, P.rn,
                            P.nxw, P.nyw, P.nzw, P.sx, P.sy, P.sz, C.hb, C.r0, C.D_repulsive,
                            P.ax, P.ay, P.az, P.apx, P.apy, P.apz, C.h, W.psi_n, W.psi_t,
-                           P.x, P.y, P.z, W.slip, P.layer_depth, C.implicit_friction, C.wall_support)
+                           P.x, P.y, P.z, W.slip, P.layer_depth, C.implicit_friction, C.wall_support,
+                           C.wall_tangential)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
     boundaries.implicit_wall_friction(C.treatment, P.u, P.v, P.w, P.phase, C.phase_nu, P.rn, P.nxw, P.nyw, P.nzw,
                                       C.hb, C.r0, P.ax, P.ay, P.az, P.x, P.y, P.z, W.slip, P.layer_depth,

@@ -141,7 +141,9 @@ SCHEMA = _object(
              # wall-layer options (sph/boundaries.py, issue 12), off by default
              "wall_stress": {"enum": list(boundaries.WALL_STRESS)},
              "friction": {"enum": list(boundaries.FRICTION)},
-             "gradient_correction": {"type": "boolean"}},
+             "gradient_correction": {"type": "boolean"},
+             # the tangential part of the pressure gradient's wall correction (sph/boundaries.py)
+             "tangential_pressure_correction": {"type": "boolean"}},
         ),
         "physics": _object(
             {"les": {"oneOf": [{"type": "null"},
@@ -191,7 +193,8 @@ DEFAULTS = {
     "particles": {"h_over_spacing": 1.3},          # the paper's h = 1.3 r0
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
     "walls": {"treatment": "wall_layer", "geometry": [], "corners": "faces",
-              "wall_stress": "row", "friction": "explicit", "gradient_correction": False},
+              "wall_stress": "row", "friction": "explicit", "gradient_correction": False,
+              "tangential_pressure_correction": True},
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "lattice",
                 # None: the paper's mass form (9) for one phase, the volume form for two
                 "continuity": None,

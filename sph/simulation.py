@@ -165,7 +165,8 @@ class Simulation:
             wall_gradient=True if self.wall_gradient else None,
             layer_h=layer_h, layer_norm=layer_norm, implicit_friction=self.implicit_friction,
             # the mirror support 2 p/rho S of the walls; none for the difference form (forces.momentum)
-            wall_support=0.0 if self.interface_form == forces.DIFFERENCE else 2.0)
+            wall_support=0.0 if self.interface_form == forces.DIFFERENCE else 2.0,
+            wall_tangential=1.0 if wl["tangential_pressure_correction"] else 0.0)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:

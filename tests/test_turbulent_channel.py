@@ -238,3 +238,23 @@ def test_the_difference_form_gives_the_pressure_gradient_without_the_absolute_pr
         errors[form] = np.sqrt(np.mean((sim.ay[interior] - expected) ** 2 + sim.ax[interior] ** 2))
     assert errors["difference"] < 0.1
     assert errors["symmetric"] > 100 * errors["difference"]
+
+
+def test_without_the_tangential_correction_the_wall_rows_feel_the_pressure_pairs_alone():
+    """Jittered particles at rest under p = 1000 Pa + 1000 Pa/m (H - y): along the bed (x) a wall-row
+    particle's acceleration is its pair sum apx once walls.tangential_pressure_correction is off;
+    with it on, it is apx / (1 - psi_t) there (larger by up to 2x at the wall)."""
+    for correct in (True, False):
+        sim = channel_2d(u=0.0, walls_options={"tangential_pressure_correction": correct},
+                         extra={"phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 50.0}}})
+        rng = np.random.default_rng(5)
+        sim.x[:] = (sim.x + rng.uniform(-0.1, 0.1, sim.n) * sim.r0) % 0.2
+        sim.y[:] = sim.y + rng.uniform(-0.1, 0.1, sim.n) * sim.r0
+        pressure = 1000.0 + 1000.0 * (H - sim.y)
+        sim.rho[:] = [eos.tait_density(p, 1000.0, sim.phase_B[0], 7.0) for p in pressure]
+        rates(sim)
+        near = sim.rn < sim.h
+        if correct:
+            assert np.all(np.abs(sim.ax[near]) > np.abs(sim.apx[near]))
+        else:
+            assert sim.ax[near] == pytest.approx(sim.apx[near], rel=1e-12, abs=1e-12)

@@ -117,7 +117,7 @@ def bed_forces(run_dir, snapshot_path) -> dict:
     lo, hi = sim.scene["domain"]["lo"], sim.scene["domain"]["hi"]
     area = (hi[0] - lo[0]) * (hi[2] - lo[2])
     q = np.minimum(sim.rn / sim.h, 2.0)
-    ct = np.array([1.0 / (1.0 - walls.lookup(float(a), W.psi_t)) - 1.0 for a in q])
+    ct = np.array([1.0 / (1.0 - walls.lookup(float(a), W.psi_t)) - 1.0 for a in q]) * C.wall_tangential
     correction = float((sim.mass * ct * sim.apx).sum()) if sim.apx is not None else 0.0
     return {"time": sim.t, "wall_law": force / area, "net": float((sim.mass * sim.ax).sum()) / area,
             "drive": float(sim.mass.sum() * C.gravity[0]) / area, "pressure_correction": correction / area}

@@ -45,6 +45,9 @@ walls:
   wall_stress: layer
   gradient_correction: true
   friction: implicit
+  # no unreturned tangential pressure correction: with it the bed's rows gained +0.14-0.18 rho u*^2 per
+  # bed area (lid, H/10, 12-20 s); without it the momentum budget closes on the wall law alone
+  tangential_pressure_correction: false
   geometry:
     - {type: plane, point: [0.0, 0.0, 0.0], normal: [0.0, 1.0, 0.0]}
 time:
