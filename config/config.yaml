@@ -147,9 +147,10 @@ benchmarks:
     parameters: {depth: 0.1, nu: 1.0e-6, u_star: 0.008, kappa: 0.41, B: 5.2}
     sph:
       # the lid variant (sph/scenes/turbulent_channel.yaml: free-slip lid, body force, c0 = 2 m/s),
-      # the twin's form; 4,000 particles at H/10 ran 30-60 steps/s on one thread (dt 1.5e-3 s,
-      # ~670 steps per simulated s, issue 12 probes), so 10 s of H/8, H/10, H/13 (2,048, 4,000,
-      # 8,957 particles) is ~1, ~3 and ~8 min; H/20 (32,000) would be ~1 h, beyond the profile's hour
+      # the twin's form; measured on one thread of a busy machine (issue 12 probes): H/10, 4,000
+      # particles, 13,430 steps to 20 s in 262-305 s; H/13, 8,957 particles, 8,957 steps to 10 s in
+      # 255 s; so 10 s of H/8, H/10, H/13 is ~1 + ~2.5 + ~4.5 min; H/20 (32,000 particles, ~13,500
+      # steps) would be ~40-60 min, beyond the profile's hour
       scene: turbulent_channel
       set: {time.end: 10.0, time.output_interval: 0.25}
       spacings: [0.0125, 0.01, 0.0075]
