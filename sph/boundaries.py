@@ -188,20 +188,14 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 if w is not None:
                     az[i] += pz - apz[i]
             if treatment == WALL_LAYER and implicit is None and _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
-                vn = ui * nxw[i] + vi * nyw[i] + wi * n2
-                tx = ui - vn * nxw[i]
-                ty = vi - vn * nyw[i]
-                tz = wi - vn * n2
-                U = math.sqrt(tx * tx + ty * ty + tz * tz)
-                if U > 0.0:
-                    depth = r0
-                    if layer is not None:
-                        depth = layer[i]
-                    g = shear_rate(U, rn[i], phase_nu[phase[i]], depth)     # (17)
-                    ax[i] -= g * tx
-                    ay[i] -= g * ty
-                    if w is not None:
-                        az[i] -= g * tz
+                depth = r0
+                if layer is not None:
+                    depth = layer[i]
+                tx, ty, tz, g = _wall_shear(ui, vi, wi, nxw[i], nyw[i], n2, rn[i], phase_nu[phase[i]], depth)
+                ax[i] -= g * tx
+                ay[i] -= g * ty
+                if w is not None:
+                    az[i] -= g * tz
         elif treatment == REPULSIVE:
             d = rn[i]
             r_c = 0.5 * r0
@@ -212,6 +206,19 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 ay[i] += f * nyw[i]
                 if w is not None:
                     az[i] += f * n2
+
+
+@jit
+def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, nu, depth):
+    """The velocity (tx, ty, tz) along the wall of normal (nx, ny, nz) and the rate g of the wall
+    law's shear (17) on it, a_t = -g v_t (g = 0 at rest)."""
+    vn = ui * nx + vi * ny + wi * nz
+    tx = ui - vn * nx
+    ty = vi - vn * ny
+    tz = wi - vn * nz
+    U = math.sqrt(tx * tx + ty * ty + tz * tz)
+    g = shear_rate(U, rn_i, nu, depth) if U > 0.0 else 0.0     # (17)
+    return tx, ty, tz, g
 
 
 @jit
@@ -252,16 +259,11 @@ def _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0,
             n2 = nzw[i]
             wi = w[i]
             azi = az[i]
-        vn = u[i] * nxw[i] + v[i] * nyw[i] + wi * n2
-        tx = u[i] - vn * nxw[i]
-        ty = v[i] - vn * nyw[i]
-        tz = wi - vn * n2
-        U = math.sqrt(tx * tx + ty * ty + tz * tz)
-        if U > 0.0:
-            depth = r0
-            if layer is not None:
-                depth = layer[i]
-            g = shear_rate(U, rn[i], phase_nu[phase[i]], depth)
+        depth = r0
+        if layer is not None:
+            depth = layer[i]
+        tx, ty, tz, g = _wall_shear(u[i], v[i], wi, nxw[i], nyw[i], n2, rn[i], phase_nu[phase[i]], depth)
+        if g > 0.0:
             an = ax[i] * nxw[i] + ay[i] * nyw[i] + azi * n2
             c = g / (1.0 + g * dt)
             ax[i] -= c * (tx + dt * (ax[i] - an * nxw[i]))
