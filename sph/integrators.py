@@ -88,6 +88,8 @@ Constants = namedtuple("Constants", [
     "wall_tangential",
     # particle shifting (sph/shifting.py): coefficient A h None when off
     "shift_coefficient", "shift_largest", "shift_threshold", "shift_moving",
+    # the openings' table where an outflow has density: zero_gradient (sph/open_boundaries.py), else None
+    "outflow_table",
 ])
 
 
@@ -155,6 +157,8 @@ def rates_density(P, C, W, G, NL):
                                P.visc_c, C.visc_fallback, C.wall_gradient, P.layer_depth, C.layer_h,
                                C.layer_norm, P.gcx, P.gcy, P.gcz, P.divr)
     boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
+    open_boundaries.outflow_density(C.outflow_table, P.kind, P.phase, P.x, P.y, P.z, P.rho, P.mass, P.rho_b,
+                                    cell, first, rlo, rhi, shift, C.h, C.sigma_d)
     return cell, first, rlo, rhi, shift, inside
 
 

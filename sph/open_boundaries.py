@@ -28,12 +28,28 @@ outflow (the domain at xi < 0, buffer at 0 <= xi < T)
     ``SimpleInletOutlet`` does the same).  It moves on with that velocity
     and is removed when it passes xi = T.  No backflow: a normal part of
     the frozen velocity pointing back into the domain is dropped (as
-    OpenFOAM's ``inletOutlet`` closes an outlet to backflow).  A particle
+    OpenFOAM's ``inletOutlet`` closes an outlet to backflow).  With
+    ``density: zero_gradient`` the density is not frozen but follows the
+    fluid's at the line (``outflow_density``).  A particle
     crosses outwards, but within the step its velocity can turn (air at
     1/1000 is thrown at 40-60 m/s at the water surface) or particle
     shifting can carry it across: in stepped_spillway at 1/1000 an air
     particle frozen at u_n = -4.4 m/s, v = -48 m/s went back upstream of
     the outlet and into the floor (6 mm, perturbed start, t = 0.32 s).
+
+Frozen densities keep what a particle had when it crossed, noise
+included: in stepped_spillway at 1/1000 (6 mm, perturbed start) water in
+the buffer was frozen at 0.88-0.96 rho_0 (tension of 40-150 kPa with
+c0 = 50 m/s, beside fluid near the line at 0.96-1.02) and an air particle
+next to it was drawn in at 60 m/s and squeezed to 1.30 rho_air at the line
+(t = 0.45 s).  ``zero_gradient`` sets, every step, each buffer particle's
+density to the Shepard average of the fluid of its own phase within its
+kernel support, rho_a = sum_b m_b W_ab / sum_b V_b W_ab (zero normal
+gradient of the density, so of the pressure, at the line: the zeroth-order
+form of the extrapolation of Tafuni et al. 2018, Comput. Methods Appl. Mech.
+Eng. 342, 604-624, which DualSPHysics' buffers use in first order); where
+that fluid's volume sum_b V_b W_ab is below ``SHEPARD_SUPPORT`` (the
+particle is deep in the buffer), it keeps its last value.
 
 The buffer thickness is T = ``layers`` r0 with ``layers`` >= ceil(2h/r0) + 1
 (4 at h = 1.3 r0): the kernel support 2h of a fluid particle at the line
@@ -62,13 +78,18 @@ from collections import namedtuple
 
 import numpy as np
 
-from . import eos, initial_velocity
+from . import eos, forces, initial_velocity, kernel
 from .jit import jit
 from .particles import FLUID, INFLOW, OUTFLOW
 
 # the openings as one table for the Numba layer
 Openings = namedtuple("Openings", "table")
-COLUMNS = 16  # type, point (3), normal (3), tangent (3), width, thickness, z_lo, z_hi, -, -
+COLUMNS = 16  # type, point (3), normal (3), tangent (3), width, thickness, z_lo, z_hi, zero gradient, -
+ZERO_GRADIENT_COLUMN = 14  # 1.0: an outflow whose buffer density follows the fluid (``outflow_density``)
+# the least fluid volume sum_b V_b W_ab (of the full support's 1) over which an outflow buffer
+# particle's density is averaged; below it (deep in the buffer) it keeps its last value. 0.1: the
+# support's edge, where a few pairs at q ~ 1.5-2 carry the sum, is not trusted.
+SHEPARD_SUPPORT = 0.1
 TYPES = {"inflow": INFLOW, "outflow": OUTFLOW}
 EXTENT_TOLERANCE = 1e-9  # relative, on the tangent extent
 
@@ -146,6 +167,47 @@ def transfer(kind, x, y, z, u, v, w, rho, u_b, v_b, w_b, rho_b, mass, phase, tab
             break
 
 
+@jit
+def outflow_density(table, kind, phase, x, y, z, rho, mass, rho_b, cell, first, rlo, rhi, shift, h, sigma_d):
+    """``zero_gradient`` outflows: each buffer particle's frozen density rho_b from the fluid of its
+    phase around it (Shepard average, see the module); ``table`` None: none has it."""
+    if table is None:
+        return
+    s2 = (kernel.SUPPORT * h) ** 2
+    inv_h = 1.0 / h
+    dim = 2 if z is None else 3
+    coef = sigma_d / h ** dim
+    for i in range(kind.shape[0]):
+        if kind[i] != OUTFLOW:
+            continue
+        mine = False
+        for m in range(table.shape[0]):
+            if int(table[m, 0]) == OUTFLOW and table[m, ZERO_GRADIENT_COLUMN] > 0.0:
+                xi, s, inside = _local(table, m, x, y, z, i)
+                if inside and 0.0 <= xi < table[m, 11]:
+                    mine = True
+                    break
+        if not mine:
+            continue
+        zi = 0.0 if z is None else z[i]
+        mass_sum = 0.0
+        volume_sum = 0.0
+        c = cell[i]
+        for r in range(first[c], first[c + 1]):
+            for j in range(rlo[r], rhi[r]):
+                if kind[j] != FLUID or phase[j] != phase[i]:
+                    continue
+                dx, dy, dz, r2 = forces.pair_offset(x[i], y[i], zi, j, x, y, z, shift[r, 0], shift[r, 1],
+                                                    shift[r, 2])
+                if r2 >= s2:
+                    continue
+                W = coef * kernel.shape(math.sqrt(r2) * inv_h)
+                mass_sum += mass[j] * W
+                volume_sum += mass[j] / rho[j] * W
+        if volume_sum >= SHEPARD_SUPPORT:
+            rho_b[i] = mass_sum / volume_sum
+
+
 def _frame(spec: dict, dim: int):
     """(point, normal, tangent) as 3-vectors; the normal lies in the x-y plane."""
     p = np.zeros(3)
@@ -177,6 +239,7 @@ class OpenBoundaries:
             T = layers * r0
             span = spec.get("span", [0.0, 0.0]) if d == 3 else [0.0, 0.0]
             self.table[m, :14] = [TYPES[spec["type"]], *p, *n, *t, spec["width"], T, *span]
+            self.table[m, ZERO_GRADIENT_COLUMN] = float(spec.get("density") == "zero_gradient")
             if spec["type"] == "inflow":
                 self.inflows.append(self._inflow_rows(m, spec, p, n, t, T))
 

@@ -85,7 +85,7 @@ VELOCITY = {
 OPENING = _object(
     {"type": {"enum": ["inflow", "outflow"]}, "point": VECTOR, "normal": VECTOR, "width": POSITIVE,
      "span": POINT2, "phase": {"type": "string"}, "depth": POSITIVE, "velocity": VELOCITY,
-     "density": {"enum": ["hydrostatic", "rest"]}, "layers": {"type": "integer", "minimum": 1, "maximum": 20}},
+     "density": {"enum": ["hydrostatic", "rest", "frozen", "zero_gradient"]}, "layers": {"type": "integer", "minimum": 1, "maximum": 20}},
     ["type", "point", "normal", "width"],
     allOf=[{"if": {"properties": {"type": {"const": "inflow"}}}, "then": {"required": ["velocity"]}}],
 )
@@ -377,6 +377,13 @@ def _check_openings(s: dict, origin: str) -> None:
             op.setdefault("phase", "water")
             op.setdefault("depth", op["width"])
             op.setdefault("density", "hydrostatic")
+        else:
+            op.setdefault("density", "frozen")
+        allowed = ("hydrostatic", "rest") if op["type"] == "inflow" else ("frozen", "zero_gradient")
+        if op["density"] not in allowed:
+            raise SceneError(f"{where}.density = {op['density']!r}: an {op['type']} takes "
+                             f"{' or '.join(allowed)} (sph/open_boundaries.py)")
+        if op["type"] == "inflow":
             if op["phase"] not in s["phases"]:
                 raise SceneError(f"{where}.phase = {op['phase']!r}: not a phase of this scene; "
                                  f"phases: {', '.join(s['phases'])}")

@@ -173,7 +173,7 @@ class Simulation:
             shift_largest=shifting.MAX_FRACTION * self.r0,
             shift_threshold=(float(shift["surface_threshold"]) if shift and shift["surface_threshold"] is not None
                              else None),
-            shift_moving=np.array(moving))
+            shift_moving=np.array(moving), outflow_table=None)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:
@@ -212,6 +212,8 @@ class Simulation:
         self.openings = open_boundaries.OpenBoundaries(openings, self) if openings else None
         self.openings_group = open_boundaries.Openings(
             self.openings.table if self.openings else np.zeros((0, open_boundaries.COLUMNS)))
+        if any(op["type"] == "outflow" and op["density"] == "zero_gradient" for op in openings):
+            self.constants = self.constants._replace(outflow_table=self.openings.table)
         self._make_particles()
         self.mass_initial = self.fluid_mass()
         self.mass_initial_phase = [self.fluid_mass(k) for k in range(len(self.phases))]

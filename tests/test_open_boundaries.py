@@ -423,3 +423,89 @@ def test_an_outflow_freezes_no_backflow():
     assert kind.tolist() == [particles.OUTFLOW] * 2
     assert u_b.tolist() == [0.0, 3.0] and v_b.tolist() == [-48.0, -1.0]
     assert ledger[1] == 2.0
+
+
+def _outflow_with_fluid_behind(zero_gradient):
+    """An outflow at x = 1 (normal +x), 0.2 wide, buffer 0.04 thick; behind it a lattice of fluid
+    (r0 = 0.01, h = 0.013) whose lower half is water at 1010 kg/m3, upper half air at 1.2; four buffer
+    particles frozen at 900: water and air just past the line, water past the fluid's support (2h),
+    and water in a second, frozen outflow beside the first."""
+    from sph import open_boundaries, particles
+
+    table = np.zeros((2, open_boundaries.COLUMNS))
+    table[0, :12] = [particles.OUTFLOW, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.2, 0.04]
+    table[0, open_boundaries.ZERO_GRADIENT_COLUMN] = float(zero_gradient)
+    table[1, :12] = [particles.OUTFLOW, 1.0, 0.3, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.2, 0.04]
+    r0 = 0.01
+    gx, gy = np.meshgrid(1.0 - (np.arange(6) + 0.5) * r0, (np.arange(50) + 0.5) * r0, indexing="ij")
+    x = np.concatenate([gx.ravel(), [1.005, 1.005, 1.035, 1.005]])
+    y = np.concatenate([gy.ravel(), [0.055, 0.155, 0.055, 0.355]])
+    fluid = gx.size
+    phase = np.concatenate([(gy.ravel() > 0.1).astype(np.int64), [0, 1, 0, 0]])
+    kind = np.concatenate([np.full(fluid, particles.FLUID), np.full(4, particles.OUTFLOW)])
+    rho = np.where(phase == 1, 1.2, 1010.0)
+    rho[fluid:] = 900.0
+    mass = rho * r0 * r0
+    rho_b = rho.copy()
+    n = x.size
+    # one link cell holding every particle: the candidate range is all of them
+    cell, first = np.zeros(n, np.int64), np.array([0, 1])
+    rlo, rhi, shift = np.array([0]), np.array([n]), np.zeros((1, 3))
+    open_boundaries.outflow_density(table, kind, phase, x, y, None, rho, mass, rho_b, cell, first, rlo, rhi,
+                                    shift, 1.3 * r0, 15.0 / (7.0 * math.pi))
+    return rho_b[fluid:]
+
+
+def test_a_zero_gradient_outflow_takes_its_density_from_the_fluid_of_its_phase():
+    """density: zero_gradient: a buffer particle within the support of fluid of its phase gets that
+    fluid's Shepard density (uniform here, so exactly it: water 1010, air 1.2, the other phase not
+    mixed in); one beyond the fluid's support, and one in a frozen outflow, keep their 900; with the
+    opening frozen nothing changes."""
+    water, air, deep, other = _outflow_with_fluid_behind(True)
+    assert water == pytest.approx(1010.0, rel=1e-12)
+    assert air == pytest.approx(1.2, rel=1e-12)
+    assert deep == 900.0 and other == 900.0
+    assert _outflow_with_fluid_behind(False).tolist() == [900.0] * 4
+
+
+def test_the_outflow_density_option_is_checked_per_type():
+    with pytest.raises(scene.SceneError, match=r"open_boundaries\.1\.density = 'rest'.*frozen or zero_gradient"):
+        channel("open_boundaries.1.density=rest")
+    with pytest.raises(scene.SceneError, match=r"open_boundaries\.0\.density = 'frozen'.*hydrostatic or rest"):
+        channel("open_boundaries.0.density=frozen")
+    assert channel()["open_boundaries"][1]["density"] == "frozen"
+
+
+def test_the_open_channel_with_a_zero_gradient_outflow_keeps_its_buffer_at_the_fluid_density(tmp_path):
+    """The option reaches the step: to t = 0.05 s with ``density: zero_gradient`` every outflow
+    buffer particle well inside the fluid's support (volume sum > 0.2) holds the Shepard density of
+    the fluid around it (taken here from the snapshot, one step's change apart; measured: within
+    0.0012 kg/m3, against the hydrostatic 6 kg/m3 over the depth), the mass balance stays exact;
+    frozen, the buffer keeps what it crossed with (measured: 0.67 kg/m3 off the same average)."""
+    def buffer_and_shepard(ds, h):
+        x, y, rho, m = ds.x.values, ds.y.values, ds.rho.values, ds.mass.values
+        fluid = ds.kind.values == FLUID
+        out, ref = [], []
+        for i in np.flatnonzero(ds.kind.values == OUTFLOW):
+            q = np.hypot(x[fluid] - x[i], y[fluid] - y[i]) / h
+            w = np.where(q < 1, (2 - q) ** 3 - 4 * (1 - q) ** 3, np.where(q < 2, (2 - q) ** 3, 0.0))
+            support = (m[fluid] / rho[fluid] * w).sum() * 10.0 / (7.0 * math.pi * h * h) / 4.0
+            if support > 0.2 and x[i] - L > 0.01 * R0:   # the solver's threshold 0.1; not this step's crossers
+                out.append(rho[i])
+                ref.append((m[fluid] * w).sum() / (m[fluid] / rho[fluid] * w).sum())
+        return np.array(out), np.array(ref)
+
+    h = 1.3 * R0
+    runs = {}
+    for mode in ("zero_gradient", "frozen"):
+        s = channel("time.end=0.05", "time.output_interval=0.05", f"open_boundaries.1.density={mode}")
+        record = simulation.run(s, tmp_path / mode, progress=False)
+        assert record["status"] == "finished"
+        mb = record["mass_balance"]
+        assert abs(mb["residual"]) <= 1e-12 * mb["initial"]
+        runs[mode] = buffer_and_shepard(output.read_snapshot(output.snapshots(tmp_path / mode)[-1]), h)
+    out, ref = runs["zero_gradient"]
+    assert out.size >= 5
+    assert np.max(np.abs(out - ref)) < 0.05
+    frozen, frozen_ref = runs["frozen"]
+    assert np.max(np.abs(frozen - frozen_ref)) > 0.05

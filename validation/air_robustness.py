@@ -40,7 +40,10 @@ OBSTACLE, SPILLWAY = "dam_break_obstacle_air", "stepped_spillway"
 # (sph/scenes/stepped_spillway.yaml: u_max sqrt((rho_w / rho_air) / eps_air), eps_air = 5 %)
 AIR = {OBSTACLE: ["phases.air.rho0=1", "phases.air.c0=338.5", "phases.air.gamma=1.4",
                   "physics.density_floor=[water]"],
-       SPILLWAY: ["phases.air.rho0=1", "phases.air.c0=707.1", "phases.air.gamma=1.4"]}
+       SPILLWAY: ["phases.air.rho0=1", "phases.air.c0=707.1", "phases.air.gamma=1.4",
+                  # the outflow's buffer density from the fluid, not frozen (sph/open_boundaries.py:
+                  # frozen, the 6 mm seed-2 start stopped at 0.452 s at the outlet; with it, 1 s)
+                  "open_boundaries.2.density=zero_gradient"]}
 SHIFT = {OBSTACLE: "physics.shifting={surface_threshold: 1.5}", SPILLWAY: "physics.shifting={}"}
 # the block a perturbation goes to: the obstacle case's water column, the spillway's stream
 PERTURB = {OBSTACLE: "fluid.0.velocity={{profile: uniform, value: [0.0, 0.0], "
@@ -176,6 +179,8 @@ def main(argv=None):
     if a.command == "run":
         if a.dry_run:
             for row in rows(a.t_end):
+                if a.only and row["name"] not in a.only:
+                    continue
                 sets = " ".join(f"--set '{o}'" for o in row["overrides"])
                 print(f"sph run {row['scene']} --out {Path(a.out) / row['name']} {sets}")
             return 0

@@ -39,8 +39,10 @@ phases:
   # the paper's air at 1/20 of water; c0_air from u_max as in dam_break_obstacle_air:
   # u_max sqrt((rho_w / rho_air) / eps_air) = 5 sqrt(20 / 0.05) = 100 m/s (eps_air = 5 %)
   # Real air (1/1000): phases.air.{rho0: 1, c0: 707.1, gamma: 1.4} with physics.shifting: {}
-  # (sph/shifting.py); without shifting it stops within 0.06-0.14 s (air thrown at 50-90 m/s at
-  # the water surface, compressed to 1.3 rho_air), with it the rows of validation/air_robustness.py
+  # (sph/shifting.py) and open_boundaries.2.density: zero_gradient; without shifting it stops within
+  # 0.06-0.14 s (air thrown at 50-90 m/s at the water surface, compressed to 1.3 rho_air); with it
+  # but a frozen outflow, one perturbed start stopped at 0.45 s at the outlet (water frozen in the
+  # buffer in tension drew an air particle in); with both, the rows of validation/air_robustness.py
   air: {rho0: 50.0, mu: 1.8e-5, c0: 100.0}
 fluid:
   # One lattice (the box 0..4l x 0..0.25) split by half-planes: the pseudo-bottom through the
@@ -97,7 +99,8 @@ open_boundaries:
   # air the flow carries off at the outlet is renewed (without it the chute is bare after one pass)
   - {type: inflow, point: [0.0040774720, 0.2152173325], normal: [0.9659258263, -0.2588190451], width: 0.03,
      depth: 0.03, phase: air, velocity: {profile: uniform, value: [2.5214154, 0.0]}}
-  # one outflow over the whole height at the twin's outlet: water and air leave through it
+  # one outflow over the whole height at the twin's outlet: water and air leave through it (its
+  # buffer's density frozen at the crossing, the default; zero_gradient for real air, above)
   - {type: outflow, point: [1.0464101615, 0.0], normal: [1.0, 0.0], width: 0.05}
 gravity: {magnitude: 9.81}
 walls:
