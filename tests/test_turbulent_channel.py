@@ -258,3 +258,30 @@ def test_without_the_tangential_correction_the_wall_rows_feel_the_pressure_pairs
             assert np.all(np.abs(sim.ax[near]) > np.abs(sim.apx[near]))
         else:
             assert sim.ax[near] == pytest.approx(sim.apx[near], rel=1e-12, abs=1e-12)
+
+
+def test_the_window_statistics_split_a_history_into_halves_and_score_them():
+    """validation.turbulent_channel.window_halves: a synthetic history whose rows sit on the log law
+    with Nezu & Nakagawa's RMS in the first half and 10 % above the log law with half the RMS in the
+    second scores 0 / 0.1 on the log law and 0 / 0.5 on the RMS, the whole window in between."""
+    from validation import metrics
+    from validation import turbulent_channel as TC
+
+    y = (np.arange(20) + 0.5) * 0.005
+    nn = metrics.nezu_nakagawa_rms(y / H)
+    history = []
+    for k, t in enumerate(np.arange(0.0, 10.01, 0.5)):
+        late = t > 5.0
+        history.append({"time": float(t), "row_y": y.tolist(),
+                        "rows": (TC.log_law(y) * (1.1 if late else 1.0)).tolist(),
+                        "row_rms": (np.stack([nn["u"], nn["v"], nn["w"]], axis=1) * (0.5 if late else 1.0)).tolist(),
+                        "bulk": 0.15, "u_star_wall": 0.008})
+    w = TC.window_halves(history, 0.0, 10.0, H)
+    assert w["first_half"]["snapshots"] == 11 and w["second_half"]["snapshots"] == 10
+    assert w["first_half"]["log_law_rel_l2"] == pytest.approx(0.0, abs=1e-12)
+    assert w["second_half"]["log_law_rel_l2"] == pytest.approx(0.1, rel=1e-9)
+    assert w["first_half"]["rms_rel_l2"]["v"] == pytest.approx(0.0, abs=1e-12)
+    assert w["second_half"]["rms_rel_l2"]["w"] == pytest.approx(0.5, rel=1e-9)
+    assert 0.0 < w["whole"]["log_law_rel_l2"] < 0.1
+    with pytest.raises(ValueError, match="no snapshot"):
+        TC.window_statistics(history, 20.0, 30.0, H)

@@ -17,7 +17,16 @@ Reads ``DIR/snapshots/snap_*.nc`` of a run of ``turbulent_channel`` (lid) or
 Straight from the particles, no kernel interpolation (issue 12 item 4 asks
 for both; this is the particle-binned one).
 
+With ``--window T0 T1``, the statistics of the snapshots with T0 <= t <= T1
+and of the window's two halves (issue 12 item 4: the same numbers over both
+halves show the average converged): row means, u+ against the log law over
+30 < y+ < 0.6 Re_tau (relative L2), the RMS u', v', w' against Nezu &
+Nakagawa (1993) over 0.1 < y/H < 0.6 (relative L2, the RMS of each snapshot's
+row about its own mean, averaged in time as the mean square), u* of the
+wall model, the bulk velocity.
+
     python -m validation.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
+                                           [--window T0 T1]
 """
 from __future__ import annotations
 
@@ -30,6 +39,7 @@ import numpy as np
 import xarray as xr
 
 from sph import wall_law
+from validation import metrics
 
 U_STAR = 0.008    # m/s, the imposed friction velocity of the scenes (issue 12)
 NU = 1.0e-6       # m^2/s, water in the scenes
@@ -135,8 +145,40 @@ def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
     for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
         with xr.open_dataset(path) as ds:
             out.append(snapshot_profile(ds.load(), r0, h, depth, u_star, nu))
-    return {"run": str(run_dir), "scene": scene["name"], "r0": r0, "particles": record.get("particles"),
+    return {"run": str(run_dir), "scene": scene["name"], "r0": r0, "depth": depth, "particles": record.get("particles"),
             "steps": record.get("steps"), "wall_time_s": record.get("wall_time_s"), "history": out}
+
+
+def window_statistics(history: list[dict], t0: float, t1: float, depth: float,
+                      u_star=U_STAR, nu=NU, after_t0=False) -> dict:
+    """The averages of the snapshots with t0 <= t <= t1 (t0 < t with ``after_t0``; see the
+    module), scored."""
+    tol = 1e-9 * max(1.0, abs(t1))
+    snaps = [s for s in history if (s["time"] > t0 + tol if after_t0 else s["time"] >= t0 - tol)
+             and s["time"] <= t1 + tol]
+    if not snaps:
+        raise ValueError(f"no snapshot in the window {t0:g}..{t1:g} s")
+    y = np.nanmean([s["row_y"] for s in snaps], axis=0)
+    u = np.nanmean([s["rows"] for s in snaps], axis=0)
+    rms = np.sqrt(np.nanmean(np.square([s["row_rms"] for s in snaps]), axis=0))       # rows x 3, in u*
+    y_plus = y * u_star / nu
+    log = (y_plus > 30.0) & (y_plus < 0.6 * depth * u_star / nu)
+    outer = (y / depth > 0.1) & (y / depth < 0.6)
+    nn = metrics.nezu_nakagawa_rms(y[outer] / depth)
+    return {"t0": snaps[0]["time"], "t1": snaps[-1]["time"], "snapshots": len(snaps),
+            "bulk": float(np.mean([s["bulk"] for s in snaps])),
+            "u_star_wall": float(np.mean([s["u_star_wall"] for s in snaps])),
+            "row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
+            "log_law_rel_l2": float(metrics.relative_l2(u[log], log_law(y[log], u_star, nu))),
+            "rms_rel_l2": {c: float(metrics.relative_l2(rms[outer, k], nn[c])) for k, c in enumerate("uvw")}}
+
+
+def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_star=U_STAR, nu=NU) -> dict:
+    """``window_statistics`` of the whole window and of its two halves."""
+    mid = 0.5 * (t0 + t1)
+    return {"whole": window_statistics(history, t0, t1, depth, u_star, nu),
+            "first_half": window_statistics(history, t0, mid, depth, u_star, nu),
+            "second_half": window_statistics(history, mid, t1, depth, u_star, nu, after_t0=True)}
 
 
 def main(argv=None):
@@ -144,6 +186,7 @@ def main(argv=None):
     p.add_argument("runs", nargs="+")
     p.add_argument("--u-star", type=float, default=U_STAR)
     p.add_argument("--json")
+    p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"))
     a = p.parse_args(argv)
     results = [run_history(r, a.u_star) for r in a.runs]
     for res in results:
@@ -155,6 +198,14 @@ def main(argv=None):
             print(f"  {s['time']:6.2f}  {s['bulk']:.4f}  {s['first_row']:.4f}  {s['first_row_log_law']:.4f}"
                   f"  {s['u_star_wall']:.5f}   {r[0]:.2f}  {r[1]:.2f}  {r[2]:.2f}"
                   f"   {s['rho_range'][0]:.1f}..{s['rho_range'][1]:.1f}")
+        if a.window:
+            res["window"] = window_halves(res["history"], *a.window, res["depth"], a.u_star)
+            print(f"  window {a.window[0]:g}..{a.window[1]:g} s:        U_b     u*_wall  log law   "
+                  f"u' v' w' against Nezu & Nakagawa (rel. L2)")
+            for name, w in res["window"].items():
+                r = w["rms_rel_l2"]
+                print(f"    {name:12s} {w['t0']:6.2f}..{w['t1']:6.2f}  {w['bulk']:.4f}  {w['u_star_wall']:.5f}"
+                      f"  {w['log_law_rel_l2']:.3f}    {r['u']:.2f} {r['v']:.2f} {r['w']:.2f}")
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1))
 
