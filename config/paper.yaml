@@ -81,4 +81,6 @@ dam_break_study:
   stability_spacing: 0.00365
   stability_rows: full
   stability_max_wall: 1800.0   # real air (c0_air = 338 m/s) at L/40: ~300k steps of 6100 particles
+  # real air at 1/1000 robust? (validation/air_robustness.py, issue 9 item 6): 18 rows, ~3 h on one thread
+  air_robustness: true
   t_end: 1.0

@@ -232,6 +232,23 @@ def test_stability_rows_summary_and_report_entry(tmp_path):
     R.index_page([], {}, [], "smoke", {"sph": "test"}, tmp_path / "index.html", [entry])
     assert '<a href="dam_break_study.html">' in (tmp_path / "index.html").read_text()
     assert any("1/1000" in line for line in entry["summary"])
+    # the page: without the real-air rows it says how to run them, with them it shows their table
+    D.write_page(record, [], tmp_path / "study.html", result)
+    assert "validation.air_robustness run" in (tmp_path / "study.html").read_text()
+    from validation import air_robustness as AR
+
+    air_rows = [{"name": "obstacle_filled_0.0146", "scene": AR.OBSTACLE, "what": "filled", "status": "finished",
+                 "message": "", "time": 1.0, "end": 1.0, "steps": 1, "particles": 1, "wall_time_s": 1.0,
+                 "air_rho_over_rho0": [0.99, 1.0, 1.03, 1.06], "air_speed_max": 8.0,
+                 "water_rho_over_rho0": [1.0, 1.02], "mass_residual": {"water": 0.0, "air": 1e-17}}]
+    air = {"t_end": 1.0, "rows": air_rows, "headline": AR.headline(air_rows)}
+    D.write_page(record, [], tmp_path / "study.html", result, air)
+    page = (tmp_path / "study.html").read_text()
+    assert "obstacle, air filling the tank, shifting: 1 of 1 rows to the end" in page
+    assert "<td>obstacle_filled_0.0146</td>" in page
+    record["air_robustness"] = air["headline"]
+    assert "real air (1/1000), obstacle, air filling the tank, shifting: 1 of 1 rows to the end" in \
+        D.report_entry(record, result, "dam_break_study.html")["summary"]
 
 
 def test_outlines_leave_out_the_times_no_run_reached(tmp_path):

@@ -99,13 +99,23 @@ def rows(t_end: float = 1.0) -> list[dict]:
 
 
 def run(out: Path, only=(), t_end: float = 1.0, log=print) -> None:
+    """Every row (or those in ``only``) into out/NAME.  A row whose run ended (finished, or stopped
+    by a diagnostic) with the same scene is kept; one interrupted (or killed while running) is
+    resumed from its last snapshot; so an interrupted table loses at most a snapshot interval."""
     from sph import scene, simulation
 
     for row in rows(t_end):
         if only and row["name"] not in only:
             continue
-        log(f"{row['name']}: {row['what']}")
-        simulation.run(scene.load(row["scene"], row["overrides"]), out / row["name"])
+        resolved = scene.load(row["scene"], row["overrides"])
+        d = out / row["name"]
+        record = json.loads((d / "run.json").read_text()) if (d / "run.json").exists() else None
+        same = record is not None and record.get("scene") == json.loads(json.dumps(resolved))
+        if same and record["status"] not in ("running", "interrupted"):
+            log(f"{row['name']}: kept ({record['status']} at t = {record['time']:.3f} s)")
+            continue
+        log(f"{row['name']}: {row['what']}" + (" (resumed)" if same else ""))
+        simulation.run(resolved, d, resume=same, progress=False)
 
 
 def row_summary(run_dir: Path) -> dict:
@@ -148,6 +158,49 @@ def summary(root: Path, t_end: float = 1.0) -> list[dict]:
             res["status"] = "not run"
         out.append(res)
     return out
+
+
+def headline(result: list[dict]) -> dict:
+    """{group: "k of n rows to the end"} for the report's summary: each case with its remedy
+    (shifting; the obstacle case with its air filling the tank too) and without."""
+    groups = {}
+    for r in result:
+        case = "obstacle" if r["scene"] == OBSTACLE else "spillway"
+        if r["name"].startswith("obstacle_filled"):
+            case += ", air filling the tank"
+        case += ", no shifting" if r["name"].endswith("_no_shifting") else ", shifting"
+        g = groups.setdefault(case, [0, 0, 0])
+        if r["status"] == "not run":
+            g[2] += 1
+            continue
+        g[1] += 1
+        g[0] += int(r["status"] == "finished" and r["time"] >= r["end"] * (1 - 1e-9))
+    return {k: f"{a} of {n} rows to the end" + (f" ({m} not run)" if m else "") for k, (a, n, m) in groups.items()}
+
+
+def html_table(result: list[dict]) -> str:
+    """The rows as an HTML table (the dam-break study page)."""
+    import html
+
+    def cell(v):
+        return f"<td>{html.escape(str(v))}</td>"
+
+    head = ["row", "what", "status", "t reached (s)", "steps", "wall (s)", "particles",
+            "air rho/rho0: min [1st, 99th pct] max", "air |v| max (m/s)", "water rho/rho0", "mass residual (kg/m)"]
+    lines = ["<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
+    for r in result:
+        if r["status"] == "not run":
+            lines.append("<tr>" + cell(r["name"]) + cell(r["what"]) + cell("not run") + "<td></td>" * 8 + "</tr>")
+            continue
+        a = r["air_rho_over_rho0"]
+        air = f"{a[0]:.3f} [{a[1]:.3f}, {a[2]:.3f}] {a[3]:.3f}" if a else ""
+        status = r["status"] + (f": {r['message']}" if r["message"] else "")
+        residual = ", ".join(f"{k} {v:.1e}" for k, v in r["mass_residual"].items())
+        speed = f"{r['air_speed_max']:.0f}" if r["air_speed_max"] is not None else ""
+        lines.append("<tr>" + "".join(cell(v) for v in (
+            r["name"], r["what"], status, f"{r['time']:.3f}", r["steps"], f"{r['wall_time_s']:.0f}", r["particles"],
+            air, speed, f"{r['water_rho_over_rho0'][0]:.3f}..{r['water_rho_over_rho0'][1]:.3f}", residual)) + "</tr>")
+    return "\n".join(lines + ["</table>"])
 
 
 def _print(result: list[dict]) -> None:

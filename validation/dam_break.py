@@ -297,7 +297,9 @@ def _fmt(v):
 CSS = "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 6px;font-size:13px}"
 
 
-def write_page(record: dict, figures: list[str], path, stability: dict | None = None):
+def write_page(record: dict, figures: list[str], path, stability: dict | None = None, air: dict | None = None):
+    """The study page; ``air``: validation.air_robustness's rows (the workflow's air_robustness rule),
+    or None where the profile does not run them (the page says how to)."""
     rows = [{"treatment": k, **{q: v for q, v in r.items() if not isinstance(v, list)}}
             for k, r in record["front_errors"].items()]
     runs = [{"run": k, **{q: r[q] for q in ("status", "message", "particles", "steps", "wall_time_s",
@@ -325,6 +327,18 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                                      "rms_error_explained", "status", "wall_time_s"])]
     if stability:
         parts.append("<h2>Stability at the extremes</h2>" + stability.get("html", ""))
+    parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
+    if air:
+        from validation import air_robustness as A
+
+        parts += [f"<p>validation/air_robustness.py, every row to {air['t_end']:g} s: air at 1/1000 as an ideal gas "
+                  "(gamma 1.4), with and without particle shifting (physics.shifting); the obstacle case also with "
+                  "its air filling the tank; the spillway with its outflow's density: zero_gradient. "
+                  + "; ".join(f"{html.escape(k)}: {html.escape(v)}" for k, v in air["headline"].items()) + ".</p>",
+                  A.html_table(air["rows"])]
+    else:
+        parts.append("<p>Not run in this profile (~3 h on one thread): <code>dam_break_study.air_robustness: true</code> "
+                     "(the paper profile) or <code>python -m validation.air_robustness run --out DIR</code>.</p>")
     parts += [f"<h3>{html.escape(Path(f).stem)}</h3><img src='{html.escape(f)}' style='max-width:100%'>" for f in figures]
     parts.append("</body></html>")
     Path(path).write_text("\n".join(parts))
@@ -345,6 +359,7 @@ def report_entry(record: dict, stability: dict | None, page: str) -> dict:
                        f"{_fmt(g['rms_rel_error'])}, T at Z = 3: {_fmt(g['T_at_Z3'])}")
     if stability:
         summary += [f"stability: {k}: {v}" for k, v in stability.get("summary", {}).items()]
+    summary += [f"real air (1/1000), {k}: {v}" for k, v in (record.get("air_robustness") or {}).items()]
     return {"title": "Dam-break study: wall treatments, outlines, trapped air, stability", "page": page,
             "summary": summary}
 

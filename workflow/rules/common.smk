@@ -177,6 +177,13 @@ def dam_break_study_report_inputs(wildcards=None):
     }
 
 
+def air_robustness_input(wildcards=None):
+    """{"air": the rows' summary} where the profile runs validation/air_robustness.py, else {}."""
+    if not DAM_BREAK_STUDY.get("air_robustness", False):
+        return {}
+    return {"air": f"{RESULTS}/dam_break_study/air_robustness.json"}
+
+
 def _finest_foam_fields(benchmark):
     paths = solver_outputs(benchmark, "foam", "fields.nc")
     return paths[-1:] if paths else []

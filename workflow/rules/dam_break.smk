@@ -28,6 +28,33 @@ rule dam_break_stability:
         "../scripts/dam_break_study.py"
 
 
+rule air_robustness:
+    """Real air (1/1000): the obstacle case and the spillway at two resolutions and from two perturbed
+    starts (validation/air_robustness.py, issue 9 item 6); only where dam_break_study.air_robustness
+    is on (~3 h on one thread). Its rows keep their run folders: a rerun keeps the rows that ended
+    and resumes an interrupted one."""
+    output:
+        json=f"{RESULTS}/dam_break_study/air_robustness.json",
+    log:
+        f"{RESULTS}/logs/dam_break_study/air_robustness.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/dam_break_study/air_robustness.tsv"
+    input:
+        code=["validation/air_robustness.py"],
+    params:
+        # the rows' run folders beside the summary: results/<profile>/dam_break_study/air_robustness/
+        runs=lambda w, output: str(Path(output.json).with_suffix("")),
+        t_end=DAM_BREAK_STUDY.get("air_robustness_t_end", 1.0),
+    threads: 1
+    resources:
+        mem_mb=air_robustness_mem_mb,
+        runtime=air_robustness_runtime,
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/dam_break_study.py"
+
+
 rule dam_break_gate:
     """The release by a lifted gate against the instant release (validation/dam_break_gate.py)."""
     output:
@@ -54,6 +81,8 @@ rule dam_break_gate:
 
 rule dam_break_study:
     input:
+        # real air's rows, where the profile runs them (config dam_break_study.air_robustness)
+        unpack(air_robustness_input),
         foam_dam_break=_finest_foam_fields("dam_break"),
         foam_obstacle=_finest_foam_fields("dam_break_obstacle"),
         stability=rules.dam_break_stability.output.json,

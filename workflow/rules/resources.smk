@@ -231,6 +231,29 @@ def stability_runtime(wildcards, attempt):
     return int(max(RUNTIME_FLOOR, math.ceil(1.25 * seconds / 60.0)) * attempt)
 
 
+# validation/air_robustness.py's rows to 1 s, measured on this machine (one thread each, two to four
+# runs at a time, issue 9 notes): the obstacle rows 60-1,720 s (air filling the tank at L/20:
+# 1,110-1,720 s), the spillway at 6 mm 550-850 s, at 4 mm 2,460 s; 18 rows ~11,000 s in all
+AIR_ROBUSTNESS_S = 11_000.0
+
+
+def air_robustness_runtime(wildcards, attempt):
+    """The measured sum, scaled with the end time (config air_robustness_t_end), x SAFETY."""
+    t_end = float(DAM_BREAK_STUDY.get("air_robustness_t_end", 1.0))
+    return _minutes(AIR_ROBUSTNESS_S * t_end + SPH_START_S, attempt)
+
+
+def air_robustness_mem_mb(wildcards=None):
+    """The largest row's scene (the spillway at 4 mm), + 500 for the summary."""
+    try:
+        from validation import air_robustness as A
+
+        scenes = [_scene(r["scene"], tuple(r["overrides"])) for r in A.rows()]
+    except Exception:
+        scenes = [None]
+    return max(sph_mem_mb_for(s) for s in scenes) + 500
+
+
 def study_runs():
     """(scene, run count) of the study: three wall treatments, the obstacle with and without air."""
     spacing = DAM_BREAK_STUDY.get("spacing", 0.00365)

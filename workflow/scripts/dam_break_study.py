@@ -20,6 +20,14 @@ if sm.rule == "dam_break_gate":
                    log=log.info)
     Path(sm.output.json).parent.mkdir(parents=True, exist_ok=True)
     Path(sm.output.json).write_text(json.dumps(res, indent=1, default=float))
+elif sm.rule == "air_robustness":
+    from validation import air_robustness as A
+
+    runs = Path(sm.params.runs)
+    A.run(runs, t_end=float(sm.params.t_end), log=log.info)
+    result = A.summary(runs, float(sm.params.t_end))
+    Path(sm.output.json).write_text(json.dumps({"t_end": float(sm.params.t_end), "rows": result,
+                                                "headline": A.headline(result)}, indent=1, default=float))
 elif sm.rule == "dam_break_stability":
     from validation import dam_break_stability as S
 
@@ -61,5 +69,9 @@ else:
             figures.append(f"{fig_dir.name}/{Path(f).name}")
         res["record"]["obstacle_jet"] = {"reference": jet["reference"], "summary": jet["summary"]}
         Path(sm.output.json).write_text(json.dumps(res["record"], indent=1, default=lambda a: np.asarray(a).tolist()))
-    D.write_page(res["record"], figures, page, stability)
+    air = json.loads(Path(sm.input.air).read_text()) if "air" in sm.input.keys() else None
+    if air:   # the index lists the headline (validation.dam_break.report_entry)
+        res["record"]["air_robustness"] = air["headline"]
+        Path(sm.output.json).write_text(json.dumps(res["record"], indent=1, default=lambda a: np.asarray(a).tolist()))
+    D.write_page(res["record"], figures, page, stability, air)
     log.info("page %s", page)
