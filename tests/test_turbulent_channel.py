@@ -285,3 +285,33 @@ def test_the_window_statistics_split_a_history_into_halves_and_score_them():
     assert 0.0 < w["whole"]["log_law_rel_l2"] < 0.1
     with pytest.raises(ValueError, match="no snapshot"):
         TC.window_statistics(history, 20.0, 30.0, H)
+
+
+def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window(tmp_path):
+    """validation.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
+    noise of 1 u*): two figures, the window's table with both halves and its length in H/u*."""
+    import json
+
+    import xarray as xr
+
+    from validation import turbulent_channel as TC
+
+    run = tmp_path / "run"
+    (run / "snapshots").mkdir(parents=True)
+    r0 = 0.02
+    json.dump({"scene": {"name": "turbulent_channel", "particles": {"spacing": r0, "h_over_spacing": 1.3},
+                         "fluid": [{"lo": [0, 0, 0], "hi": [0.4, H, 0.1]}]}, "particles": 500, "steps": 3,
+               "wall_time_s": 1.0}, (run / "run.json").open("w"))
+    rng = np.random.default_rng(0)
+    gx, gy, gz = np.meshgrid((np.arange(20) + 0.5) * r0, (np.arange(5) + 0.5) * r0, (np.arange(5) + 0.5) * r0,
+                             indexing="ij")
+    y = gy.ravel()
+    for k, t in enumerate((0.0, 1.0, 2.0)):
+        u = TC.log_law(y) + U_STAR * rng.standard_normal(y.size)
+        xr.Dataset({"x": ("particle", gx.ravel()), "y": ("particle", y), "z": ("particle", gz.ravel()),
+                    "u": ("particle", u), "v": ("particle", U_STAR * rng.standard_normal(y.size)),
+                    "w": ("particle", np.zeros(y.size)), "rho": ("particle", np.full(y.size, 1000.0))},
+                   attrs={"time": t, "step": k}).to_netcdf(run / "snapshots" / f"snap_{k:06d}.nc")
+    figures, text = TC.page([run], 1.0, 2.0, tmp_path)
+    assert [f.name for f in figures] == ["history.png", "particle_window.png"] and all(f.exists() for f in figures)
+    assert "first half" in text and "second half" in text and "0.08 H/u*" in text

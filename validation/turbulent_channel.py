@@ -212,3 +212,125 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+
+
+# ---------------------------------------------------------------- the report page's section
+def _label(record) -> str:
+    return record.get("label") or f"SPH r0 = {record['r0']:g} m ({record['particles']} particles)"
+
+
+def fig_history(records: list[dict], path, u_star=U_STAR) -> Path | None:
+    """Bulk velocity, first-row speed against the log law's, the wall model's u* and the RMS of
+    row 5 against time, every resolution (issue 12 item 2: is the spin-up discarded enough?)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    records = [r for r in records if r["history"]]
+    if not records:
+        return None
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for k, r in enumerate(records):
+        c = f"C{k}"
+        t = np.array([s["time"] for s in r["history"]])
+        axes[0, 0].plot(t, [s["bulk"] for s in r["history"]], c, label=_label(r))
+        axes[0, 1].plot(t, [s["first_row"] for s in r["history"]], c)
+        axes[0, 1].plot(t, [s["first_row_log_law"] for s in r["history"]], c, ls=":")
+        axes[1, 0].plot(t, np.array([s["u_star_wall"] for s in r["history"]]) / u_star, c)
+        rms = np.array([s["row_rms"][min(4, len(s["row_rms"]) - 1)] for s in r["history"]])
+        for j, ls in enumerate(("-", "--", ":")):
+            axes[1, 1].plot(t, rms[:, j], c, ls=ls)
+    axes[0, 0].set_ylabel("bulk velocity U_b (m/s)")
+    axes[0, 0].legend(fontsize=8)
+    axes[0, 1].set_ylabel("first row: mean u (solid), log law at its height (dotted) (m/s)")
+    axes[1, 0].axhline(1.0, color="k", lw=0.8)
+    axes[1, 0].set_ylabel("u* of the wall model / imposed u*")
+    axes[1, 1].set_ylabel("row 5 RMS / u*: u' solid, v' dashed, w' dotted")
+    for ax in axes[1]:
+        ax.set_xlabel(f"t (s); H/u* = {0.1 / u_star:g} s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Path | None:
+    """u+ against y+ and the RMS against y/H from the particle rows over the statistics window,
+    its two halves dashed and dotted, beside the log law and Nezu & Nakagawa (1993)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+
+    records = [r for r in records if r.get("window")]
+    if not records:
+        return None
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
+    yp = np.geomspace(20, depth * u_star / nu, 50)
+    a.semilogx(yp, np.log(yp) / wall_law.KAPPA + wall_law.B_LOG, "k", lw=1, label="log law (0.41, 5.2)")
+    eta = np.linspace(0.02, 1.0, 50)
+    nn = metrics.nezu_nakagawa_rms(eta)
+    for comp, ls in zip("uvw", ("-", "--", ":")):
+        b.plot(nn[comp], eta, "k", ls=ls, lw=1, label=f"Nezu & Nakagawa {comp}'" if comp == "u" else None)
+    for k, r in enumerate(records):
+        c = f"C{k}"
+        for part, ls in (("whole", "-o"), ("first_half", "--"), ("second_half", ":")):
+            w = r["window"][part]
+            y = np.array(w["row_y"])
+            a.semilogx(y * u_star / nu, w["u_plus"], c + ls, ms=3,
+                       label=f"{_label(r)}" if part == "whole" else None)
+        w = r["window"]["whole"]
+        rms = np.array(w["rms"])
+        y = np.array(w["row_y"]) / depth
+        for j, ls in enumerate(("-o", "--o", ":o")):
+            b.plot(rms[:, j], y, c + ls, ms=3)
+    a.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    a.set_xlabel("y+")
+    a.set_ylabel("u+ (particle rows)")
+    a.set_title("the window solid, its first and second halves dashed and dotted", fontsize=9)
+    a.legend(fontsize=8)
+    b.set_xlabel("RMS / u* over the window")
+    b.set_title("u' solid, v' dashed, w' dotted", fontsize=9)
+    b.set_ylabel("y/H")
+    b.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labels=None) -> tuple[list[Path], str]:
+    """(figures, HTML) of the turbulent_channel page: every SPH run's history and its statistics
+    window start..end with its two halves, straight from the particles; ``labels``: one per run
+    (default: r0 and particles)."""
+    import html
+
+    records = []
+    for k, d in enumerate(run_dirs):
+        r = run_history(d, u_star, nu)
+        if labels:
+            r["label"] = labels[k]
+        if any(start - 1e-9 <= s["time"] for s in r["history"]):
+            r["window"] = window_halves(r["history"], start, end, r["depth"], u_star, nu)
+        records.append(r)
+    figures = [f for f in (fig_history(records, Path(fig_dir) / "history.png", u_star),
+                           fig_window(records, Path(fig_dir) / "particle_window.png", u_star=u_star, nu=nu))
+               if f is not None]
+    rows = []
+    for r in records:
+        for part, w in (r.get("window") or {}).items():
+            q = w["rms_rel_l2"]
+            rows.append([_label(r), part.replace("_", " "), f"{w['t0']:.2f}-{w['t1']:.2f}", w["snapshots"],
+                         f"{w['bulk']:.4f}", f"{w['u_star_wall'] / u_star:.3f}", f"{w['log_law_rel_l2']:.3f}",
+                         f"{q['u']:.2f} / {q['v']:.2f} / {q['w']:.2f}"])
+    head = ["run", "part", "t (s)", "snapshots", "U_b (m/s)", "u*_wall / u*", "u+ vs log law, rel. L2",
+            "u' / v' / w' vs Nezu & Nakagawa, rel. L2"]
+    table = "<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>" + "".join(
+        "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in row) + "</tr>" for row in rows) + "</table>"
+    text = (f"<h2>Straight from the particles: history and the window's two halves</h2>"
+            f"<p>validation/turbulent_channel.py: rows of particles binned by r0 in y, no kernel interpolation "
+            f"(the grid's RMS above is the interpolated field's, which the kernel smooths). The window "
+            f"{start:g}-{end:g} s is {(end - start) * u_star / 0.1:.2f} H/u* (H/u* = {0.1 / u_star:g} s; issue 12 "
+            f"asks for at least 10); the same numbers over its two halves show whether the average has "
+            f"converged. u* of the wall model: the wall law solved at each wall-layer particle.</p>{table}")
+    return figures, text

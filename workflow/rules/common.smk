@@ -13,7 +13,7 @@ GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.p
 COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/open_channel.py", "validation/surface.py",
                 "validation/stepped_spillway.py"]
 REPORT_CODE = ["validation/report.py", "validation/open_channel.py", "validation/stepped_spillway.py",
-               "validation/stepped_spillway_figures.py"]
+               "validation/stepped_spillway_figures.py", "validation/turbulent_channel.py"]
 FOAM_SAMPLE_CODE = ["validation/foam_read.py"]
 
 

@@ -51,6 +51,18 @@ if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation a
         figures += more
     except Exception:
         log.exception("stepped_spillway figures failed")
+if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's halves, from the particles
+    from validation import turbulent_channel as TC
+    try:
+        dirs = [Path(inputs["sph_runs"][int(r.res[1:])]) for r in runs if r.solver == "sph" and r.ok]
+        start = float(bench.get("statistics", {}).get("start", 0.0))
+        end = float(bench["sph"]["set"].get("time.end", start))
+        more, html_tc = TC.page(dirs, start, end, fig_dir, float(bench["parameters"]["u_star"]),
+                                float(bench["parameters"]["nu"]))
+        figures += more
+        extra_html += html_tc
+    except Exception:
+        log.exception("turbulent_channel particle statistics failed")
 if not figures:  # keep the directory non-empty for snakemake's report
     (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
 R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html)
