@@ -31,16 +31,22 @@ benchmarks:
         - {dx: 0.00025, set: {nx: 200, ny: 80}}
     grid: {x: [0.0, 0.1, 40], y: [0.0, 0.02, 40]}
   turbulent_channel:
+    # 10 H/u* (125 s) of spin-up, then 10 H/u* of statistics (issue 12 item 4). Not a stationary
+    # state at H/8 (lid, LES, 275 s; validation.turbulent_channel): the bulk velocity rose 4 % to
+    # ~130 s, then fell 6 % by 275 s as the bed's wall layer gained particles (256 -> 387).
+    # Cost at H/28 (87,808 particles, the isotropic lattice of the paper's 28 rows), measured: dt
+    # 5.33e-4 s, 0.246 s a step on one thread, 461 s per simulated s, 1.6 h per H/u*: 250 s is ~32 h
+    # on one thread (the workflow gives it 4); H/20 and H/14 ~1/3 and ~1/8 of that
     sph:
-      set: {time.end: 40.0, time.output_interval: 0.25}
+      set: {time.end: 250.0, time.output_interval: 1.0}
       spacings: [0.00714, 0.005, 0.003571]
     foam:
-      set: {endTime: 40.0, writeInterval: 5.0, averageStart: 20.0}
+      set: {endTime: 250.0, writeInterval: 5.0, averageStart: 125.0}
       resolutions:
         - {dx: 0.00714, set: {nx: 56, ny: 14, nz: 14}}
         - {dx: 0.005, set: {nx: 80, ny: 20, nz: 20}}
         - {dx: 0.003571, set: {nx: 112, ny: 28, nz: 28}}
-    statistics: {start: 20.0, interval: 0.25}
+    statistics: {start: 125.0, interval: 1.0}
   dam_break:
     sph:
       set: {time.end: 1.0, time.output_interval: 0.02}
