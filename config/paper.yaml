@@ -36,7 +36,7 @@ benchmarks:
     # ~130 s, then fell 6 % by 275 s as the bed's wall layer gained particles (256 -> 387).
     # Cost at H/28 (87,808 particles, the isotropic lattice of the paper's 28 rows), measured: dt
     # 5.33e-4 s, 0.246 s a step on one thread, 461 s per simulated s, 1.6 h per H/u*: 250 s is ~32 h
-    # on one thread (the workflow gives it 4); H/20 and H/14 ~1/3 and ~1/8 of that
+    # on one thread (the workflow gives it 4)
     sph:
       set: {time.end: 250.0, time.output_interval: 1.0}
       spacings: [0.00714, 0.005, 0.003571]
