@@ -39,8 +39,9 @@ outflow (the domain at xi < 0, buffer at 0 <= xi < T)
 
 Frozen densities keep what a particle had when it crossed, noise
 included: in stepped_spillway at 1/1000 (6 mm, perturbed start) water in
-the buffer was frozen at 0.88-0.96 rho_0 (tension of 40-150 kPa with
-c0 = 50 m/s, beside fluid near the line at 0.96-1.02) and an air particle
+the buffer was frozen as low as 0.88-0.96 rho_0 (100-300 kPa below the
+rest pressure with c0 = 50 m/s, against a background of 10 kPa; the fluid
+near the line at 0.96-1.02) and an air particle
 next to it was drawn in at 60 m/s and squeezed to 1.30 rho_air at the line
 (t = 0.45 s).  ``zero_gradient`` sets, every step, each buffer particle's
 density to the Shepard average of the fluid of its own phase within its
