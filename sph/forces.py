@@ -53,7 +53,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                         C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs,
                         phase, diffusion, phase_c0, phase_rho0_over_c02, gravity,
                         neighbours, count, stride, reach2, visc_c, visc_fallback,
-                        renormalise, layer, layer_h, layer_norm, gcx, gcy, gcz, divr):
+                        renormalise, layer, layer_h, layer_norm, gcx, gcy, gcz, divr, raw_div_t=None):
     """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
     and ``div_t`` is given.
 
@@ -70,6 +70,17 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     du/dy at the first row (tests/test_turbulent_channel.py), because the
     discrete row sums differ from the continuum's there.  Particles farther
     than 2h from every wall keep (16) as printed.
+
+    ``raw_div_t``: None, div_t from the gradient above (renormalised where
+    ``renormalise``); True (``walls.divergence_correction: false``): div_t from
+    the sum (16) as printed, while nu_t and the rest keep the renormalised
+    gradient.  Why: in turbulent_channel (lid, H/8, to 100 s) with the
+    renormalised div_t the bed's wall layer filled (256 -> 348 particles, the
+    first row's mean height 6.25 -> 5.52 mm; the layer's normal velocity
+    -r_n div_t walks particles towards the bed), with the printed one it held
+    (324, 6.76 mm), as with gradient_correction off (325, 6.78 mm); the lid's
+    layer (no shear) keeps its row either way.  A reading: M^-1's off-diagonal
+    terms on a disordered layer carry the bed's shear du/dy into du/dx + dw/dz.
 
     ``layer``: None, or the array that receives, for each wall-layer particle,
     the fluid volume of the wall layer per unit wall area around it (m),
@@ -224,6 +235,8 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             if z is not None:
                 gcz[i] = cgz
             divr[i] = cdiv
+        # the gradient the tangential divergence takes: the printed sum with raw_div_t, else G below
+        t00, t01, t02, t10, t11, t12, t20, t21, t22 = g00, g01, g02, g10, g11, g12, g20, g21, g22
         if near and gradient:               # G = g M^-1 (M symmetric)
             if z is None:
                 m22 = 1.0
@@ -243,6 +256,8 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                                  g10 * i02 + g11 * i12 + g12 * i22)
                 g20, g21, g22 = (g20 * i00 + g21 * i01 + g22 * i02, g20 * i01 + g21 * i11 + g22 * i12,
                                  g20 * i02 + g21 * i12 + g22 * i22)
+        if raw_div_t is None:
+            t00, t01, t02, t10, t11, t12, t20, t21, t22 = g00, g01, g02, g10, g11, g12, g20, g21, g22
         if nu_t is not None:
             if z is None:
                 S = turbulence.strain_rate_norm_2d(g00, g01, g10, g11)
@@ -260,13 +275,13 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             n0 = nxw[i]
             n1 = nyw[i]
             if z is None:
-                nGn = n0 * (g00 * n0 + g01 * n1) + n1 * (g10 * n0 + g11 * n1)
-                div_t[i] = g00 + g11 - nGn
+                nGn = n0 * (t00 * n0 + t01 * n1) + n1 * (t10 * n0 + t11 * n1)
+                div_t[i] = t00 + t11 - nGn
             else:
                 n2 = nzw[i]
-                nGn = (n0 * (g00 * n0 + g01 * n1 + g02 * n2) + n1 * (g10 * n0 + g11 * n1 + g12 * n2)
-                       + n2 * (g20 * n0 + g21 * n1 + g22 * n2))
-                div_t[i] = g00 + g11 + g22 - nGn
+                nGn = (n0 * (t00 * n0 + t01 * n1 + t02 * n2) + n1 * (t10 * n0 + t11 * n1 + t12 * n2)
+                       + n2 * (t20 * n0 + t21 * n1 + t22 * n2))
+                div_t[i] = t00 + t11 + t22 - nGn
 
 
 @jit

@@ -142,6 +142,8 @@ SCHEMA = _object(
              "wall_stress": {"enum": list(boundaries.WALL_STRESS)},
              "friction": {"enum": list(boundaries.FRICTION)},
              "gradient_correction": {"type": "boolean"},
+             # false: the tangential divergence from the printed sum (16) (sph/forces.py, raw_div_t)
+             "divergence_correction": {"type": "boolean"},
              # the tangential part of the pressure gradient's wall correction (sph/boundaries.py)
              "tangential_pressure_correction": {"type": "boolean"}},
         ),
@@ -202,6 +204,7 @@ DEFAULTS = {
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
     "walls": {"treatment": "wall_layer", "geometry": [], "corners": "faces",
               "wall_stress": "row", "friction": "explicit", "gradient_correction": False,
+              "divergence_correction": True,
               "tangential_pressure_correction": True},
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "lattice",
                 # None: the paper's mass form (9) for one phase, the volume form for two

@@ -169,6 +169,8 @@ class Simulation:
             # the mirror support 2 p/rho S of the walls; none for the difference form (forces.momentum)
             wall_support=0.0 if self.interface_form == forces.DIFFERENCE else 2.0,
             wall_tangential=1.0 if wl["tangential_pressure_correction"] else 0.0,
+            # div_t from the sum as printed while the rest is renormalised (forces.continuity_gradient)
+            raw_div_t=True if self.wall_gradient and not wl["divergence_correction"] else None,
             shift_coefficient=float(shift["coefficient"]) * self.h if shift else None,
             shift_largest=shifting.MAX_FRACTION * self.r0,
             shift_threshold=(float(shift["surface_threshold"]) if shift and shift["surface_threshold"] is not None

@@ -156,6 +156,33 @@ def test_the_renormalised_gradient_sees_the_whole_shear_at_the_wall():
     assert ratio[True] == pytest.approx(1.0, rel=1e-9)
 
 
+def test_without_the_divergence_correction_div_t_is_the_printed_sums_and_nu_t_stays_corrected():
+    """walls.divergence_correction: false on jittered particles in a shear u = gamma y plus a
+    compressive u = -k x part: the layer's div_t equals that of gradient_correction off (the printed
+    sum), nu_t that of gradient_correction on; and the two div_t differ on this arrangement (so the
+    option changes something)."""
+    velocity = {"profile": "uniform", "value": [0.0, 0.0]}
+    les = {"physics": {"les": {"model": "smagorinsky", "C_S": 0.01}}}
+    out = {}
+    for name, options in (("printed", {"gradient_correction": False}),
+                          ("corrected", {"gradient_correction": True}),
+                          ("raw_div_t", {"gradient_correction": True, "divergence_correction": False})):
+        sim = channel_2d(velocity=velocity, walls_options={"wall_stress": "layer", **options}, lid=False,
+                         extra=les)
+        rng = np.random.default_rng(3)
+        sim.x[:] = (sim.x + rng.uniform(-0.2, 0.2, sim.n) * sim.r0) % 0.2
+        sim.y[:] = np.abs(sim.y + rng.uniform(-0.2, 0.2, sim.n) * sim.r0)
+        sim.u[:] = 2.0 * sim.y - 0.5 * np.sin(2 * np.pi * sim.x / 0.2) * 0.2 / (2 * np.pi)
+        rates(sim)
+        order = np.argsort(sim.id)
+        out[name] = (sim.div_t[order].copy(), sim.nu_t[order].copy(), (sim.rn < sim.h)[order])
+    layer = out["printed"][2]
+    assert layer.sum() > 10 and np.array_equal(layer, out["raw_div_t"][2])
+    assert out["raw_div_t"][0][layer] == pytest.approx(out["printed"][0][layer], rel=1e-12, abs=1e-12)
+    assert out["raw_div_t"][1] == pytest.approx(out["corrected"][1], rel=1e-12, abs=1e-15)
+    assert np.abs(out["corrected"][0][layer] - out["printed"][0][layer]).max() > 0.01
+
+
 # ------------------------------------------------------------------ (c) the wall friction's stability
 def _one_particle(u, rn, r0, a_other):
     """A particle at distance rn above a bed (normal +y) with velocity (u, 0) and acceleration a_other."""
