@@ -236,6 +236,8 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                 gcz[i] = cgz
             divr[i] = cdiv
         # the gradient the tangential divergence takes: the printed sum with raw_div_t, else G below
+        # (assigned on every path, then again after G: Numba's prange reduction analysis fails on a
+        # variable assigned only under a pruned branch, "unexpected cycle in lookup()")
         t00, t01, t02, t10, t11, t12, t20, t21, t22 = g00, g01, g02, g10, g11, g12, g20, g21, g22
         if near and gradient:               # G = g M^-1 (M symmetric)
             if z is None:

@@ -180,27 +180,23 @@ def headline(result: list[dict]) -> dict:
 
 def html_table(result: list[dict]) -> str:
     """The rows as an HTML table (the dam-break study page)."""
-    import html
-
-    def cell(v):
-        return f"<td>{html.escape(str(v))}</td>"
+    from validation.tables import html_table as table
 
     head = ["row", "what", "status", "t reached (s)", "steps", "wall (s)", "particles",
             "air rho/rho0: min [1st, 99th pct] max", "air |v| max (m/s)", "water rho/rho0", "mass residual (kg/m)"]
-    lines = ["<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
+    rows = []
     for r in result:
         if r["status"] == "not run":
-            lines.append("<tr>" + cell(r["name"]) + cell(r["what"]) + cell("not run") + "<td></td>" * 8 + "</tr>")
+            rows.append([r["name"], r["what"], "not run"] + [""] * 8)
             continue
         a = r["air_rho_over_rho0"]
-        air = f"{a[0]:.3f} [{a[1]:.3f}, {a[2]:.3f}] {a[3]:.3f}" if a else ""
-        status = r["status"] + (f": {r['message']}" if r["message"] else "")
-        residual = ", ".join(f"{k} {v:.1e}" for k, v in r["mass_residual"].items())
-        speed = f"{r['air_speed_max']:.0f}" if r["air_speed_max"] is not None else ""
-        lines.append("<tr>" + "".join(cell(v) for v in (
-            r["name"], r["what"], status, f"{r['time']:.3f}", r["steps"], f"{r['wall_time_s']:.0f}", r["particles"],
-            air, speed, f"{r['water_rho_over_rho0'][0]:.3f}..{r['water_rho_over_rho0'][1]:.3f}", residual)) + "</tr>")
-    return "\n".join(lines + ["</table>"])
+        rows.append([r["name"], r["what"], r["status"] + (f": {r['message']}" if r["message"] else ""),
+                     f"{r['time']:.3f}", r["steps"], f"{r['wall_time_s']:.0f}", r["particles"],
+                     f"{a[0]:.3f} [{a[1]:.3f}, {a[2]:.3f}] {a[3]:.3f}" if a else "",
+                     f"{r['air_speed_max']:.0f}" if r["air_speed_max"] is not None else "",
+                     f"{r['water_rho_over_rho0'][0]:.3f}..{r['water_rho_over_rho0'][1]:.3f}",
+                     ", ".join(f"{k} {v:.1e}" for k, v in r["mass_residual"].items())])
+    return table(head, rows)
 
 
 def _print(result: list[dict]) -> None:

@@ -7,7 +7,6 @@ fig_dir)`` returns (figures, html) for ``validation.report.benchmark_page``.
 """
 from __future__ import annotations
 
-import html
 import math
 from pathlib import Path
 
@@ -19,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from validation import stepped_spillway as SS  # noqa: E402
+from validation.tables import html_table  # noqa: E402
 
 COLOUR = {"sph": "tab:blue", "foam": "tab:red", "variant": "tab:green"}
 NAME = {"sph": "SPH", "foam": "OpenFOAM"}
@@ -246,11 +246,6 @@ def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
     return Path(path)
 
 
-def _table(head, rows) -> str:
-    h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
-    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
-    return f"<table><tr>{h}</tr>{body}</table>"
-
 
 def _fmt(v, digits=3):
     if v is None:
@@ -258,14 +253,14 @@ def _fmt(v, digits=3):
     try:
         v = float(v)
     except (TypeError, ValueError):
-        return html.escape(str(v))
+        return str(v)               # html_table escapes every cell
     return "-" if not math.isfinite(v) else f"{v:.{digits}g}"
 
 
 def section(runs, bench, start, animation_name=None, variants=()) -> str:
     """The regime numbers, every run's window and flux balance and the cavities, as HTML."""
     g = SS.regime()
-    regime = _table(["quantity", "value"], [
+    regime = html_table(["quantity", "value"], [
         ["q (m2/s)", _fmt(g["q"])], ["mean / surface velocity (m/s)", f"{_fmt(g['mean_velocity'])} / {_fmt(g['surface_velocity'])}"],
         ["Froude", _fmt(g["froude"])], ["d_c / h (skimming above 1.11 Chanson, 0.8 Rajaratnam)", _fmt(g["dc_over_h"])],
         ["F* = q / sqrt(g sin theta k^3)", _fmt(g["F_star"])],
@@ -298,11 +293,11 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
         a, b = (SS.run_quantities(t, par, start)["summary"] for t in twins)
         vs_rows.append([_label(twins[1]), _label(twins[0]), _fmt(SS.surface_difference(b, a, L)),
                         _fmt(SS.edge_profile_difference(b, a))])
-    vs_table = _table(["run", "against", "surface, mean |difference| / step height",
+    vs_table = html_table(["run", "against", "surface, mean |difference| / step height",
                        "velocity at step edges 1-4, relative L2"], vs_rows)
-    runs_table = _table(["run", "window (s)", "passes in it", "steady from (s)", "steady passes",
+    runs_table = html_table(["run", "window (s)", "passes in it", "steady from (s)", "steady passes",
                          "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
-    cav_table = _table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
+    cav_table = html_table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
                         "air held (cm2 per m)"], cav_rows)
     anim = (f'<h2>Animation</h2><p><img src="{animation_name}" alt="animation"></p>'
             '<p class="small">The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second.</p>'

@@ -305,7 +305,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
     """(figures, HTML) of the turbulent_channel page: every SPH run's history and its statistics
     window start..end with its two halves, straight from the particles; ``labels``: one per run
     (default: r0 and particles)."""
-    import html
+    from validation.tables import html_table
 
     records = []
     for k, d in enumerate(run_dirs):
@@ -327,8 +327,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
                          f"{q['u']:.2f} / {q['v']:.2f} / {q['w']:.2f}"])
     head = ["run", "part", "t (s)", "snapshots", "U_b (m/s)", "u*_wall / u*", "u+ vs log law, rel. L2",
             "u' / v' / w' vs Nezu & Nakagawa, rel. L2"]
-    table = "<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>" + "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in row) + "</tr>" for row in rows) + "</table>"
+    table = html_table(head, rows)
     text = (f"<h2>Straight from the particles: history and the window's two halves</h2>"
             f"<p>validation/turbulent_channel.py: rows of particles binned by r0 in y, no kernel interpolation "
             f"(the grid's RMS above is the interpolated field's, which the kernel smooths). The window "
