@@ -20,7 +20,8 @@ state goes to ``failed_state.nc`` for inspection.  Ctrl-C and SIGTERM (what
 Snakemake and cluster schedulers send) write a snapshot of the current
 state (kind "interrupt") before exiting; ``resume`` continues from the
 newest snapshot and reproduces an uninterrupted run exactly (the state in a
-snapshot is the whole state: dt is recomputed from it).
+snapshot is the whole state: dt is recomputed from it); it refuses a scene
+that differs from the one in run.json in anything but ``time.end``.
 """
 from __future__ import annotations
 
@@ -559,6 +560,8 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     stats = _run_statistics(sim)
     existing = output.snapshots(out_dir)
     if resume and existing:
+        if record_path.exists():
+            _check_resumable(json.loads(record_path.read_text()).get("scene"), scene, out_dir)
         last = output.read_snapshot(existing[-1])
         if last.attrs.get("dimension", sim.dim) != sim.dim:
             raise ValueError(f"{existing[-1]}: snapshot is {last.attrs['dimension']}D, the scene is {sim.dim}D")
@@ -593,6 +596,42 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
 
     run_loop(sim, t_end, attached)
     return recorder.record
+
+
+# what a resume may change: how far the run goes (the snapshots' numbering follows the output
+# interval, the state follows everything else)
+RESUMABLE_CHANGES = ("time.end",)
+
+
+def _scene_changes(old, new, path="") -> list[str]:
+    """The dotted paths where two resolved scenes differ, with both values."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        out = []
+        for key in sorted(set(old) | set(new), key=str):
+            out += _scene_changes(old.get(key), new.get(key), f"{path}.{key}" if path else str(key))
+        return out
+    if isinstance(old, (list, tuple)) and isinstance(new, (list, tuple)) and len(old) == len(new):
+        out = []
+        for k, (a, b) in enumerate(zip(old, new)):
+            out += _scene_changes(a, b, f"{path}[{k}]")
+        return out
+    same = old == new or (isinstance(old, (int, float)) and isinstance(new, (int, float))
+                          and not isinstance(old, bool) and float(old) == float(new))
+    return [] if same else [f"{path} ({old!r} -> {new!r})"]
+
+
+def _check_resumable(recorded: dict | None, scene: dict, out_dir: Path) -> None:
+    """A resume continues the recorded run: the scene may differ from run.json's in
+    ``RESUMABLE_CHANGES`` only (a resumed state read under another spacing, kernel or physics
+    would run on as a different model without a word)."""
+    if recorded is None:
+        return
+    changes = [c for c in _scene_changes(recorded, json.loads(json.dumps(scene, default=float)))
+               if c.split(" ", 1)[0] not in RESUMABLE_CHANGES]
+    if changes:
+        raise ValueError(f"--resume: the scene differs from the run in {out_dir / 'run.json'}: "
+                         f"{'; '.join(changes)}; only {', '.join(RESUMABLE_CHANGES)} may change on a resume "
+                         f"(give the run's --set options again, or start a new --out)")
 
 
 def _run_statistics(sim: Simulation):

@@ -121,6 +121,27 @@ def test_interrupt_then_resume_equals_an_uninterrupted_run(tmp_path, monkeypatch
         assert np.array_equal(a[var].values, b[var].values), var
 
 
+def test_a_resume_under_another_scene_is_refused_naming_what_changed(tmp_path, capsys):
+    """--resume continues the recorded run: a later end is fine, another spacing (the state read
+    under another kernel support) or output interval is an error naming the field, run left as it was."""
+    run = tmp_path / "run"
+    base = ["--set", "particles.spacing=0.004", "--set", "time.output_interval=0.005"]
+    assert cli.main(["run", "laminar_channel", "--out", str(run), "--quiet", *base, "--set", "time.end=0.005"]) == 0
+    snaps = output.snapshots(run)
+    for change in (["--set", "particles.spacing=0.005"], ["--set", "time.output_interval=0.0025"]):
+        with pytest.raises(SystemExit) as e:
+            cli.main(["run", "laminar_channel", "--out", str(run), "--quiet", "--resume", *base, *change,
+                      "--set", "time.end=0.01"])
+        assert e.value.code == 2
+        err = capsys.readouterr().err
+        field = change[1].split("=")[0]
+        assert "--resume" in err and field in err and "time.end" in err, err
+        assert output.snapshots(run) == snaps
+    assert cli.main(["run", "laminar_channel", "--out", str(run), "--quiet", "--resume", *base,
+                     "--set", "time.end=0.01"]) == 0
+    assert json.loads((run / "run.json").read_text())["time"] == pytest.approx(0.01)
+
+
 def test_blow_up_stops_with_a_message_and_keeps_the_last_good_snapshot(tmp_path, capsys):
     """c0 = 0.3 m/s in a 0.1 m deep tank: far too soft, the density leaves its band."""
     path = tmp_path / "soft.yaml"
