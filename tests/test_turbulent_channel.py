@@ -314,6 +314,77 @@ def test_the_window_statistics_split_a_history_into_halves_and_score_them():
         TC.window_statistics(history, 20.0, 30.0, H)
 
 
+def _running_averages(y, times, t0, signal):
+    """OpenFOAM-style running averages from t0 (u_mean, u_rms, ... at each time) of a pointwise
+    signal(t, y) -> (u, v, w) sampled finely, on a 2 x len(y) x 2 grid."""
+    import xarray as xr
+
+    fine = np.linspace(t0, times[-1], 4001)[:-1] + 0.5 * (times[-1] - t0) / 4000
+    data = {f"{c}_{s}": np.zeros((len(times), 2, len(y), 2)) for c in "uvw" for s in ("mean", "rms")}
+    for k, t in enumerate(times):
+        sel = fine[fine < t]
+        if sel.size == 0:
+            continue
+        vals = np.array([signal(s, y) for s in sel])                  # samples x 3 x y
+        for j, c in enumerate("uvw"):
+            m, sd = vals[:, j].mean(axis=0), vals[:, j].std(axis=0)
+            data[f"{c}_mean"][k] = m[None, :, None]
+            data[f"{c}_rms"][k] = sd[None, :, None]
+    return xr.Dataset({k: (("time", "x", "y", "z"), v) for k, v in data.items()},
+                      coords={"time": times, "x": [0.1, 0.3], "y": y, "z": [0.025, 0.075]})
+
+
+def test_the_twins_window_splits_its_running_averages_into_halves(tmp_path):
+    """validation.turbulent_channel.foam_window_halves: running averages of a flow on the log law
+    whose u fluctuates with Nezu & Nakagawa's RMS in the first half and is 10 % faster and steady in
+    the second recover each half (log law 0 / 0.1, u RMS 0 / 1) from the whole and the first."""
+    from validation import metrics
+    from validation import turbulent_channel as TC
+
+    y = (np.arange(20) + 0.5) * 0.005
+    nn = metrics.nezu_nakagawa_rms(y / H)
+
+    def signal(t, y):
+        if t < 20.0:   # a square wave of amplitude nn_u u*: its RMS is nn_u u*
+            return np.stack([TC.log_law(y) + np.sign(np.sin(40.0 * math.pi * t / 20.0 + 0.1)) * nn["u"] * U_STAR,
+                             np.zeros_like(y), np.zeros_like(y)])
+        return np.stack([1.1 * TC.log_law(y), np.zeros_like(y), np.zeros_like(y)])
+
+    fields = _running_averages(y, np.arange(0.0, 40.01, 5.0), 0.0, signal)
+    w = TC.foam_window_halves(fields, 0.0, 40.0, H)
+    assert w["first_half"]["t1"] == 20.0 and w["second_half"]["t0"] == 20.0
+    assert w["first_half"]["log_law_rel_l2"] == pytest.approx(0.0, abs=1e-9)
+    assert w["second_half"]["log_law_rel_l2"] == pytest.approx(0.1, rel=1e-6)
+    assert w["first_half"]["rms_rel_l2"]["u"] == pytest.approx(0.0, abs=1e-6)
+    assert w["second_half"]["rms_rel_l2"]["u"] == pytest.approx(1.0, abs=1e-5)     # steady: no RMS
+    assert 0.0 < w["whole"]["log_law_rel_l2"] < 0.1
+    with pytest.raises(ValueError, match="no written time inside"):
+        TC.foam_window_halves(fields.isel(time=[0, -1]), 0.0, 40.0, H)
+    # on the page: the twin's three rows, u* from a log that holds G = u*^2 / H
+    log = tmp_path / "log.pimpleFoam"
+    log.write_text("".join(f"Time = {t}\nPressure gradient source: uncorrected Ubar = 0.16, pressure gradient = "
+                           f"{U_STAR ** 2 / H}\n" for t in range(41)))
+    _, text = TC.page([], 0.0, 40.0, tmp_path, foam=[{"label": "the twin", "fields": fields, "log": log,
+                                                      "start": 0.0, "end": 40.0}])
+    assert text.count("the twin") == 3 and text.count("<td>running average</td>") == 3 and "1.000" in text
+    _, text = TC.page([], 0.0, 40.0, tmp_path, foam=[{"label": "short twin", "fields": fields.isel(time=[0, -1]),
+                                                      "log": log, "start": 0.0}])
+    assert "not split" in text
+
+
+def test_the_twins_friction_velocity_is_read_from_its_pressure_gradient(tmp_path):
+    """foam_u_star: u* = sqrt(G H) with G the mean printed gradient over the window's steps."""
+    from validation import turbulent_channel as TC
+
+    log = tmp_path / "log.pimpleFoam"
+    log.write_text("Time = 1\nPressure gradient source: uncorrected Ubar = 0.16, pressure gradient = 0.1\n"
+                   "Time = 2\nPressure gradient source: uncorrected Ubar = 0.16, pressure gradient = 0.0005\n"
+                   "Time = 3\nPressure gradient source: uncorrected Ubar = 0.16, pressure gradient = 0.0007\n")
+    assert TC.foam_u_star(log, 1.5, 3.0, H) == pytest.approx(math.sqrt(0.0006 * H), rel=1e-12)
+    with pytest.raises(ValueError, match="no pressure gradient"):
+        TC.foam_u_star(log, 5.0, 6.0, H)
+
+
 def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window(tmp_path):
     """validation.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
     noise of 1 u*): two figures, the window's table with both halves and its length in H/u*."""

@@ -181,6 +181,73 @@ def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_sta
             "second_half": window_statistics(history, mid, t1, depth, u_star, nu, after_t0=True)}
 
 
+def _foam_profiles(mean: dict, second: dict) -> tuple[np.ndarray, np.ndarray]:
+    """x,z-mean streamwise velocity and x,z-mean variance of each component (rows x 3) from the
+    pointwise time means and time-mean squares (arrays x, y, z)."""
+    u = mean["u"].mean(axis=(0, 2))
+    var = np.stack([(second[c] - mean[c] ** 2).mean(axis=(0, 2)) for c in "uvw"], axis=1)
+    return u, np.sqrt(np.maximum(var, 0.0))
+
+
+def foam_window_halves(fields, t0: float, t1: float, depth: float, u_star=U_STAR, nu=NU) -> dict:
+    """The twin's statistics over its averaging window t0..t1 and the window's two halves.
+
+    ``fields``: the sampled case (``python -m validation.foam sample``) with OpenFOAM's running
+    averages u_mean, u_rms, ... at each written time (fieldAverage from ``averageStart`` = t0).
+    The first half is the running average at the written time t_m nearest the window's middle;
+    the second half follows from the whole and the first as time-weighted moments,
+    mean_b = (T m_1 - T_a m_a) / T_b and <u^2>_b likewise with <u^2> = rms^2 + mean^2, pointwise
+    before the x,z average (so its RMS is the same quantity as the whole window's).
+    Scored as ``window_statistics``: u+ against the log law over 30 < y+ < 0.6 Re_tau and the RMS
+    against Nezu & Nakagawa over 0.1 < y/H < 0.6 (relative L2), here on the sampling grid's rows.
+    """
+    times = fields["time"].values
+    tm = float(times[np.argmin(np.abs(times - 0.5 * (t0 + t1)))])
+    if not (t0 < tm < t1):
+        raise ValueError(f"no written time inside the window {t0:g}..{t1:g} s to split it")
+
+    def moments(t):
+        snap = fields.sel(time=t)
+        mean = {c: snap[f"{c}_mean"].values for c in "uvw"}
+        return mean, {c: snap[f"{c}_rms"].values ** 2 + mean[c] ** 2 for c in "uvw"}
+
+    (m1, s1), (ma, sa) = moments(t1), moments(tm)
+    Ta, Tb, T = tm - t0, t1 - tm, t1 - t0
+    mb = {c: (T * m1[c] - Ta * ma[c]) / Tb for c in "uvw"}
+    sb = {c: (T * s1[c] - Ta * sa[c]) / Tb for c in "uvw"}
+    y = fields["y"].values
+    y_plus = y * u_star / nu
+    log = (y_plus > 30.0) & (y_plus < 0.6 * depth * u_star / nu)
+    outer = (y / depth > 0.1) & (y / depth < 0.6)
+    nn = metrics.nezu_nakagawa_rms(y[outer] / depth)
+    out = {}
+    for name, (lo, hi, mean, second) in {"whole": (t0, t1, m1, s1), "first_half": (t0, tm, ma, sa),
+                                          "second_half": (tm, t1, mb, sb)}.items():
+        u, rms = _foam_profiles(mean, second)
+        rms = rms / u_star
+        out[name] = {"t0": lo, "t1": hi, "row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
+                     "bulk": float(u.mean()),
+                     "log_law_rel_l2": float(metrics.relative_l2(u[log], log_law(y[log], u_star, nu))),
+                     "rms_rel_l2": {c: float(metrics.relative_l2(rms[outer, k], nn[c])) for k, c in enumerate("uvw")}}
+    return out
+
+
+def foam_u_star(log_path, t0: float, t1: float, depth: float) -> float:
+    """The twin's friction velocity over t0 <= t <= t1 from pimpleFoam's log: meanVelocityForce
+    holds the bulk velocity with a streamwise pressure gradient G (kinematic, m/s2, printed each
+    step), which at equilibrium balances the bed's stress, u*^2 = G H (H the depth, a slip lid);
+    the mean of G over the window's steps."""
+    t, grads = None, []
+    for line in Path(log_path).read_text().splitlines():
+        if line.startswith("Time = "):
+            t = float(line.split("=")[1])
+        elif "pressure gradient =" in line and t is not None and t0 <= t <= t1:
+            grads.append(float(line.rsplit("=", 1)[1]))
+    if not grads:
+        raise ValueError(f"{log_path}: no pressure gradient printed in {t0:g}..{t1:g} s")
+    return math.sqrt(abs(float(np.mean(grads))) * depth)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs", nargs="+")
@@ -301,10 +368,14 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
     return Path(path)
 
 
-def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labels=None) -> tuple[list[Path], str]:
+def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labels=None,
+         foam=()) -> tuple[list[Path], str]:
     """(figures, HTML) of the turbulent_channel page: every SPH run's history and its statistics
     window start..end with its two halves, straight from the particles; ``labels``: one per run
-    (default: r0 and particles)."""
+    (default: r0 and particles).  ``foam``: the twin's runs as dicts (label, fields: the sampled
+    case, log: its log.pimpleFoam, start: its averageStart; end and depth, default the SPH window's
+    end and 0.1 m), whose window and halves
+    (``foam_window_halves``, u* from ``foam_u_star``) join the table."""
     from validation.tables import html_table
 
     records = []
@@ -325,6 +396,21 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             rows.append([_label(r), part.replace("_", " "), f"{w['t0']:.2f}-{w['t1']:.2f}", w["snapshots"],
                          f"{w['bulk']:.4f}", f"{w['u_star_wall'] / u_star:.3f}", f"{w['log_law_rel_l2']:.3f}",
                          f"{q['u']:.2f} / {q['v']:.2f} / {q['w']:.2f}"])
+    for f in foam:
+        try:
+            halves = foam_window_halves(f["fields"], f["start"], f.get("end", end), f.get("depth", 0.1), u_star, nu)
+        except (ValueError, KeyError) as e:        # no running averages or no time to split at
+            rows.append([f["label"], "whole", f"{f['start']:g}-{end:g}", "-", "-", "-", "-", f"not split: {e}"])
+            continue
+        for part, w in halves.items():
+            try:
+                star = f"{foam_u_star(f['log'], w['t0'], w['t1'], f.get('depth', 0.1)) / u_star:.3f}"
+            except (OSError, ValueError):
+                star = "-"
+            q = w["rms_rel_l2"]
+            rows.append([f["label"], part.replace("_", " "), f"{w['t0']:.2f}-{w['t1']:.2f}", "running average",
+                         f"{w['bulk']:.4f}", star, f"{w['log_law_rel_l2']:.3f}",
+                         f"{q['u']:.2f} / {q['v']:.2f} / {q['w']:.2f}"])
     head = ["run", "part", "t (s)", "snapshots", "U_b (m/s)", "u*_wall / u*", "u+ vs log law, rel. L2",
             "u' / v' / w' vs Nezu & Nakagawa, rel. L2"]
     table = html_table(head, rows)
@@ -333,5 +419,9 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             f"(the grid's RMS above is the interpolated field's, which the kernel smooths). The window "
             f"{start:g}-{end:g} s is {(end - start) * u_star / 0.1:.2f} H/u* (H/u* = {0.1 / u_star:g} s; issue 12 "
             f"asks for at least 10); the same numbers over its two halves show whether the average has "
-            f"converged. u* of the wall model: the wall law solved at each wall-layer particle.</p>{table}")
+            f"converged. u* of the wall model: the wall law solved at each wall-layer particle."
+            + (" The twin (OpenFOAM, its averaging window on the sampling grid's rows): its running averages "
+               "at the written time nearest the middle give the first half, the whole and the first the "
+               "second; its u* from the pressure gradient that holds its bulk velocity, u*^2 = G H."
+               if foam else "") + f"</p>{table}")
     return figures, text

@@ -57,8 +57,14 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
         dirs = [Path(inputs["sph_runs"][int(r.res[1:])]) for r in runs if r.solver == "sph" and r.ok]
         start = float(bench.get("statistics", {}).get("start", 0.0))
         end = float(bench["sph"]["set"].get("time.end", start))
+        foam_start = float(bench["foam"].get("set", {}).get("averageStart", start))
+        foam_end = float(bench["foam"].get("set", {}).get("endTime", end))
+        twins = [{"label": f"OpenFOAM dx = {r.dx:g} m", "fields": r.fields, "start": foam_start, "end": foam_end,
+                  "depth": float(bench["parameters"]["depth"]),
+                  "log": Path(inputs["foam_cases"][int(r.res[1:])]) / "log.pimpleFoam"}
+                 for r in runs if r.solver == "foam" and r.ok]
         more, html_tc = TC.page(dirs, start, end, fig_dir, float(bench["parameters"]["u_star"]),
-                                float(bench["parameters"]["nu"]))
+                                float(bench["parameters"]["nu"]), foam=twins)
         figures += more
         extra_html += html_tc
     except Exception:
