@@ -413,3 +413,41 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
     figures, text = TC.page([run], 1.0, 2.0, tmp_path)
     assert [f.name for f in figures] == ["history.png", "particle_window.png"] and all(f.exists() for f in figures)
     assert "first half" in text and "second half" in text and "0.08 H/u*" in text
+
+
+def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
+    """validation.turbulent_channel.plane_stress: one pair across y = Y, the upper particle lagging
+    by s, carries m^2 (2 p / rho^2) |F| s downwards per bed area (F from sph/kernel.py); a lattice
+    at uniform pressure carries nothing (its pairs cancel); the Reynolds part is -rho <u'v'>."""
+    import xarray as xr
+
+    from sph import kernel
+    from validation import turbulent_channel as TC
+
+    r0, h, p, rho, m, s = 0.01, 0.013, 50.0, 1000.0, 1e-3, 0.004
+    box = (0.4, 0.1)
+
+    def snap(x, y, z, u=None, v=None):
+        n = len(x)
+        u = np.zeros(n) if u is None else u
+        v = np.zeros(n) if v is None else v
+        return xr.Dataset({"x": ("particle", np.asarray(x, float)), "y": ("particle", np.asarray(y, float)),
+                           "z": ("particle", np.asarray(z, float)), "u": ("particle", u), "v": ("particle", v),
+                           "mass": ("particle", np.full(n, m)), "rho": ("particle", np.full(n, rho)),
+                           "p": ("particle", np.full(n, p))}, attrs={"background_pressure": 0.0})
+
+    one = TC.plane_stress(snap([0.2, 0.2 - s], [0.005, 0.015], [0.05, 0.05]), [0.01], h, box, r0)
+    F = kernel.gradient_factor(math.hypot(s, r0), h, kernel.sigma(3), 3)
+    assert F < 0
+    assert one["pressure_pairs"][0] == pytest.approx(m * m * 2 * p / rho ** 2 * abs(F) * s / (box[0] * box[1]),
+                                                     rel=1e-12)
+    g = np.meshgrid((np.arange(40) + 0.5) * r0, (np.arange(4) + 0.5) * r0, (np.arange(10) + 0.5) * r0,
+                    indexing="ij")
+    lattice = snap(*(c.ravel() for c in g))
+    assert abs(TC.plane_stress(lattice, [0.01, 0.02], h, box, r0)["pressure_pairs"][0]) < 1e-12
+    rng = np.random.default_rng(1)
+    up = rng.standard_normal(g[0].size) * 0.01
+    both = snap(*(c.ravel() for c in g), u=up, v=-0.5 * up)      # -<u'v'> = 0.5 <u'^2> on the rows at Y
+    near = np.abs(g[1].ravel() - 0.02) < r0
+    expected = 1000.0 * 0.5 * np.mean((up[near] - up[near].mean()) ** 2)
+    assert TC.plane_stress(both, [0.02], h, box, r0)["reynolds"][0] == pytest.approx(expected, rel=1e-12)

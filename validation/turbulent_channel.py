@@ -25,8 +25,12 @@ Nakagawa (1993) over 0.1 < y/H < 0.6 (relative L2, the RMS of each snapshot's
 row about its own mean, averaged in time as the mean square), u* of the
 wall model, the bulk velocity.
 
+With ``--stress`` too, the momentum flux across the planes y = k r0 between the first rows
+(``stress_budget``): the part the particle pairs' pressure forces carry and the resolved
+Reynolds stress -rho <u'v'>, beside the equilibrium rho u*^2 (1 - y/H).
+
     python -m validation.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
-                                           [--window T0 T1]
+                                           [--window T0 T1 [--stress]]
 """
 from __future__ import annotations
 
@@ -181,6 +185,71 @@ def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_sta
             "second_half": window_statistics(history, mid, t1, depth, u_star, nu, after_t0=True)}
 
 
+def _pressure_kernel_factor(q, h):
+    """F(q) of the cubic spline in 3D, grad_a W_ab = F r_ab (sph/kernel.py's (13)), vectorised."""
+    wq = np.where(q <= 1.0, -2.0 + 1.5 * q, np.where(q < 2.0, -(2.0 - q) ** 2 / (2.0 * np.maximum(q, 1e-12)), 0.0))
+    return wq * (3.0 / (2.0 * math.pi)) / h ** 5
+
+
+def plane_stress(ds, planes, h: float, box, r0: float) -> dict:
+    """The streamwise momentum that crosses each plane y = Y downwards per unit area (Pa), in one
+    snapshot, two ways:
+
+    - ``pressure_pairs``: the x-force of the symmetric pressure term (the momentum equation's
+      -sum_b m_b (p_a/rho_a^2 + p_b/rho_b^2) grad_a W_ab) on the particles below Y from those
+      above, over the bed area: the stress the particle pairs' pressure carries across Y;
+    - ``reynolds``: the resolved Reynolds stress -rho0 <u'v'> (rho0 = 1000 kg/m3, water) of the
+      particles within r0 of Y, the rows either side (about their own mean).
+
+    In a channel at equilibrium the two (with the viscous pairs, small here) make up the total
+    stress rho u*^2 (1 - Y/H).  ``box``: the domain's x and z lengths (periodic, nearest image);
+    the pressure is the absolute one (the snapshot's gauge p plus ``background_pressure``)."""
+    x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
+    m, rho, u, v = ds["mass"].values, ds["rho"].values, ds["u"].values, ds["v"].values
+    pr = (ds["p"].values + float(ds.attrs.get("background_pressure", 0.0))) / rho ** 2
+    lx, lz = box
+    pairs, reynolds = [], []
+    for Y in planes:
+        A = np.flatnonzero((y >= Y) & (y < Y + 2.0 * h))
+        B = np.flatnonzero((y < Y) & (y >= Y - 2.0 * h))
+        dx = x[A, None] - x[None, B]
+        dx -= lx * np.round(dx / lx)
+        dz = z[A, None] - z[None, B]
+        dz -= lz * np.round(dz / lz)
+        q = np.sqrt(dx ** 2 + (y[A, None] - y[None, B]) ** 2 + dz ** 2) / h
+        on_above = -(m[A, None] * m[None, B]) * (pr[A, None] + pr[None, B]) * _pressure_kernel_factor(q, h) * dx
+        pairs.append(float(-on_above.sum() / (lx * lz)))
+        near = (y >= Y - r0) & (y < Y + r0)
+        reynolds.append(float(-1000.0 * np.mean((u[near] - u[near].mean()) * (v[near] - v[near].mean())))
+                        if near.any() else float("nan"))
+    return {"pressure_pairs": pairs, "reynolds": reynolds}
+
+
+def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
+    """``plane_stress`` averaged over the snapshots with t0 <= t <= t1 at the planes between the
+    first ``rows`` + 1 rows (y = k r0), beside the equilibrium stress rho0 u*^2 (1 - y/H)."""
+    run_dir = Path(run_dir)
+    scene = json.loads((run_dir / "run.json").read_text())["scene"]
+    r0 = scene["particles"]["spacing"]
+    h = r0 * scene["particles"]["h_over_spacing"]
+    lo, hi = scene["domain"]["lo"], scene["domain"]["hi"]
+    depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
+    planes = np.arange(1, rows + 1) * r0
+    sums, n = None, 0
+    for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
+        with xr.open_dataset(path) as ds:
+            if not (t0 - 1e-9 <= float(ds.attrs["time"]) <= t1 + 1e-9):
+                continue
+            one = plane_stress(ds.load(), planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0)
+        sums = one if sums is None else {k: [a + b for a, b in zip(sums[k], one[k])] for k in one}
+        n += 1
+    if not n:
+        raise ValueError(f"no snapshot of {run_dir} in {t0:g}..{t1:g} s")
+    return {"t0": t0, "t1": t1, "snapshots": n, "y": planes.tolist(),
+            "equilibrium": (1000.0 * u_star ** 2 * (1.0 - planes / depth)).tolist(),
+            **{k: [a / n for a in vals] for k, vals in sums.items()}}
+
+
 def _foam_profiles(mean: dict, second: dict) -> tuple[np.ndarray, np.ndarray]:
     """x,z-mean streamwise velocity and x,z-mean variance of each component (rows x 3) from the
     pointwise time means and time-mean squares (arrays x, y, z)."""
@@ -254,6 +323,8 @@ def main(argv=None):
     p.add_argument("--u-star", type=float, default=U_STAR)
     p.add_argument("--json")
     p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"))
+    p.add_argument("--stress", action="store_true",
+                   help="with --window: the momentum flux across the first rows' planes (stress_budget)")
     a = p.parse_args(argv)
     results = [run_history(r, a.u_star) for r in a.runs]
     for res in results:
@@ -273,6 +344,13 @@ def main(argv=None):
                 r = w["rms_rel_l2"]
                 print(f"    {name:12s} {w['t0']:6.2f}..{w['t1']:6.2f}  {w['bulk']:.4f}  {w['u_star_wall']:.5f}"
                       f"  {w['log_law_rel_l2']:.3f}    {r['u']:.2f} {r['v']:.2f} {r['w']:.2f}")
+        if a.window and a.stress:
+            b = res["stress"] = stress_budget(res["run"], *a.window, u_star=a.u_star)
+            print(f"  stress across y = k r0 (Pa), {b['snapshots']} snapshots:   y/H  rho u*^2 (1-y/H)"
+                  f"  pressure pairs  -rho u'v'")
+            for k, yk in enumerate(b["y"]):
+                print(f"    {yk / res['depth']:.3f}  {b['equilibrium'][k]:.4f}  {b['pressure_pairs'][k]:.4f}"
+                      f"  {b['reynolds'][k]:.4f}")
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1))
 
