@@ -81,6 +81,12 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     (324, 6.76 mm), as with gradient_correction off (325, 6.78 mm); the lid's
     layer (no shear) keeps its row either way.  A reading: M^-1's off-diagonal
     terms on a disordered layer carry the bed's shear du/dy into du/dx + dw/dz.
+    Not a remedy for the channel's profile: run on to 345 s the layer held
+    (307-327 particles) but the mean density crept up (1000 -> 1005.2, against
+    ~1000 with the renormalised div_t), so the absolute pressure (~20 Pa) on the
+    symmetric pressure term carried the shear between the rows (the first row
+    1.09 x the log law, the bulk 0.1533 -> 0.1309 m/s, RMS 0.6 -> 0.27 u*: a plug);
+    20 Pa of background pressure does the same to the default within 20 s.
 
     ``layer``: None, or the array that receives, for each wall-layer particle,
     the fluid volume of the wall layer per unit wall area around it (m),
