@@ -417,11 +417,12 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
 
 def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
     """validation.turbulent_channel.plane_stress: one pair across y = Y, the upper particle lagging
-    by s, carries m^2 (2 p / rho^2) |F| s downwards per bed area (F from sph/kernel.py); a lattice
-    at uniform pressure carries nothing (its pairs cancel); the Reynolds part is -rho <u'v'>."""
+    by s, carries m^2 (2 p / rho^2) |F| s downwards per bed area (F from sph/kernel.py), and moving
+    faster drags the lower one along by the solver's own viscous pair; a lattice at uniform
+    pressure carries nothing (its pairs cancel); the Reynolds part is -rho <u'v'>."""
     import xarray as xr
 
-    from sph import kernel
+    from sph import kernel, viscosity
     from validation import turbulent_channel as TC
 
     r0, h, p, rho, m, s = 0.01, 0.013, 50.0, 1000.0, 1e-3, 0.004
@@ -441,6 +442,15 @@ def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
     assert F < 0
     assert one["pressure_pairs"][0] == pytest.approx(m * m * 2 * p / rho ** 2 * abs(F) * s / (box[0] * box[1]),
                                                      rel=1e-12)
+    # the viscous pair (7) of sph/viscosity.py, the upper particle moving at U: drags the lower one along
+    U, mu, C = 0.05, 1e-3, 8.0
+    sheared = snap([0.2, 0.2 - s], [0.005, 0.015], [0.05, 0.05], u=np.array([0.0, U]))
+    sheared["nu_t"] = ("particle", np.array([1e-6, 3e-6]))
+    got = TC.plane_stress(sheared, [0.01], h, box, r0, C_mu=C, mu=mu)["viscous_pairs"][0]
+    r2 = s * s + r0 * r0
+    Pi = viscosity.kajtar_monaghan(mu + rho * 3e-6, mu + rho * 1e-6, rho, rho, U * (-s), r2, h, C)
+    assert got > 0
+    assert got == pytest.approx(m * m * Pi * F * (-s) / (box[0] * box[1]), rel=1e-12)
     g = np.meshgrid((np.arange(40) + 0.5) * r0, (np.arange(4) + 0.5) * r0, (np.arange(10) + 0.5) * r0,
                     indexing="ij")
     lattice = snap(*(c.ravel() for c in g))

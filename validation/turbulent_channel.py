@@ -191,24 +191,28 @@ def _pressure_kernel_factor(q, h):
     return wq * (3.0 / (2.0 * math.pi)) / h ** 5
 
 
-def plane_stress(ds, planes, h: float, box, r0: float) -> dict:
+def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> dict:
     """The streamwise momentum that crosses each plane y = Y downwards per unit area (Pa), in one
     snapshot, two ways:
 
     - ``pressure_pairs``: the x-force of the symmetric pressure term (the momentum equation's
       -sum_b m_b (p_a/rho_a^2 + p_b/rho_b^2) grad_a W_ab) on the particles below Y from those
       above, over the bed area: the stress the particle pairs' pressure carries across Y;
+    - ``viscous_pairs`` (with ``C_mu`` and the molecular ``mu``): the same for the viscous term
+      (7), Kajtar-Monaghan with mu_ab the harmonic mean of mu + rho nu_t (``sph/viscosity.py``);
     - ``reynolds``: the resolved Reynolds stress -rho0 <u'v'> (rho0 = 1000 kg/m3, water) of the
       particles within r0 of Y, the rows either side (about their own mean).
 
-    In a channel at equilibrium the two (with the viscous pairs, small here) make up the total
-    stress rho u*^2 (1 - Y/H).  ``box``: the domain's x and z lengths (periodic, nearest image);
+    In a channel at equilibrium the three make up the total stress rho u*^2 (1 - Y/H).  ``box``: the domain's x and z lengths (periodic, nearest image);
     the pressure is the absolute one (the snapshot's gauge p plus ``background_pressure``)."""
     x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
     m, rho, u, v = ds["mass"].values, ds["rho"].values, ds["u"].values, ds["v"].values
     pr = (ds["p"].values + float(ds.attrs.get("background_pressure", 0.0))) / rho ** 2
     lx, lz = box
-    pairs, reynolds = [], []
+    w = ds["w"].values if "w" in ds else np.zeros_like(u)
+    viscous = C_mu is not None and mu is not None
+    mu_eff = mu + rho * (ds["nu_t"].values if "nu_t" in ds else 0.0) if viscous else None
+    pairs, visc, reynolds = [], [], []
     for Y in planes:
         A = np.flatnonzero((y >= Y) & (y < Y + 2.0 * h))
         B = np.flatnonzero((y < Y) & (y >= Y - 2.0 * h))
@@ -219,19 +223,32 @@ def plane_stress(ds, planes, h: float, box, r0: float) -> dict:
         q = np.sqrt(dx ** 2 + (y[A, None] - y[None, B]) ** 2 + dz ** 2) / h
         on_above = -(m[A, None] * m[None, B]) * (pr[A, None] + pr[None, B]) * _pressure_kernel_factor(q, h) * dx
         pairs.append(float(-on_above.sum() / (lx * lz)))
+        if viscous:
+            dy = y[A, None] - y[None, B]
+            r2 = dx ** 2 + dy ** 2 + dz ** 2
+            mu_ab = 2.0 * mu_eff[A, None] * mu_eff[None, B] / (mu_eff[A, None] + mu_eff[None, B])
+            vr = ((u[A, None] - u[None, B]) * dx + (v[A, None] - v[None, B]) * dy + (w[A, None] - w[None, B]) * dz)
+            pi = -C_mu * mu_ab / (rho[A, None] * rho[None, B]) * vr / (h * np.sqrt(r2 + 0.01 * h * h))
+            on_above_v = -(m[A, None] * m[None, B]) * pi * _pressure_kernel_factor(q, h) * dx
+            visc.append(float(-on_above_v.sum() / (lx * lz)))
         near = (y >= Y - r0) & (y < Y + r0)
         reynolds.append(float(-1000.0 * np.mean((u[near] - u[near].mean()) * (v[near] - v[near].mean())))
                         if near.any() else float("nan"))
-    return {"pressure_pairs": pairs, "reynolds": reynolds}
+    out = {"pressure_pairs": pairs, "reynolds": reynolds}
+    if viscous:
+        out["viscous_pairs"] = visc
+    return out
 
 
 def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
     """``plane_stress`` averaged over the snapshots with t0 <= t <= t1 at the planes between the
     first ``rows`` + 1 rows (y = k r0), beside the equilibrium stress rho0 u*^2 (1 - y/H)."""
     run_dir = Path(run_dir)
-    scene = json.loads((run_dir / "run.json").read_text())["scene"]
+    record = json.loads((run_dir / "run.json").read_text())
+    scene = record["scene"]
     r0 = scene["particles"]["spacing"]
     h = r0 * scene["particles"]["h_over_spacing"]
+    C_mu, mu = record.get("C_mu"), scene["phases"]["water"].get("mu")
     lo, hi = scene["domain"]["lo"], scene["domain"]["hi"]
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
     planes = np.arange(1, rows + 1) * r0
@@ -240,7 +257,7 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
         with xr.open_dataset(path) as ds:
             if not (t0 - 1e-9 <= float(ds.attrs["time"]) <= t1 + 1e-9):
                 continue
-            one = plane_stress(ds.load(), planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0)
+            one = plane_stress(ds.load(), planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0, C_mu, mu)
         sums = one if sums is None else {k: [a + b for a, b in zip(sums[k], one[k])] for k in one}
         n += 1
     if not n:
@@ -347,10 +364,11 @@ def main(argv=None):
         if a.window and a.stress:
             b = res["stress"] = stress_budget(res["run"], *a.window, u_star=a.u_star)
             print(f"  stress across y = k r0 (Pa), {b['snapshots']} snapshots:   y/H  rho u*^2 (1-y/H)"
-                  f"  pressure pairs  -rho u'v'")
+                  f"  pressure pairs  viscous pairs  -rho u'v'")
             for k, yk in enumerate(b["y"]):
+                vp = b.get("viscous_pairs", [float("nan")] * len(b["y"]))[k]
                 print(f"    {yk / res['depth']:.3f}  {b['equilibrium'][k]:.4f}  {b['pressure_pairs'][k]:.4f}"
-                      f"  {b['reynolds'][k]:.4f}")
+                      f"  {vp:.4f}  {b['reynolds'][k]:.4f}")
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1))
 
