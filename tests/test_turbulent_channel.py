@@ -398,8 +398,9 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
     (run / "snapshots").mkdir(parents=True)
     r0 = 0.02
     json.dump({"scene": {"name": "turbulent_channel", "particles": {"spacing": r0, "h_over_spacing": 1.3},
+                         "domain": {"lo": [0, 0, 0], "hi": [0.4, H, 0.1]}, "phases": {"water": {"mu": 1e-3}},
                          "fluid": [{"lo": [0, 0, 0], "hi": [0.4, H, 0.1]}]}, "particles": 500, "steps": 3,
-               "wall_time_s": 1.0}, (run / "run.json").open("w"))
+               "wall_time_s": 1.0, "C_mu": 8.47}, (run / "run.json").open("w"))
     rng = np.random.default_rng(0)
     gx, gy, gz = np.meshgrid((np.arange(20) + 0.5) * r0, (np.arange(5) + 0.5) * r0, (np.arange(5) + 0.5) * r0,
                              indexing="ij")
@@ -408,11 +409,14 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
         u = TC.log_law(y) + U_STAR * rng.standard_normal(y.size)
         xr.Dataset({"x": ("particle", gx.ravel()), "y": ("particle", y), "z": ("particle", gz.ravel()),
                     "u": ("particle", u), "v": ("particle", U_STAR * rng.standard_normal(y.size)),
-                    "w": ("particle", np.zeros(y.size)), "rho": ("particle", np.full(y.size, 1000.0))},
+                    "w": ("particle", np.zeros(y.size)), "rho": ("particle", np.full(y.size, 1000.0)),
+                    "p": ("particle", np.zeros(y.size)), "mass": ("particle", np.full(y.size, 1000.0 * r0 ** 3))},
                    attrs={"time": t, "step": k}).to_netcdf(run / "snapshots" / f"snap_{k:06d}.nc")
     figures, text = TC.page([run], 1.0, 2.0, tmp_path)
     assert [f.name for f in figures] == ["history.png", "particle_window.png"] and all(f.exists() for f in figures)
     assert "first half" in text and "second half" in text and "0.08 H/u*" in text
+    # the stress table: four planes, nothing from the pressure at p = 0
+    assert "Who carries the shear stress" in text and text.count("0.0000</td>") >= 4
 
 
 def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():

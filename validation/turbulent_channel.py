@@ -519,5 +519,34 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             + (" The twin (OpenFOAM, its averaging window on the sampling grid's rows): its running averages "
                "at the written time nearest the middle give the first half, the whole and the first the "
                "second; its u* from the pressure gradient that holds its bulk velocity, u*^2 = G H."
-               if foam else "") + f"</p>{table}")
+               if foam else "") + f"</p>{table}" + _stress_section(records, start, end, u_star))
     return figures, text
+
+
+def _stress_section(records, start, end, u_star) -> str:
+    """The page's table of ``stress_budget`` for each SPH run over the window."""
+    from validation.tables import html_table
+
+    rows = []
+    for r in records:
+        if "window" not in r:
+            continue
+        try:
+            b = stress_budget(r["run"], start, end, u_star=u_star)
+        except (ValueError, KeyError, OSError):
+            continue
+        for k, yk in enumerate(b["y"]):
+            rows.append([_label(r), f"{yk / r['depth']:.3f}", f"{b['equilibrium'][k]:.4f}",
+                         f"{b['pressure_pairs'][k]:.4f}", f"{b.get('viscous_pairs', [float('nan')] * 9)[k]:.4f}",
+                         f"{b['reynolds'][k]:.4f}"])
+    if not rows:
+        return ""
+    head = ["run", "y/H", "rho u*^2 (1 - y/H) (Pa)", "pressure pairs (Pa)", "viscous pairs (Pa)",
+            "-rho u'v' (Pa)"]
+    return ("<h3>Who carries the shear stress near the bed</h3><p>The streamwise momentum that crosses "
+            "the planes y = k r0 between the first rows, per bed area, averaged over the window "
+            "(<code>python -m validation.turbulent_channel RUN --window T0 T1 --stress</code>): the part the "
+            "particle pairs' pressure term carries, the viscous pairs' (molecular + Smagorinsky), and the "
+            "resolved Reynolds stress of the particles' velocities. At equilibrium they sum to "
+            "rho u*^2 (1 - y/H); a bulk velocity that still rises or falls shifts that. In a resolved LES the "
+            "Reynolds stress would carry nearly all of it above the first rows.</p>" + html_table(head, rows))
