@@ -21,7 +21,8 @@ Snakemake and cluster schedulers send) write a snapshot of the current
 state (kind "interrupt") before exiting; ``resume`` continues from the
 newest snapshot and reproduces an uninterrupted run exactly (the state in a
 snapshot is the whole state: dt is recomputed from it); it refuses a scene
-that differs from the one in run.json in anything but ``time.end``.
+that differs from the one in run.json in anything but ``time.end`` (and the
+description).
 """
 from __future__ import annotations
 
@@ -598,9 +599,9 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     return recorder.record
 
 
-# what a resume may change: how far the run goes (the snapshots' numbering follows the output
-# interval, the state follows everything else)
-RESUMABLE_CHANGES = ("time.end",)
+# what a resume may change: how far the run goes, and the scene's prose (the snapshots' numbering
+# follows the output interval, the state follows everything else)
+RESUMABLE_CHANGES = ("time.end", "description")
 
 
 def _scene_changes(old, new, path="") -> list[str]:
