@@ -21,9 +21,11 @@ particles:
   # the paper's h = 1.3 r0.  A wider kernel is the option this channel's numbers support (issue 12,
   # H/8, LES, 25-150 s, one thread; python -m validation.turbulent_channel --window 25 150 --stress):
   #   h/r0   log law rel. L2 (halves)   u*_wall/u* (halves)    U_b halves      -rho u'v' share at y/H 0.375/0.5   wall
-  #   1.3    0.042 (0.034 / 0.051)      0.966 (0.960 / 0.973)  0.1556/0.1591   21 % / 21 %                        1,103 s
-  #   1.5    0.027 (0.027 / 0.027)      1.006 (0.984 / 1.029)  0.1560/0.1556   40 % / 50 %                        1,081 s
-  #   1.8    0.023 (0.023 / 0.024)      1.001 (0.990 / 1.014)  0.1549/0.1551   45 % / 54 %                        1,361 s
+  #   1.3    0.042 (0.034 / 0.051)      0.966 (0.960 / 0.973)  0.1556/0.1591   26 % / 27 %                        1,103 s
+  #   1.5    0.027 (0.027 / 0.027)      1.006 (0.984 / 1.029)  0.1560/0.1556   42 % / 50 %                        1,081 s
+  #   1.8    0.023 (0.023 / 0.024)      1.001 (0.990 / 1.014)  0.1549/0.1551   48 % / 55 %                        1,361 s
+  # (share: of the stress the pressure pairs, viscous pairs and -rho u'v' carry across the plane
+  # together; the rest is the pressure pairs' but ~10 % viscous)
   # (--set particles.h_over_spacing=1.8).  More neighbours lower SPH's zeroth-order error on a
   # disordered arrangement (Read, Hayfield & Agertz 2010; Dehnen & Aly 2012), whose mean part in
   # shear is the stress the pressure pairs carry between rows; the RMS stays about
