@@ -25,7 +25,7 @@ particles:
   #   1.5    0.027 (0.027 / 0.027)      1.006 (0.984 / 1.029)  0.1560/0.1556   42 % / 50 %                        1,081 s
   #   1.8    0.023 (0.023 / 0.024)      1.001 (0.990 / 1.014)  0.1549/0.1551   48 % / 55 %                        1,361 s
   # (share: of the stress the pressure pairs, viscous pairs and -rho u'v' carry across the plane
-  # together; the rest is the pressure pairs' but ~10 % viscous)
+  # together; the rest: the pressure pairs, and ~5-10 % the viscous ones)
   # (--set particles.h_over_spacing=1.8).  More neighbours lower SPH's zeroth-order error on a
   # disordered arrangement (Read, Hayfield & Agertz 2010; Dehnen & Aly 2012), whose mean part in
   # shear is the stress the pressure pairs carry between rows; the RMS stays about
