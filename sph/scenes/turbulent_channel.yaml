@@ -24,6 +24,10 @@ particles:
   #   1.3    0.042 (0.034 / 0.051)      0.966 (0.960 / 0.973)  0.1556/0.1591   26 % / 27 %                        1,103 s
   #   1.5    0.027 (0.027 / 0.027)      1.006 (0.984 / 1.029)  0.1560/0.1556   42 % / 50 %                        1,081 s
   #   1.8    0.023 (0.023 / 0.024)      1.001 (0.990 / 1.014)  0.1549/0.1551   48 % / 55 %                        1,361 s
+  # and at H/10 (window 25-100 s, the bulk still rising 0.6-2.1 % between the halves):
+  #   1.3    0.051 (0.041 / 0.061)      0.938 (0.946 / 0.928)                  23 % / 23 % (y/H 0.3/0.4)
+  #   1.5    0.043 (0.045 / 0.042)      0.978 (0.959 / 0.995)                  41 % / 50 %                        1,515 s
+  #   1.8    0.032 (0.032 / 0.032)      0.984 (0.972 / 0.995)                  47 % / 57 %                        1,854 s
   # (share: of the stress the pressure pairs, viscous pairs and -rho u'v' carry across the plane
   # together; the rest: the pressure pairs, and ~5-10 % the viscous ones)
   # (--set particles.h_over_spacing=1.8).  More neighbours lower SPH's zeroth-order error on a
