@@ -33,7 +33,10 @@ particles:
   # (--set particles.h_over_spacing=1.8).  More neighbours lower SPH's zeroth-order error on a
   # disordered arrangement (Read, Hayfield & Agertz 2010; Dehnen & Aly 2012), whose mean part in
   # shear is the stress the pressure pairs carry between rows; the RMS stays about
-  # half of Nezu & Nakagawa's at every h.  Kept at the paper's value here.
+  # half of Nezu & Nakagawa's at every h.  It delays the wall layer's drift, it does not stop it:
+  # at 1.8 r0, H/8, run on to 300 s the first row comes 5.7 -> 4.8 mm from the bed, u*_wall stays
+  # 1.03 u* and the bulk falls 0.1544 -> 0.1423 m/s (window 150-300 s: log law 0.050, halves
+  # 0.034 / 0.069).  Kept at the paper's value here.
   h_over_spacing: 1.3
 phases:
   water: {rho0: 1000.0, mu: 1.0e-3, c0: 2.0}   # 10 x the log law's 0.172 m/s at the lid
