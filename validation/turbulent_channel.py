@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from sph import wall_law
+from sph import kernel, viscosity, wall_law
 from validation import metrics
 
 U_STAR = 0.008    # m/s, the imposed friction velocity of the scenes (issue 12)
@@ -188,12 +188,12 @@ def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_sta
 def _pressure_kernel_factor(q, h):
     """F(q) of the cubic spline in 3D, grad_a W_ab = F r_ab (sph/kernel.py's (13)), vectorised."""
     wq = np.where(q <= 1.0, -2.0 + 1.5 * q, np.where(q < 2.0, -(2.0 - q) ** 2 / (2.0 * np.maximum(q, 1e-12)), 0.0))
-    return wq * (3.0 / (2.0 * math.pi)) / h ** 5
+    return wq * kernel.sigma(3) / h ** 5
 
 
 def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> dict:
     """The streamwise momentum that crosses each plane y = Y downwards per unit area (Pa), in one
-    snapshot, two ways:
+    snapshot, in three parts:
 
     - ``pressure_pairs``: the x-force of the symmetric pressure term (the momentum equation's
       -sum_b m_b (p_a/rho_a^2 + p_b/rho_b^2) grad_a W_ab) on the particles below Y from those
@@ -203,8 +203,9 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> di
     - ``reynolds``: the resolved Reynolds stress -rho0 <u'v'> (rho0 = 1000 kg/m3, water) of the
       particles within r0 of Y, the rows either side (about their own mean).
 
-    In a channel at equilibrium the three make up the total stress rho u*^2 (1 - Y/H).  ``box``: the domain's x and z lengths (periodic, nearest image);
-    the pressure is the absolute one (the snapshot's gauge p plus ``background_pressure``)."""
+    In a channel at equilibrium the three make up the total stress rho u*^2 (1 - Y/H).  ``box``:
+    the domain's x and z lengths (periodic, nearest image); the pressure is the absolute one (the
+    snapshot's gauge p plus ``background_pressure``)."""
     x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
     m, rho, u, v = ds["mass"].values, ds["rho"].values, ds["u"].values, ds["v"].values
     pr = (ds["p"].values + float(ds.attrs.get("background_pressure", 0.0))) / rho ** 2
@@ -228,7 +229,7 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> di
             r2 = dx ** 2 + dy ** 2 + dz ** 2
             mu_ab = 2.0 * mu_eff[A, None] * mu_eff[None, B] / (mu_eff[A, None] + mu_eff[None, B])
             vr = ((u[A, None] - u[None, B]) * dx + (v[A, None] - v[None, B]) * dy + (w[A, None] - w[None, B]) * dz)
-            pi = -C_mu * mu_ab / (rho[A, None] * rho[None, B]) * vr / (h * np.sqrt(r2 + 0.01 * h * h))
+            pi = -C_mu * mu_ab / (rho[A, None] * rho[None, B]) * vr / (h * np.sqrt(r2 + viscosity.REGULARISER * h * h))
             on_above_v = -(m[A, None] * m[None, B]) * pi * _pressure_kernel_factor(q, h) * dx
             visc.append(float(-on_above_v.sum() / (lx * lz)))
         near = (y >= Y - r0) & (y < Y + r0)
