@@ -165,14 +165,20 @@ def window_statistics(history: list[dict], t0: float, t1: float, depth: float,
     y = np.nanmean([s["row_y"] for s in snaps], axis=0)
     u = np.nanmean([s["rows"] for s in snaps], axis=0)
     rms = np.sqrt(np.nanmean(np.square([s["row_rms"] for s in snaps]), axis=0))       # rows x 3, in u*
+    return {"t0": snaps[0]["time"], "t1": snaps[-1]["time"], "snapshots": len(snaps),
+            "bulk": float(np.mean([s["bulk"] for s in snaps])),
+            "u_star_wall": float(np.mean([s["u_star_wall"] for s in snaps])),
+            **_scores(y, u, rms, depth, u_star, nu)}
+
+
+def _scores(y, u, rms, depth, u_star, nu) -> dict:
+    """Rows at heights y with mean u and RMS (rows x 3, in u*): u+ against the log law over
+    30 < y+ < 0.6 Re_tau and the RMS against Nezu & Nakagawa over 0.1 < y/H < 0.6 (relative L2)."""
     y_plus = y * u_star / nu
     log = (y_plus > 30.0) & (y_plus < 0.6 * depth * u_star / nu)
     outer = (y / depth > 0.1) & (y / depth < 0.6)
     nn = metrics.nezu_nakagawa_rms(y[outer] / depth)
-    return {"t0": snaps[0]["time"], "t1": snaps[-1]["time"], "snapshots": len(snaps),
-            "bulk": float(np.mean([s["bulk"] for s in snaps])),
-            "u_star_wall": float(np.mean([s["u_star_wall"] for s in snaps])),
-            "row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
+    return {"row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
             "log_law_rel_l2": float(metrics.relative_l2(u[log], log_law(y[log], u_star, nu))),
             "rms_rel_l2": {c: float(metrics.relative_l2(rms[outer, k], nn[c])) for k, c in enumerate("uvw")}}
 
@@ -303,19 +309,11 @@ def foam_window_halves(fields, t0: float, t1: float, depth: float, u_star=U_STAR
     mb = {c: (T * m1[c] - Ta * ma[c]) / Tb for c in "uvw"}
     sb = {c: (T * s1[c] - Ta * sa[c]) / Tb for c in "uvw"}
     y = fields["y"].values
-    y_plus = y * u_star / nu
-    log = (y_plus > 30.0) & (y_plus < 0.6 * depth * u_star / nu)
-    outer = (y / depth > 0.1) & (y / depth < 0.6)
-    nn = metrics.nezu_nakagawa_rms(y[outer] / depth)
     out = {}
     for name, (lo, hi, mean, second) in {"whole": (t0, t1, m1, s1), "first_half": (t0, tm, ma, sa),
                                           "second_half": (tm, t1, mb, sb)}.items():
         u, rms = _foam_profiles(mean, second)
-        rms = rms / u_star
-        out[name] = {"t0": lo, "t1": hi, "row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
-                     "bulk": float(u.mean()),
-                     "log_law_rel_l2": float(metrics.relative_l2(u[log], log_law(y[log], u_star, nu))),
-                     "rms_rel_l2": {c: float(metrics.relative_l2(rms[outer, k], nn[c])) for k, c in enumerate("uvw")}}
+        out[name] = {"t0": lo, "t1": hi, "bulk": float(u.mean()), **_scores(y, u, rms / u_star, depth, u_star, nu)}
     return out
 
 
