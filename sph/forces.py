@@ -53,7 +53,8 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                         C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs,
                         phase, diffusion, phase_c0, phase_rho0_over_c02, gravity,
                         neighbours, count, stride, reach2, visc_c, visc_fallback,
-                        renormalise, layer, layer_h, layer_norm, gcx, gcy, gcz, divr, raw_div_t=None):
+                        renormalise, layer, layer_h, layer_norm, gcx, gcy, gcz, divr, raw_div_t=None,
+                        gmn=None):
     """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
     and ``div_t`` is given.
 
@@ -117,7 +118,16 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     ``gcx``: None, or the arrays ``gcx, gcy, gcz, divr`` that receive the fluid
     part of particle shifting's concentration gradient sum_b V_b grad_a W_ab
     and of div r = -sum_b V_b r_ab . grad_a W_ab (``shifting``), over the
-    neighbours of every phase.
+    neighbours of every phase.  ``gmn``: None, or the array that receives, for
+    every particle of a wall layer (r_n < h_b), the same gradient's part along
+    the wall normal n over the mirror images of its neighbours in the nearest
+    wall (itself included): sum_b V_b F(|r_a - r_b*|) (r_n,a + r_n,b), r_b* the
+    image of b across the plane, for the neighbours whose nearest wall has the
+    same normal (a plane wall: the image of b is |r_a - r_b*| >= |r_ab| away,
+    so the 2h loop holds every image within reach).  The fluid's and the
+    images' sums together vanish on a lattice whose rows sit at r0/2 + k r0
+    (the images continue it), which the continuum support S does not do at
+    h = 1.3-1.8 r0 (``shifting``, region ``wall_layer``).
 
     ``volume_form`` None: (9) as printed, sum_b m_b (v_a - v_b).grad_a W_ab.
     ``volume_form`` True: rho_a sum_b (m_b/rho_b) (v_a - v_b).grad_a W_ab
@@ -157,6 +167,11 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             near = rn[i] < kernel.SUPPORT * h
         lsum = 0.0
         cgx = cgy = cgz = cdiv = 0.0
+        mirror = False
+        if gmn is not None:
+            mirror = rn[i] < hb
+            gmn[i] = 0.0
+        cmn = 0.0
         rhoi = rho[i]
         drhoi = 0.0
         npair = 0
@@ -207,6 +222,18 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                     cgy += VF * dy
                     cgz += VF * dz
                     cdiv -= VF * r2
+                if mirror:                                                 # the images' normal gradient
+                    same = nxw[i] * nxw[j] + nyw[i] * nyw[j]
+                    dn = dx * nxw[i] + dy * nyw[i]
+                    if z is not None:
+                        same += nzw[i] * nzw[j]
+                        dn += dz * nzw[i]
+                    if same > 0.99:
+                        sn = rn[i] + rn[j]
+                        r2m = max(r2 - dn * dn, 0.0) + sn * sn
+                        if r2m < s2:
+                            cmn += (mass[j] * inv_rho[j] * coef
+                                    * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h) * sn)
                 if not gradient:
                     continue
                 F = mF * inv_rho[j]                                        # (16)
@@ -241,6 +268,8 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             if z is not None:
                 gcz[i] = cgz
             divr[i] = cdiv
+        if mirror:
+            gmn[i] = cmn
         # the gradient the tangential divergence takes: the printed sum with raw_div_t, else G below
         # (assigned on every path, then again after G: Numba's prange reduction analysis fails on a
         # variable assigned only under a pruned branch, "unexpected cycle in lookup()")

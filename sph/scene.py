@@ -176,7 +176,9 @@ SCHEMA = _object(
                                                   {"type": "number", "exclusiveMinimum": 0, "maximum": 3}]},
                   # null (the resolved default): every phase
                   "phases": {"oneOf": [{"type": "null"},
-                                       {"type": "array", "items": {"type": "string"}, "minItems": 1}]}})]}},
+                                       {"type": "array", "items": {"type": "string"}, "minItems": 1}]},
+                  # all: every particle; wall_layer: the wall-normal part inside the wall layer only
+                  "region": {"enum": list(shifting.REGIONS)}})]}},
         ),
         "numerics": _object(
             {"integrator": {"enum": list(integrators.INTEGRATORS)},
@@ -220,7 +222,8 @@ DEFAULTS = {
 }
 PHASE_DEFAULTS = {"gamma": 7.0}
 # physics.shifting when given (sph/shifting.py); phases None: every phase
-SHIFTING_DEFAULTS = {"coefficient": shifting.COEFFICIENT, "surface_threshold": None, "phases": None}
+SHIFTING_DEFAULTS = {"coefficient": shifting.COEFFICIENT, "surface_threshold": None, "phases": None,
+                     "region": "all"}
 
 
 class SceneError(ValueError):
@@ -446,6 +449,9 @@ def _check_facts(s: dict, origin: str) -> None:
         if shift["surface_threshold"] is not None and shift["surface_threshold"] >= d:
             fail(f"physics.shifting.surface_threshold = {shift['surface_threshold']!r}: div r is {d} inside "
                  f"the fluid in {d}D; the threshold must be below it (DualSPHysics: 1.5 in 2D, 2.75 in 3D)")
+        if shift["region"] == "wall_layer" and s["walls"]["treatment"] not in ("wall_layer", "free_slip"):
+            fail(f"physics.shifting.region = 'wall_layer' needs a wall layer: walls.treatment is "
+                 f"{s['walls']['treatment']!r}, not 'wall_layer' or 'free_slip'")
     if "water" not in s["phases"] and len(s["phases"]) > 1:
         fail(f"phases = {sorted(s['phases'])}: with several phases one must be named 'water' "
              f"(phase index 0 in snapshots, the water fraction of the comparisons)")

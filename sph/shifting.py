@@ -41,6 +41,22 @@ Dominguez (2015, Comput. Phys. Commun. 196, 304-316) shift the air of their
 water-air runs to keep it from forming voids and clumps at high density
 ratios.
 
+``region``: ``all`` (the default) shifts every particle as above;
+``wall_layer`` only the particles of a wall layer (r_n < h_b, ``boundaries``:
+``wall_layer`` and ``free_slip``) and only along the wall's normal.  There
+the normal velocity is kinematic, v_n = -r_n div_t, and the normal pressure
+force is dropped, so nothing restores the arrangement across the layer:
+d ln r_n / dt = -div_t is a multiplicative random walk, whose median r_n
+falls (Ito's drift -var/2 of geometric Brownian motion) while its mean holds,
+and the particles pile up against the wall (turbulent_channel, lid, H/8:
+particles below r0/4 from 0 to 180 of the layer's ~380 in 275 s, where a
+uniform fluid holds ~64; the first row slowed 0.118 -> 0.089 m/s and the bulk
+turned from accelerating to decelerating).  The normal part of the Fickian
+shift, with the walls' support counting the wall side as filled, is the
+restoring term the dropped pressure force would have been.  This use of
+Lind et al.'s shift as the layer's normal bound is ours, not the paper's
+nor the literature's; its measured effect is in sph/scenes/turbulent_channel.yaml.
+
 Measured (one thread each, tests/test_shifting.py for the behaviour):
 - stepped_spillway with air at 1/1000 (gamma 1.4, c0_air 707 m/s, 6 mm):
   without shifting it stopped at t = 0.095 s (air at 1.31 rho_air by the
@@ -62,30 +78,37 @@ from .jit import jit, jit_parallel, prange
 
 COEFFICIENT = 2.0     # A of D = A h |v| dt: Skillen et al. (2013); DualSPHysics' default
 MAX_FRACTION = 0.1    # largest shift per step / r0: DualSPHysics' recommended maximum
+REGIONS = ("all", "wall_layer")   # ``region``: see the module's docstring
 
 
 @jit
-def shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, psi_n, psi_t,
-          coefficient, largest, threshold, moving, h, dt):
+def shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nxw, nyw, nzw, gmn, psi_n, psi_t,
+          coefficient, largest, threshold, moving, h, dt, layer):
     """Apply dr_a to every particle that moves; ``coefficient`` None: shifting off.
 
     ``coefficient`` = A h; ``largest`` the cap on |dr|; ``threshold`` None or
     the div r below which a particle is at a free surface; ``moving`` one
-    flag per phase; ``sx`` None: no walls; ``kind`` None: no open boundaries.
+    flag per phase; ``sx`` None: no walls; ``kind`` None: no open boundaries;
+    ``layer`` None: everywhere (``region: all``), else the wall layer's
+    thickness h_b: only particles with r_n < h_b move, along the wall's
+    normal ``nxw, nyw, nzw`` alone, down the gradient of the fluid and its
+    mirror images ``gmn`` in place of the support (``region: wall_layer``).
     """
     if coefficient is not None:
-        _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, psi_n, psi_t,
-               coefficient, largest, threshold, moving, h, dt)
+        _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nxw, nyw, nzw, gmn, psi_n, psi_t,
+               coefficient, largest, threshold, moving, h, dt, layer)
 
 
 @jit_parallel
-def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, psi_n, psi_t,
-           coefficient, largest, threshold, moving, h, dt):
+def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nxw, nyw, nzw, gmn, psi_n, psi_t,
+           coefficient, largest, threshold, moving, h, dt, layer):
     dim = 2 if z is None else 3
     for i in prange(x.shape[0]):
         if not moving[phase[i]]:
             continue
         if kind is not None and kind[i] != particles.FLUID:
+            continue
+        if layer is not None and not rn[i] < layer:
             continue
         gx = gcx[i]
         gy = gcy[i]
@@ -94,7 +117,16 @@ def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, p
         if z is not None:
             gz = gcz[i]
             speed2 += w[i] * w[i]
-        if sx is not None:
+        if layer is not None:
+            # the wall layer's normal walk alone: the fluid's grad C along n, plus its images'
+            gn = gx * nxw[i] + gy * nyw[i] + gmn[i]
+            if z is not None:
+                gn += gz * nzw[i]
+            gx = gn * nxw[i]
+            gy = gn * nyw[i]
+            if z is not None:
+                gz = gn * nzw[i]
+        elif sx is not None:
             gx -= sx[i]
             gy -= sy[i]
             if z is not None:

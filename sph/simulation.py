@@ -177,7 +177,9 @@ class Simulation:
             shift_largest=shifting.MAX_FRACTION * self.r0,
             shift_threshold=(float(shift["surface_threshold"]) if shift and shift["surface_threshold"] is not None
                              else None),
-            shift_moving=np.array(moving), outflow_table=None)
+            shift_moving=np.array(moving),
+            # region wall_layer: the normal part inside r_n < h_b only (sph/shifting.py)
+            shift_layer=self.h if shift and shift["region"] == "wall_layer" else None, outflow_table=None)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:
@@ -194,6 +196,8 @@ class Simulation:
             terms.append("wall_stress_layer")
         if shift:
             terms.append("shifting")
+            if shift["region"] == "wall_layer":
+                terms.append("layer_shifting")
         # the momentum pass visits the pairs the continuity pass listed (forces.momentum):
         # candidates within 2h plus the cells' skin, at most list_stride per particle
         self.list_reach = 2.0 * self.h + skin

@@ -9,8 +9,9 @@ def _shift(n=4, **kw):
     """shifting.shift on hand-made arrays: 2D, no walls, no buffers unless given."""
     a = dict(kind=None, phase=np.zeros(n, np.int64), x=np.zeros(n), y=np.zeros(n), z=None,
              u=np.ones(n), v=np.zeros(n), w=None, gcx=np.full(n, 10.0), gcy=np.zeros(n), gcz=None,
-             divr=np.full(n, 2.0), sx=None, sy=None, sz=None, rn=None, psi_n=None, psi_t=None,
-             coefficient=0.01, largest=1.0, threshold=None, moving=np.array([True]), h=0.013, dt=1e-3)
+             divr=np.full(n, 2.0), sx=None, sy=None, sz=None, rn=None, nxw=None, nyw=None, nzw=None, gmn=None,
+             psi_n=None, psi_t=None, coefficient=0.01, largest=1.0, threshold=None, moving=np.array([True]),
+             h=0.013, dt=1e-3, layer=None)
     a.update(kw)
     shifting.shift(**a)
     return a
@@ -36,11 +37,25 @@ def test_at_a_free_surface_the_shift_fades_with_div_r():
     assert a["x"] == pytest.approx([0.0, 0.0, -0.5e-4, -1e-4])     # (div r - 1.5)/(2 - 1.5)
 
 
+def test_in_the_wall_layer_region_only_the_layer_moves_and_only_along_the_normal():
+    """region wall_layer: particles with r_n < h_b take the normal part of the shift, with the
+    mirror images' gradient in place of the wall support; the rest stay."""
+    n = 4
+    tables = walls.gradient_deficit_tables(2)
+    a = _shift(rn=np.array([0.002, 0.012, 0.013, 0.05]), nxw=np.zeros(n), nyw=np.ones(n),
+               gcy=np.full(n, -4.0), gmn=np.full(n, 1.0), sx=np.full(n, 7.0), sy=np.full(n, 7.0),
+               psi_n=tables[0], psi_t=tables[1], layer=0.013)
+    # grad C = (10, -4), images' 1 along n = y: inside the layer (r_n < 0.013)
+    # dr = -A h |v| dt (0, -4 + 1) = (0, 3e-5); the support S (7, 7) is not used
+    assert a["x"].tolist() == [0.0, 0.0, 0.0, 0.0]
+    assert a["y"] == pytest.approx([3e-5, 3e-5, 0.0, 0.0])
+
+
 def _box(shift=None, velocity=0.2, lo=(0.0, 0.0), hi=(0.1, 0.05), walls_=(), periodic=(True, True),
-         domain_hi=(0.1, 0.05), gravity=0.0):
+         domain_hi=(0.1, 0.05), gravity=0.0, h_over_spacing=1.3):
     raw = {"name": "box", "dimension": 2,
            "domain": {"lo": [0.0, 0.0], "hi": list(domain_hi), "periodic": list(periodic)},
-           "particles": {"spacing": 0.005},
+           "particles": {"spacing": 0.005, "h_over_spacing": h_over_spacing},
            "phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 10.0}},
            "fluid": [{"phase": "water", "lo": list(lo), "hi": list(hi),
                       "velocity": {"profile": "uniform", "value": [velocity, 0.0]}}],
@@ -102,6 +117,56 @@ def test_next_to_a_wall_the_lattice_stays_and_a_particle_too_close_is_moved_away
     assert dy[mover] > 3.0 * np.abs(dy[row]).max()
 
 
+@pytest.mark.parametrize("h_over_spacing", [1.3, 1.8])
+def test_the_mirror_images_balance_the_lattice_row_and_push_a_lowered_particle_back_up(h_over_spacing):
+    """The fluid's normal grad C plus its images' (forces.continuity_gradient, gmn) vanishes on the
+    lattice's first row, where the continuum support S leaves a residual; a particle lowered to
+    0.2 r0 sees a gradient that lifts it (dr = -scale (grad C . n) n, n up)."""
+    bed = {"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0]}
+    lid = {"type": "plane", "point": [0.0, 0.05], "normal": [0.0, -1.0]}
+    sim = _box(shift={"region": "wall_layer", "coefficient": 1e-12}, walls_=(bed, lid), periodic=(True, False),
+               h_over_spacing=h_over_spacing)
+    r0 = sim.r0
+    row = np.flatnonzero(np.isclose(sim.y, 0.5 * r0))
+    lowered = sim.pid[row[5]]
+    sim.advance(1.0, 1)
+    row = np.flatnonzero(np.isclose(sim.y, 0.5 * r0, atol=1e-3 * r0))
+    with_images = (sim.gcy + sim.gmn)[row] * r0
+    with_support = (sim.gcy - sim.sy)[row] * r0
+    assert np.abs(with_images).max() < 1e-6
+    assert np.abs(with_support).min() > 5e-3
+    sim = _box(shift={"region": "wall_layer", "coefficient": 1e-12}, walls_=(bed, lid), periodic=(True, False),
+               h_over_spacing=h_over_spacing)
+    sim.y[np.flatnonzero(sim.pid == lowered)] = 0.2 * r0
+    sim.advance(1.0, 1)
+    j = int(np.flatnonzero(sim.pid == lowered)[0])
+    assert (sim.gcy[j] + sim.gmn[j]) * r0 < -1e-3
+
+
+def test_the_wall_layer_region_lifts_a_particle_off_the_bed_where_the_layer_alone_leaves_it():
+    """In the wall layer v_n = -r_n div_t: nothing lifts a particle that has come too close to the
+    bed.  With region wall_layer it is moved up, along the normal only (its x as without)."""
+    bed = {"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0]}
+    lid = {"type": "plane", "point": [0.0, 0.05], "normal": [0.0, -1.0]}
+    moved = {}
+    for label, mode in (("off", None), ("layer", {"region": "wall_layer"})):
+        sim = _box(shift=mode, walls_=(bed, lid), periodic=(True, False), domain_hi=(0.1, 0.05))
+        r0 = sim.r0
+        close = np.flatnonzero(np.isclose(sim.y, 0.5 * r0))[5]
+        sim.y[close] = 0.1 * r0
+        ident = sim.pid[close]
+        sim.advance(1.0, 1)
+        j = int(np.flatnonzero(sim.pid == ident)[0])
+        y0, x0 = sim.y[j], sim.x[j]
+        sim.advance(1.0, 5)
+        j = int(np.flatnonzero(sim.pid == ident)[0])
+        moved[label] = (sim.x[j] - x0, sim.y[j] - y0)
+    assert abs(moved["off"][1]) < 1e-3 * r0
+    assert moved["layer"][1] > 20.0 * abs(moved["off"][1])
+    # the shift has no part along the bed: x differs only through the flow at the new height
+    assert abs(moved["layer"][0] - moved["off"][0]) < 0.01 * moved["layer"][1]
+
+
 def test_a_free_surface_threshold_keeps_the_surface_from_being_pushed_out():
     """A layer of water on a bed, free surface on top: without the threshold the surface row is
     shifted outwards (grad C of a cut kernel), with 1.5 (DualSPHysics' 2D value) it is not."""
@@ -123,11 +188,14 @@ def test_a_free_surface_threshold_keeps_the_surface_from_being_pushed_out():
 def test_the_scene_checks_the_shifting_options():
     sim = _box(shift={})
     assert sim.scene["physics"]["shifting"] == {"coefficient": shifting.COEFFICIENT, "surface_threshold": None,
-                                                "phases": None}
+                                                "phases": None, "region": "all"}
     raw = {k: v for k, v in sim.scene.items()}
     assert scene.resolve(raw) == sim.scene      # a resolved scene (run.json's) resolves to itself
     for bad, words in (({"phases": ["air"]}, "physics.shifting.phases names phase 'air'"),
-                       ({"surface_threshold": 2.5}, "must be below it")):
+                       ({"surface_threshold": 2.5}, "must be below it"),
+                       ({"region": "bed"}, "region"),
+                       ({"region": "wall_layer"}, "needs a wall layer: walls.treatment is 'repulsive'")):
         with pytest.raises(scene.SceneError, match=words):
-            scene.resolve({**raw, "physics": {**raw["physics"], "shifting": bad}})
+            scene.resolve({**raw, "physics": {**raw["physics"], "shifting": bad},
+                           "walls": {**raw["walls"], "treatment": "repulsive"}})
     assert walls.lookup(0.0, walls.gradient_deficit_tables(2)[0]) == pytest.approx(0.5, abs=1e-3)
