@@ -51,8 +51,12 @@ REPULSIVE_P2 = 4
 #     unit wall area, ``layer`` tau_w.
 # ``walls.friction``: ``explicit`` as printed, or ``implicit`` (``implicit_wall_friction``).
 # ``walls.gradient_correction``: (16) renormalised within 2h of a wall (``forces.continuity_gradient``).
+# ``walls.wall_law_height``: ``particle`` (as printed) solves the wall law at each
+#     wall-layer particle's own r_n; ``first_row`` at max(r_n, r0/2), the first
+#     row's height on the lattice (``law_floor``, see ``_wall_shear``).
 WALL_STRESS = ("row", "layer")
 FRICTION = ("explicit", "implicit")
+WALL_LAW_HEIGHT = ("particle", "first_row")
 
 
 def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float]:
@@ -79,16 +83,17 @@ def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float
 @jit
 def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
-                support, tangential):
+                support, tangential, law_floor):
     """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force.
 
     ``rn`` None: a scene without walls, nothing to add.  ``slip``, ``layer``,
-    ``implicit``: see ``_wall_forces`` and ``implicit_wall_friction``.
+    ``implicit``, ``law_floor``: see ``_wall_forces``, ``implicit_wall_friction``
+    and ``_wall_shear``.
     """
     if rn is not None:
         _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                      hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer,
-                     implicit, support, tangential)
+                     implicit, support, tangential, law_floor)
 
 
 @jit
@@ -128,7 +133,7 @@ def _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
 @jit_parallel
 def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
                  hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
-                 support, tangential):
+                 support, tangential, law_floor):
     """The terms of ``wall_forces``.
 
     ``tangential``: 1 (the default), or 0 (``walls.tangential_pressure_correction: false``):
@@ -191,7 +196,8 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 depth = r0
                 if layer is not None:
                     depth = layer[i]
-                tx, ty, tz, g = _wall_shear(ui, vi, wi, nxw[i], nyw[i], n2, rn[i], phase_nu[phase[i]], depth)
+                tx, ty, tz, g = _wall_shear(ui, vi, wi, nxw[i], nyw[i], n2, max(rn[i], law_floor),
+                                            phase_nu[phase[i]], depth)
                 ax[i] -= g * tx
                 ay[i] -= g * ty
                 if w is not None:
@@ -211,7 +217,19 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
 @jit
 def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, nu, depth):
     """The velocity (tx, ty, tz) along the wall of normal (nx, ny, nz) and the rate g of the wall
-    law's shear (17) on it, a_t = -g v_t (g = 0 at rest)."""
+    law's shear (17) on it, a_t = -g v_t (g = 0 at rest), the law solved at height ``rn_i``.
+
+    The callers pass max(r_n, ``law_floor``): 0 as printed (each particle's own r_n), or r0/2
+    with ``walls.wall_law_height: first_row``.  An SPH particle's velocity is a kernel average
+    over ~h = 1.3 r0, so a particle at r_n << r0/2 carries about the first row's velocity,
+    not the law's u(r_n); solved there the law returns a u* far above the wall's (at y+ = 8,
+    i.e. 1 mm here, the first row's 0.115 m/s gives u* 0.013 against 0.008 m/s) and the
+    layer's particles near the bed brake the flow (turbulent_channel, lid, H/8: the bulk fell
+    8 % between 150 and 275 s as the wall layer's particles walked towards the bed).  The
+    wall-modelled LES's rule is the same: the matching height must lie where the LES field
+    resolves the velocity, not in the first cell (Kawai & Larsson 2012, Phys. Fluids 24,
+    015105); here no closer than the first row's centre on the lattice, r0/2.
+    """
     vn = ui * nx + vi * ny + wi * nz
     tx = ui - vn * nx
     ty = vi - vn * ny
@@ -223,7 +241,7 @@ def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, nu, depth):
 
 @jit
 def implicit_wall_friction(treatment, u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
-                           x, y, z, slip, layer, implicit, dt):
+                           x, y, z, slip, layer, implicit, dt, law_floor):
     """The wall shear (17) backward-Euler in the tangential velocity (``walls.friction: implicit``).
 
     Explicit, a_t = -g v_t^n with g = u*^2/(|v_t| r0) is stable only for
@@ -243,12 +261,12 @@ def implicit_wall_friction(treatment, u, v, w, phase, phase_nu, rn, nxw, nyw, nz
     """
     if rn is not None and implicit is not None and treatment == WALL_LAYER:
         _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
-                                x, y, z, slip, layer, dt)
+                                x, y, z, slip, layer, dt, law_floor)
 
 
 @jit_parallel
 def _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
-                            x, y, z, slip, layer, dt):
+                            x, y, z, slip, layer, dt, law_floor):
     for i in prange(u.shape[0]):
         if not _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
             continue
@@ -262,7 +280,8 @@ def _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0,
         depth = r0
         if layer is not None:
             depth = layer[i]
-        tx, ty, tz, g = _wall_shear(u[i], v[i], wi, nxw[i], nyw[i], n2, rn[i], phase_nu[phase[i]], depth)
+        tx, ty, tz, g = _wall_shear(u[i], v[i], wi, nxw[i], nyw[i], n2, max(rn[i], law_floor),
+                                    phase_nu[phase[i]], depth)
         if g > 0.0:
             an = ax[i] * nxw[i] + ay[i] * nyw[i] + azi * n2
             c = g / (1.0 + g * dt)

@@ -54,7 +54,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                         phase, diffusion, phase_c0, phase_rho0_over_c02, gravity,
                         neighbours, count, stride, reach2, visc_c, visc_fallback,
                         renormalise, layer, layer_h, layer_norm, gcx, gcy, gcz, divr, raw_div_t=None,
-                        gmn=None):
+                        gmx=None, gmy=None, gmz=None):
     """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
     and ``div_t`` is given.
 
@@ -118,13 +118,14 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     ``gcx``: None, or the arrays ``gcx, gcy, gcz, divr`` that receive the fluid
     part of particle shifting's concentration gradient sum_b V_b grad_a W_ab
     and of div r = -sum_b V_b r_ab . grad_a W_ab (``shifting``), over the
-    neighbours of every phase.  ``gmn``: None, or the array that receives, for
-    every particle of a wall layer (r_n < h_b), the same gradient's part along
-    the wall normal n over the mirror images of its neighbours in the nearest
-    wall (itself included): sum_b V_b F(|r_a - r_b*|) (r_n,a + r_n,b), r_b* the
-    image of b across the plane, for the neighbours whose nearest wall has the
-    same normal (a plane wall: the image of b is |r_a - r_b*| >= |r_ab| away,
-    so the 2h loop holds every image within reach).  The fluid's and the
+    neighbours of every phase.  ``gmx``: None, or the arrays ``gmx, gmy, gmz``
+    that receive, for every particle of a wall layer (r_n < h_b), the same
+    gradient over the mirror images of its neighbours in the nearest wall
+    (itself included): sum_b V_b F(|r_a - r_b*|) (r_a - r_b*), r_b* the image
+    of b across the plane, r_a - r_b* = r_ab + (r_n,a + r_n,b - r_ab.n) n, for
+    the neighbours whose nearest wall has the same normal n (a plane wall: the
+    image of b is |r_a - r_b*| >= |r_ab| away, so the 2h loop holds every
+    image within reach).  The fluid's and the
     images' sums together vanish on a lattice whose rows sit at r0/2 + k r0
     (the images continue it), which the continuum support S does not do at
     h = 1.3-1.8 r0 (``shifting``, region ``wall_layer``).
@@ -168,10 +169,13 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
         lsum = 0.0
         cgx = cgy = cgz = cdiv = 0.0
         mirror = False
-        if gmn is not None:
+        if gmx is not None:
             mirror = rn[i] < hb
-            gmn[i] = 0.0
-        cmn = 0.0
+            gmx[i] = 0.0
+            gmy[i] = 0.0
+            if z is not None:
+                gmz[i] = 0.0
+        cmx = cmy = cmz = 0.0
         rhoi = rho[i]
         drhoi = 0.0
         npair = 0
@@ -232,8 +236,12 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                         sn = rn[i] + rn[j]
                         r2m = max(r2 - dn * dn, 0.0) + sn * sn
                         if r2m < s2:
-                            cmn += (mass[j] * inv_rho[j] * coef
-                                    * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h) * sn)
+                            VF = mass[j] * inv_rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h)
+                            lift = sn - dn                                 # r_a - r_b* = r_ab + lift n
+                            cmx += VF * (dx + lift * nxw[i])
+                            cmy += VF * (dy + lift * nyw[i])
+                            if z is not None:
+                                cmz += VF * (dz + lift * nzw[i])
                 if not gradient:
                     continue
                 F = mF * inv_rho[j]                                        # (16)
@@ -269,7 +277,10 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                 gcz[i] = cgz
             divr[i] = cdiv
         if mirror:
-            gmn[i] = cmn
+            gmx[i] = cmx
+            gmy[i] = cmy
+            if z is not None:
+                gmz[i] = cmz
         # the gradient the tangential divergence takes: the printed sum with raw_div_t, else G below
         # (assigned on every path, then again after G: Numba's prange reduction analysis fails on a
         # variable assigned only under a pruned branch, "unexpected cycle in lookup()")

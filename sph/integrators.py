@@ -87,7 +87,7 @@ Constants = namedtuple("Constants", [
     "wall_gradient", "layer_h", "layer_norm", "implicit_friction", "wall_support",
     "wall_tangential", "raw_div_t",
     # particle shifting (sph/shifting.py): coefficient A h None when off
-    "shift_coefficient", "shift_largest", "shift_threshold", "shift_moving", "shift_layer",
+    "shift_coefficient", "shift_largest", "shift_threshold", "shift_moving", "shift_layer", "law_floor",
     # the openings' table where an outflow has density: zero_gradient (sph/open_boundaries.py), else None
     "outflow_table",
 ])
@@ -155,7 +155,8 @@ def rates_density(P, C, W, G, NL):
                                C.volume_form, P.drho, P.pairs, P.phase, C.diffusion, C.phase_c0,
                                C.phase_rho0_over_c02, C.gravity, NL.index, P.listed, NL.stride, NL.reach2,
                                P.visc_c, C.visc_fallback, C.wall_gradient, P.layer_depth, C.layer_h,
-                               C.layer_norm, P.gcx, P.gcy, P.gcz, P.divr, C.raw_div_t, P.gmn)
+                               C.layer_norm, P.gcx, P.gcy, P.gcz, P.divr, C.raw_div_t, P.gmx, P.gmy,
+                               P.gmz)
     boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
     open_boundaries.outflow_density(C.outflow_table, P.kind, P.phase, P.x, P.y, P.z, P.rho, P.mass, P.rho_b,
                                     cell, first, rlo, rhi, shift, C.h, C.sigma_d)
@@ -175,11 +176,11 @@ def rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt):
                            P.nxw, P.nyw, P.nzw, P.sx, P.sy, P.sz, C.hb, C.r0, C.D_repulsive,
                            P.ax, P.ay, P.az, P.apx, P.apy, P.apz, C.h, W.psi_n, W.psi_t,
                            P.x, P.y, P.z, W.slip, P.layer_depth, C.implicit_friction, C.wall_support,
-                           C.wall_tangential)
+                           C.wall_tangential, C.law_floor)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
     boundaries.implicit_wall_friction(C.treatment, P.u, P.v, P.w, P.phase, C.phase_nu, P.rn, P.nxw, P.nyw, P.nzw,
                                       C.hb, C.r0, P.ax, P.ay, P.az, P.x, P.y, P.z, W.slip, P.layer_depth,
-                                      C.implicit_friction, dt)
+                                      C.implicit_friction, dt, C.law_floor)
 
 
 @jit
@@ -263,7 +264,7 @@ def _advance_density(P, C, dt):
 def _shift(P, C, W, dt):
     """Particle shifting (``shifting``) from the gradient of this step's continuity pass."""
     shifting.shift(P.kind, P.phase, P.x, P.y, P.z, P.u, P.v, P.w, P.gcx, P.gcy, P.gcz, P.divr,
-                   P.sx, P.sy, P.sz, P.rn, P.nxw, P.nyw, P.nzw, P.gmn, W.psi_n, W.psi_t, C.shift_coefficient,
+                   P.sx, P.sy, P.sz, P.rn, P.gmx, P.gmy, P.gmz, W.psi_n, W.psi_t, C.shift_coefficient,
                    C.shift_largest, C.shift_threshold, C.shift_moving, C.h, dt, C.shift_layer)
 
 

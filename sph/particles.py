@@ -104,7 +104,9 @@ FIELDS = (
     Field("gcy", "m-1", "particle concentration gradient y (fluid part)", role=SCRATCH),
     Field("gcz", "m-1", "particle concentration gradient z (fluid part)", role=SCRATCH, axis=2),
     Field("divr", "1", "divergence of the position (fluid part)", role=SCRATCH),
-    Field("gmn", "m-1", "wall-normal concentration gradient of the wall layer's mirror images", role=SCRATCH),
+    Field("gmx", "m-1", "concentration gradient of the wall layer's mirror images x", role=SCRATCH),
+    Field("gmy", "m-1", "concentration gradient of the wall layer's mirror images y", role=SCRATCH),
+    Field("gmz", "m-1", "concentration gradient of the wall layer's mirror images z", role=SCRATCH, axis=2),
 )
 BY_NAME = {f.name: f for f in FIELDS}
 
@@ -120,7 +122,7 @@ TERMS = {
     "viscous_local": ("visc_c",),                       # physics.lattice_correction: local
     "wall_stress_layer": ("layer_depth",),              # walls.wall_stress: layer (sph/boundaries.py)
     "shifting": ("gcx", "gcy", "gcz", "divr"),          # physics.shifting (sph/shifting.py)
-    "layer_shifting": ("gmn",),                         # physics.shifting.region: wall_layer
+    "layer_shifting": ("gmx", "gmy", "gmz"),                         # physics.shifting.region: wall_layer
 }
 
 # the Numba face of the state: every registered field (None when disabled),

@@ -145,7 +145,9 @@ SCHEMA = _object(
              # false: the tangential divergence from the printed sum (16) (sph/forces.py, raw_div_t)
              "divergence_correction": {"type": "boolean"},
              # the tangential part of the pressure gradient's wall correction (sph/boundaries.py)
-             "tangential_pressure_correction": {"type": "boolean"}},
+             "tangential_pressure_correction": {"type": "boolean"},
+             # where the wall law is solved: each particle's r_n, or max(r_n, r0/2) (sph/boundaries.py)
+             "wall_law_height": {"enum": list(boundaries.WALL_LAW_HEIGHT)}},
         ),
         "physics": _object(
             {"les": {"oneOf": [{"type": "null"},
@@ -207,7 +209,7 @@ DEFAULTS = {
     "walls": {"treatment": "wall_layer", "geometry": [], "corners": "faces",
               "wall_stress": "row", "friction": "explicit", "gradient_correction": False,
               "divergence_correction": True,
-              "tangential_pressure_correction": True},
+              "tangential_pressure_correction": True, "wall_law_height": "particle"},
     "physics": {"les": None, "artificial_viscosity": None, "lattice_correction": "lattice",
                 # None: the paper's mass form (9) for one phase, the volume form for two
                 "continuity": None,

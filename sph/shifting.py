@@ -82,7 +82,7 @@ REGIONS = ("all", "wall_layer")   # ``region``: see the module's docstring
 
 
 @jit
-def shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nxw, nyw, nzw, gmn, psi_n, psi_t,
+def shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, gmx, gmy, gmz, psi_n, psi_t,
           coefficient, largest, threshold, moving, h, dt, layer):
     """Apply dr_a to every particle that moves; ``coefficient`` None: shifting off.
 
@@ -90,17 +90,17 @@ def shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nx
     the div r below which a particle is at a free surface; ``moving`` one
     flag per phase; ``sx`` None: no walls; ``kind`` None: no open boundaries;
     ``layer`` None: everywhere (``region: all``), else the wall layer's
-    thickness h_b: only particles with r_n < h_b move, along the wall's
-    normal ``nxw, nyw, nzw`` alone, down the gradient of the fluid and its
-    mirror images ``gmn`` in place of the support (``region: wall_layer``).
+    thickness h_b: only particles with r_n < h_b move, down the gradient of
+    the fluid and its mirror images ``gmx, gmy, gmz`` in place of the
+    support (``region: wall_layer``).
     """
     if coefficient is not None:
-        _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nxw, nyw, nzw, gmn, psi_n, psi_t,
+        _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, gmx, gmy, gmz, psi_n, psi_t,
                coefficient, largest, threshold, moving, h, dt, layer)
 
 
 @jit_parallel
-def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, nxw, nyw, nzw, gmn, psi_n, psi_t,
+def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, gmx, gmy, gmz, psi_n, psi_t,
            coefficient, largest, threshold, moving, h, dt, layer):
     dim = 2 if z is None else 3
     for i in prange(x.shape[0]):
@@ -117,15 +117,11 @@ def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, n
         if z is not None:
             gz = gcz[i]
             speed2 += w[i] * w[i]
-        if layer is not None:
-            # the wall layer's normal walk alone: the fluid's grad C along n, plus its images'
-            gn = gx * nxw[i] + gy * nyw[i] + gmn[i]
+        if layer is not None:                  # the fluid's grad C plus its mirror images'
+            gx += gmx[i]
+            gy += gmy[i]
             if z is not None:
-                gn += gz * nzw[i]
-            gx = gn * nxw[i]
-            gy = gn * nyw[i]
-            if z is not None:
-                gz = gn * nzw[i]
+                gz += gmz[i]
         elif sx is not None:
             gx -= sx[i]
             gy -= sy[i]

@@ -179,7 +179,9 @@ class Simulation:
                              else None),
             shift_moving=np.array(moving),
             # region wall_layer: the normal part inside r_n < h_b only (sph/shifting.py)
-            shift_layer=self.h if shift and shift["region"] == "wall_layer" else None, outflow_table=None)
+            shift_layer=self.h if shift and shift["region"] == "wall_layer" else None,
+            # the wall law's height: each particle's r_n, or no closer than r0/2 (sph/boundaries.py)
+            law_floor=0.5 * self.r0 if wl["wall_law_height"] == "first_row" else 0.0, outflow_table=None)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:
@@ -631,6 +633,13 @@ def _check_resumable(recorded: dict | None, scene: dict, out_dir: Path) -> None:
     would run on as a different model without a word)."""
     if recorded is None:
         return
+    from .scene import SceneError, resolve
+    try:
+        # with the defaults of this version: an option added since the run was started, at
+        # its default, is no change
+        recorded = json.loads(json.dumps(resolve(recorded), default=float))
+    except SceneError:
+        pass
     changes = [c for c in _scene_changes(recorded, json.loads(json.dumps(scene, default=float)))
                if c.split(" ", 1)[0] not in RESUMABLE_CHANGES]
     if changes:

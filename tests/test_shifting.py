@@ -9,7 +9,7 @@ def _shift(n=4, **kw):
     """shifting.shift on hand-made arrays: 2D, no walls, no buffers unless given."""
     a = dict(kind=None, phase=np.zeros(n, np.int64), x=np.zeros(n), y=np.zeros(n), z=None,
              u=np.ones(n), v=np.zeros(n), w=None, gcx=np.full(n, 10.0), gcy=np.zeros(n), gcz=None,
-             divr=np.full(n, 2.0), sx=None, sy=None, sz=None, rn=None, nxw=None, nyw=None, nzw=None, gmn=None,
+             divr=np.full(n, 2.0), sx=None, sy=None, sz=None, rn=None, gmx=None, gmy=None, gmz=None,
              psi_n=None, psi_t=None, coefficient=0.01, largest=1.0, threshold=None, moving=np.array([True]),
              h=0.013, dt=1e-3, layer=None)
     a.update(kw)
@@ -37,17 +37,17 @@ def test_at_a_free_surface_the_shift_fades_with_div_r():
     assert a["x"] == pytest.approx([0.0, 0.0, -0.5e-4, -1e-4])     # (div r - 1.5)/(2 - 1.5)
 
 
-def test_in_the_wall_layer_region_only_the_layer_moves_and_only_along_the_normal():
-    """region wall_layer: particles with r_n < h_b take the normal part of the shift, with the
-    mirror images' gradient in place of the wall support; the rest stay."""
+def test_in_the_wall_layer_region_only_the_layer_moves_against_the_mirror_images():
+    """region wall_layer: particles with r_n < h_b move down the gradient of the fluid and its
+    mirror images (the images' in place of the wall support); the rest stay."""
     n = 4
     tables = walls.gradient_deficit_tables(2)
-    a = _shift(rn=np.array([0.002, 0.012, 0.013, 0.05]), nxw=np.zeros(n), nyw=np.ones(n),
-               gcy=np.full(n, -4.0), gmn=np.full(n, 1.0), sx=np.full(n, 7.0), sy=np.full(n, 7.0),
-               psi_n=tables[0], psi_t=tables[1], layer=0.013)
-    # grad C = (10, -4), images' 1 along n = y: inside the layer (r_n < 0.013)
-    # dr = -A h |v| dt (0, -4 + 1) = (0, 3e-5); the support S (7, 7) is not used
-    assert a["x"].tolist() == [0.0, 0.0, 0.0, 0.0]
+    a = _shift(rn=np.array([0.002, 0.012, 0.013, 0.05]), gcy=np.full(n, -4.0), gmx=np.full(n, -2.0),
+               gmy=np.full(n, 1.0), sx=np.full(n, 7.0), sy=np.full(n, 7.0), psi_n=tables[0], psi_t=tables[1],
+               layer=0.013)
+    # fluid (10, -4) + images (-2, 1) inside the layer (r_n < 0.013): dr = -A h |v| dt (8, -3);
+    # the support S (7, 7) is not used
+    assert a["x"] == pytest.approx([-8e-5, -8e-5, 0.0, 0.0])
     assert a["y"] == pytest.approx([3e-5, 3e-5, 0.0, 0.0])
 
 
@@ -131,7 +131,7 @@ def test_the_mirror_images_balance_the_lattice_row_and_push_a_lowered_particle_b
     lowered = sim.pid[row[5]]
     sim.advance(1.0, 1)
     row = np.flatnonzero(np.isclose(sim.y, 0.5 * r0, atol=1e-3 * r0))
-    with_images = (sim.gcy + sim.gmn)[row] * r0
+    with_images = (sim.gcy + sim.gmy)[row] * r0
     with_support = (sim.gcy - sim.sy)[row] * r0
     assert np.abs(with_images).max() < 1e-6
     assert np.abs(with_support).min() > 5e-3
@@ -140,12 +140,12 @@ def test_the_mirror_images_balance_the_lattice_row_and_push_a_lowered_particle_b
     sim.y[np.flatnonzero(sim.pid == lowered)] = 0.2 * r0
     sim.advance(1.0, 1)
     j = int(np.flatnonzero(sim.pid == lowered)[0])
-    assert (sim.gcy[j] + sim.gmn[j]) * r0 < -1e-3
+    assert (sim.gcy[j] + sim.gmy[j]) * r0 < -1e-3
 
 
 def test_the_wall_layer_region_lifts_a_particle_off_the_bed_where_the_layer_alone_leaves_it():
     """In the wall layer v_n = -r_n div_t: nothing lifts a particle that has come too close to the
-    bed.  With region wall_layer it is moved up, along the normal only (its x as without)."""
+    bed.  With region wall_layer it is moved up."""
     bed = {"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0]}
     lid = {"type": "plane", "point": [0.0, 0.05], "normal": [0.0, -1.0]}
     moved = {}
@@ -163,8 +163,6 @@ def test_the_wall_layer_region_lifts_a_particle_off_the_bed_where_the_layer_alon
         moved[label] = (sim.x[j] - x0, sim.y[j] - y0)
     assert abs(moved["off"][1]) < 1e-3 * r0
     assert moved["layer"][1] > 20.0 * abs(moved["off"][1])
-    # the shift has no part along the bed: x differs only through the flow at the new height
-    assert abs(moved["layer"][0] - moved["off"][0]) < 0.01 * moved["layer"][1]
 
 
 def test_a_free_surface_threshold_keeps_the_surface_from_being_pushed_out():

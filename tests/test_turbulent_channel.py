@@ -203,7 +203,7 @@ def test_implicit_wall_friction_damps_without_overshoot_for_any_step(g_dt):
     p = _one_particle(u, rn, r0, 0.0)
     boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
                                       np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
-                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, dt)
+                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, dt, 0.0)
     new = u + dt * p["ax"][0]
     assert new == pytest.approx(u / (1.0 + g_dt), rel=1e-12)
     assert new > 0.0
@@ -218,8 +218,29 @@ def test_implicit_wall_friction_keeps_the_explicit_steady_state():
     p = _one_particle(u, rn, r0, g * u)
     boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
                                       np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
-                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, 5.0 / g)
+                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, 5.0 / g,
+                                      0.0)
     assert abs(p["ax"][0]) < 1e-12 * g * u
+
+
+def test_the_first_row_height_solves_the_wall_law_no_closer_than_half_a_spacing():
+    """walls.wall_law_height: first_row: a particle at 0.1 r0 with the first row's velocity feels the
+    wall shear of one at r0/2 (law_floor r0/2), where solved at its own r_n the law gives more."""
+    r0, u = 0.0125, 0.115
+    dt = 1e-4
+    shear = {}
+    for label, rn, floor in (("own", 0.1 * r0, 0.0), ("floored", 0.1 * r0, 0.5 * r0), ("row", 0.5 * r0, 0.0)):
+        p = _one_particle(u, rn, r0, 0.0)
+        boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
+                                          np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
+                                          p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, dt, floor)
+        shear[label] = -p["ax"][0]
+    assert shear["floored"] == pytest.approx(shear["row"], rel=1e-12)
+    # u* at r0/2 for 0.115 m/s is about the imposed 0.008 m/s; at 0.1 r0 (y+ ~ 10) far more
+    assert shear["own"] > 1.5 * shear["row"]
+    assert scene.load("turbulent_channel")["walls"]["wall_law_height"] == "particle"
+    with pytest.raises(scene.SceneError, match="wall_law_height"):
+        scene.load("turbulent_channel", ["walls.wall_law_height=bed"])
 
 
 def test_wall_options_are_checked_by_the_scene():

@@ -54,8 +54,9 @@ def log_law(y, u_star=U_STAR, nu=NU, kappa=wall_law.KAPPA, B=wall_law.B_LOG):
     return u_star * (np.log(np.asarray(y) * u_star / nu) / kappa + B)
 
 
-def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU) -> dict:
-    """The row means, bulk velocity, wall-model u* and row RMS of one snapshot (see the module)."""
+def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU, law_floor=0.0) -> dict:
+    """The row means, bulk velocity, wall-model u* and row RMS of one snapshot (see the module);
+    the wall law solved at max(y, ``law_floor``), as the run's ``walls.wall_law_height`` says."""
     y = ds["y"].values
     u = ds["u"].values
     v = ds["v"].values
@@ -75,7 +76,7 @@ def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU
         rms.append([float(np.sqrt(np.mean((c - c.mean()) ** 2)) / u_star) for c in (uk, vk, wk)])
     layer = y < h
     speeds = np.hypot(u[layer], w[layer])
-    stars = np.array([wall_law.u_star(float(s), float(d), nu) for s, d in zip(speeds, y[layer])])
+    stars = np.array([wall_law.u_star(float(s), max(float(d), law_floor), nu) for s, d in zip(speeds, y[layer])])
     y1 = heights[0]
     return {"time": float(ds.attrs["time"]), "step": int(ds.attrs["step"]),
             "bulk": float(u[fluid].mean()), "first_row": means[0], "first_row_y": y1,
@@ -126,7 +127,7 @@ def bed_forces(run_dir, snapshot_path) -> dict:
         U = math.hypot(tx, tz)
         if U > 0:
             depth = sim.layer_depth[i] if sim.layer_depth is not None else sim.r0
-            force += sim.mass[i] * boundaries.shear_rate(U, sim.rn[i], nu, depth) * tx
+            force += sim.mass[i] * boundaries.shear_rate(U, max(sim.rn[i], C.law_floor), nu, depth) * tx
     integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
     lo, hi = sim.scene["domain"]["lo"], sim.scene["domain"]["hi"]
     area = (hi[0] - lo[0]) * (hi[2] - lo[2])
@@ -145,10 +146,11 @@ def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
     r0 = scene["particles"]["spacing"]
     h = r0 * scene["particles"]["h_over_spacing"]
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
+    floor = 0.5 * r0 if scene.get("walls", {}).get("wall_law_height") == "first_row" else 0.0
     out = []
     for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
         with xr.open_dataset(path) as ds:
-            out.append(snapshot_profile(ds.load(), r0, h, depth, u_star, nu))
+            out.append(snapshot_profile(ds.load(), r0, h, depth, u_star, nu, floor))
     return {"run": str(run_dir), "scene": scene["name"], "r0": r0, "depth": depth, "particles": record.get("particles"),
             "steps": record.get("steps"), "wall_time_s": record.get("wall_time_s"), "history": out}
 
