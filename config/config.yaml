@@ -154,6 +154,14 @@ benchmarks:
       scene: turbulent_channel
       set: {time.end: 10.0, time.output_interval: 0.25}
       spacings: [0.0125, 0.01, 0.0075]
+      # the scene's options beside it on the page (issue 12), each at the first spacing (H/8) over
+      # the same 10 s, ~1-2 min each on one thread; the long runs behind them: README, section 2c
+      variants:
+        - {name: no_les, label: "Smagorinsky off", set: {physics.les: "null"}}
+        - {name: wide_kernel, label: "h = 1.8 r0", set: {particles.h_over_spacing: 1.8}}
+        - name: layer_remedy
+          label: "wall law at r0/2, layer shifting"
+          set: {walls.wall_law_height: first_row, physics.shifting: "{region: wall_layer}"}
     foam:
       case: turbulent_channel
       set: {endTime: 10.0, writeInterval: 2.5, averageStart: 5.0}

@@ -40,6 +40,7 @@ benchmarks:
     sph:
       set: {time.end: 250.0, time.output_interval: 1.0}
       spacings: [0.00714, 0.005, 0.003571]
+      variants: []   # the default profile's variants at H/14 for 250 s would add days
     foam:
       set: {endTime: 250.0, writeInterval: 5.0, averageStart: 125.0}
       resolutions:

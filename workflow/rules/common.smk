@@ -91,9 +91,23 @@ def _index(res):
     return int(res.lstrip("r"))
 
 
+def sph_variants(benchmark):
+    """The SPH scene's variants (config sph.variants): labels v_<name>, each run at one spacing."""
+    if not AVAILABLE.get(benchmark, {}).get("sph"):
+        return []
+    return [f"v_{v['name']}" for v in BENCHMARKS[benchmark]["sph"].get("variants", [])]
+
+
 def sph_settings(wildcards):
+    """The scene's overrides for a resolution r<i>, or for a variant v_<name>: the profile's
+    settings, the spacing of its resolution (default the coarsest) and then its own."""
     b = BENCHMARKS[wildcards.benchmark]
     settings = dict(b["sph"].get("set", {}))
+    if wildcards.res.startswith("v_"):
+        variant = next(v for v in b["sph"].get("variants", []) if f"v_{v['name']}" == wildcards.res)
+        settings["particles.spacing"] = b["sph"]["spacings"][variant.get("resolution", 0)]
+        settings.update(variant.get("set", {}))
+        return settings
     settings["particles.spacing"] = b["sph"]["spacings"][_index(wildcards.res)]
     return settings
 
@@ -152,6 +166,8 @@ def compare_inputs(wildcards):
         # the twin's variants (config foam.variants), for the benchmark's own figures
         "foam_variant_fields": [f"{RESULTS}/{b}/foam/{v}/fields.nc" for v in foam_variants(b)],
         "foam_variant_cases": [f"{RESULTS}/{b}/foam/{v}/case" for v in foam_variants(b)],
+        # the SPH scene's variants (config sph.variants), for the benchmark's own page
+        "sph_variant_runs": [f"{RESULTS}/{b}/sph/{v}/run" for v in sph_variants(b)],
     }
 
 

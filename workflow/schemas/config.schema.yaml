@@ -65,6 +65,21 @@ $defs:
             minItems: 1
             items: {type: number, exclusiveMinimum: 0}
             description: "particles.spacing r0 (m) of each resolution, coarse to fine"
+          variants:
+            type: array
+            description: >
+              other options of the SPH scene, each run at one spacing (results/<benchmark>/sph/v_<name>)
+              and shown beside the resolutions on the benchmark's page where the page has a section
+              for them (turbulent_channel); not part of its metrics
+            items:
+              type: object
+              required: [name, set]
+              additionalProperties: false
+              properties:
+                name: {type: string, pattern: "^[a-z0-9_]+$"}
+                label: {type: string}
+                resolution: {type: integer, description: "index into spacings (default 0, the coarsest)"}
+                set: {$ref: "#/$defs/settings"}
       foam:
         type: object
         required: [case, resolutions]

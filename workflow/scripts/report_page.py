@@ -55,6 +55,15 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
     from validation import turbulent_channel as TC
     try:
         dirs = [Path(inputs["sph_runs"][int(r.res[1:])]) for r in runs if r.solver == "sph" and r.ok]
+        labels = [None] * len(dirs)
+        # the scene's variants (config sph.variants), one spacing each, labelled as the profile says
+        defs = {f"v_{v['name']}": v for v in bench["sph"].get("variants", [])}
+        for path in inputs.get("sph_variant_runs", []):
+            v = defs.get(Path(path).parent.name, {})
+            if (Path(path) / "run.json").exists():
+                dirs.append(Path(path))
+                spacing = bench["sph"]["spacings"][v.get("resolution", 0)]
+                labels.append(f"{v.get('label', Path(path).parent.name)}, r0 = {spacing:g} m")
         start = float(bench.get("statistics", {}).get("start", 0.0))
         end = float(bench["sph"]["set"].get("time.end", start))
         foam_start = float(bench["foam"].get("set", {}).get("averageStart", start))
@@ -64,7 +73,7 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
                   "log": Path(inputs["foam_cases"][int(r.res[1:])]) / "log.pimpleFoam"}
                  for r in runs if r.solver == "foam" and r.ok]
         more, html_tc = TC.page(dirs, start, end, fig_dir, float(bench["parameters"]["u_star"]),
-                                float(bench["parameters"]["nu"]), foam=twins)
+                                float(bench["parameters"]["nu"]), labels=labels, foam=twins)
         figures += more
         extra_html += html_tc
     except Exception:
