@@ -43,19 +43,26 @@ ratios.
 
 ``region``: ``all`` (the default) shifts every particle as above;
 ``wall_layer`` only the particles of a wall layer (r_n < h_b, ``boundaries``:
-``wall_layer`` and ``free_slip``) and only along the wall's normal.  There
-the normal velocity is kinematic, v_n = -r_n div_t, and the normal pressure
-force is dropped, so nothing restores the arrangement across the layer:
-d ln r_n / dt = -div_t is a multiplicative random walk, whose median r_n
-falls (Ito's drift -var/2 of geometric Brownian motion) while its mean holds,
-and the particles pile up against the wall (turbulent_channel, lid, H/8:
-particles below r0/4 from 0 to 180 of the layer's ~380 in 275 s, where a
-uniform fluid holds ~64; the first row slowed 0.118 -> 0.089 m/s and the bulk
-turned from accelerating to decelerating).  The normal part of the Fickian
-shift, with the walls' support counting the wall side as filled, is the
-restoring term the dropped pressure force would have been.  This use of
-Lind et al.'s shift as the layer's normal bound is ours, not the paper's
-nor the literature's; its measured effect is in sph/scenes/turbulent_channel.yaml.
+``wall_layer`` and ``free_slip``), and against the fluid's mirror images in
+the nearest wall instead of the support S (``forces.continuity_gradient``,
+``gmx``).  In the layer the normal velocity is kinematic, v_n = -r_n div_t,
+and the normal pressure force is dropped, so nothing restores the
+arrangement across it: d ln r_n / dt = -div_t is a random walk in ln r_n
+that nothing bounds below, and the particles pile up against the wall
+(turbulent_channel, lid, H/8: particles below r0/4 from 0 to 180 of the
+layer's ~380 in 275 s, where a uniform fluid holds ~64; the first row slowed
+0.118 -> 0.089 m/s and the bulk turned from accelerating to decelerating).
+The shift is the restoring term the dropped pressure force would have been.
+The images, not S: on the lattice the fluid and its images give grad C = 0
+exactly (the images continue the rows), where the continuum S leaves a
+residual that in 3D at h = 1.5-1.8 r0 points towards the wall for a
+particle below ~0.3-0.4 r0 (it drove the lid's particles into the lid at
+h = 1.8 r0); with the images a particle lowered anywhere in (0, r0/2) is
+pushed back up.  Shifting along the normal alone sorted the layer into one
+sharp row at 0.62 r0 with a void above it (the tangential disorder turned
+into normal motion); in all directions it does not.  This use of Lind et
+al.'s shift as the wall layer's bound is ours, not the paper's nor the
+literature's; its measured effect is in sph/scenes/turbulent_channel.yaml.
 
 Measured (one thread each, tests/test_shifting.py for the behaviour):
 - stepped_spillway with air at 1/1000 (gamma 1.4, c0_air 707 m/s, 6 mm):

@@ -66,6 +66,24 @@ walls:
   # no unreturned tangential pressure correction: with it the bed's rows gained +0.14-0.18 rho u*^2 per
   # bed area (lid, H/10, 12-20 s); without it the momentum budget closes on the wall law alone
   tangential_pressure_correction: false
+  # The wall layer's remedy (off here, the paper's scheme; the workflow's variant layer_remedy):
+  #   --set walls.wall_law_height=first_row --set 'physics.shifting={region: wall_layer}'
+  # the wall law solved no closer than r0/2 (sph/boundaries.py, _wall_shear) and the layer's particles
+  # shifted against their mirror images (sph/shifting.py), which bounds the walk v_n = -r_n div_t that
+  # piles them against the bed.  H/8, LES, h = 1.3 r0, 0-300 s, one thread (3-4 jobs on 2 cores):
+  #   run                     window     log law rel. L2 (halves)   u*_wall/u* (halves)    U_b halves      wall
+  #   as printed              25-150 s   0.042 (0.034 / 0.051)      0.966 (0.960 / 0.973)  0.1556/0.1591
+  #                           125-275 s  0.053 (0.051 / 0.059)      1.013                  (falls 0.1596 -> 0.1507)
+  #   wall law at r0/2        25-150 s   0.045 (0.031 / 0.059)      0.936 (0.945 / 0.926)  0.1563/0.1621   1,352 s
+  #                           150-300 s  0.090 (0.084 / 0.096)      0.975 (0.959 / 0.991)  0.1675/0.1701
+  #   both (the remedy)       25-150 s   0.026 (0.025 / 0.028)      0.986 (0.990 / 0.983)  0.1540/0.1557   1,704 s
+  #                           150-300 s  0.031 (0.030 / 0.033)      0.989 (0.985 / 0.993)  0.1574/0.1588
+  # With both the layer holds (331-347 particles, first row 5.7-6.4 mm from the bed to 300 s, where as
+  # printed it fell to 3.9 mm with 387), the log law passes 5 % in both windows, and the bulk still creeps
+  # up (+1 % a window).  The floor alone lets the bulk run away to 0.171 m/s: the crowded layer's extra
+  # drag had been holding it.  Shifting alone (wall law at r_n): the uniform layer's particles near the
+  # bed brake the flow (bulk 0.1533 -> 0.1455 m/s by 150 s).  At h = 1.8 r0 the images' restoring is
+  # ~10 x weaker, the layer is not held (first row 3.6-4.9 mm) and the bulk rose 0.1548 -> 0.1664 by 300 s.
   geometry:
     - {type: plane, point: [0.0, 0.0, 0.0], normal: [0.0, 1.0, 0.0]}
     - {type: plane, point: [0.0, 0.1, 0.0], normal: [0.0, -1.0, 0.0], treatment: free_slip}   # the lid
