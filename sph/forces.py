@@ -125,10 +125,10 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     of b across the plane, r_a - r_b* = r_ab + (r_n,a + r_n,b - r_ab.n) n, for
     the neighbours whose nearest wall has the same normal n (a plane wall: the
     image of b is |r_a - r_b*| >= |r_ab| away, so the 2h loop holds every
-    image within reach).  The fluid's and the
-    images' sums together vanish on a lattice whose rows sit at r0/2 + k r0
-    (the images continue it), which the continuum support S does not do at
-    h = 1.3-1.8 r0 (``shifting``, region ``wall_layer``).
+    image within reach).  The fluid's and the images' sums together vanish
+    on a lattice whose rows sit at r0/2 + k r0 (the images continue it),
+    which the continuum support S does not do at h = 1.3-1.8 r0
+    (``shifting``, region ``wall_layer``).
 
     ``volume_form`` None: (9) as printed, sum_b m_b (v_a - v_b).grad_a W_ab.
     ``volume_form`` True: rho_a sum_b (m_b/rho_b) (v_a - v_b).grad_a W_ab
@@ -226,7 +226,7 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                     cgy += VF * dy
                     cgz += VF * dz
                     cdiv -= VF * r2
-                if mirror:                                                 # the images' normal gradient
+                if mirror:                                                 # the mirror images' gradient
                     same = nxw[i] * nxw[j] + nyw[i] * nyw[j]
                     dn = dx * nxw[i] + dy * nyw[i]
                     if z is not None:

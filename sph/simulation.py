@@ -178,7 +178,7 @@ class Simulation:
             shift_threshold=(float(shift["surface_threshold"]) if shift and shift["surface_threshold"] is not None
                              else None),
             shift_moving=np.array(moving),
-            # region wall_layer: the normal part inside r_n < h_b only (sph/shifting.py)
+            # region wall_layer: the particles with r_n < h_b only, against their mirror images (sph/shifting.py)
             shift_layer=self.h if shift and shift["region"] == "wall_layer" else None,
             # the wall law's height: each particle's r_n, or no closer than r0/2 (sph/boundaries.py)
             law_floor=0.5 * self.r0 if wl["wall_law_height"] == "first_row" else 0.0, outflow_table=None)
