@@ -55,10 +55,11 @@ layer's ~380 in 275 s, where a uniform fluid holds ~64; the first row slowed
 The shift is the restoring term the dropped pressure force would have been.
 The images, not S: on the lattice the fluid and its images give grad C = 0
 exactly (the images continue the rows), where the continuum S leaves a
-residual that in 3D at h = 1.5-1.8 r0 points towards the wall for a
-particle below ~0.3-0.4 r0 (it drove the lid's particles into the lid at
-h = 1.8 r0); with the images a particle lowered anywhere in (0, r0/2) is
-pushed back up.  Shifting along the normal alone sorted the layer into one
+residual: in 3D a particle lowered towards the wall is pushed back up only
+from below ~0.4 r0 (h = 1.3 r0), ~0.25 r0 (1.5), ~0.1 r0 (1.8), and further
+down above that, so the rows settle there, not at r0/2 (at h = 1.8 r0 it
+drove the lid's particles into the lid); with the images a particle lowered
+anywhere in (0, r0/2) is pushed back up.  Shifting along the normal alone sorted the layer into one
 sharp row at 0.62 r0 with a void above it (the tangential disorder turned
 into normal motion); in all directions it does not.  This use of Lind et
 al.'s shift as the wall layer's bound is ours, not the paper's nor the
