@@ -225,7 +225,7 @@ def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, nu, depth):
     not the law's u(r_n); solved there the law returns a u* far above the wall's (at y+ = 8,
     i.e. 1 mm here, the first row's 0.115 m/s gives u* 0.012 against 0.008 m/s) and the
     layer's particles near the bed brake the flow (turbulent_channel, lid, H/8: the bulk fell
-    8 % between 150 and 275 s as the wall layer's particles walked towards the bed).  The
+    6 % between 150 and 275 s as the wall layer's particles walked towards the bed).  The
     wall-modelled LES's rule is the same: the matching height must lie where the LES field
     resolves the velocity, not in the first cell (Kawai & Larsson 2012, Phys. Fluids 24,
     015105); here no closer than the first row's centre on the lattice, r0/2.
