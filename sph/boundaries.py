@@ -59,6 +59,11 @@ FRICTION = ("explicit", "implicit")
 WALL_LAW_HEIGHT = ("particle", "first_row")
 
 
+def law_floor(wall_law_height: str, r0: float) -> float:
+    """The height below which the wall law is not solved (``walls.wall_law_height``, ``_wall_shear``)."""
+    return 0.5 * r0 if wall_law_height == "first_row" else 0.0
+
+
 def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float]:
     """(layer_h, layer_norm) of the wall-layer depth sum L_a (``forces.continuity_gradient``).
 
@@ -108,9 +113,10 @@ def on_slip_plane(px, py, pz, rn, nx, ny, nz, slip):
 
 
 @jit
-def shear_rate(U, rn, nu, depth):
-    """g of (17), a_t = -g v_t: u*(U, r_n)^2 / (U depth); depth r0 as printed, or the layer's (see ``_wall_forces``)."""
-    us = wall_law.u_star(U, rn, nu)
+def shear_rate(U, rn, nu, depth, law_floor):
+    """g of (17), a_t = -g v_t: u*(U, max(r_n, ``law_floor``))^2 / (U depth); depth r0 as printed,
+    or the layer's (see ``_wall_forces``); ``law_floor`` see ``_wall_shear``."""
+    us = wall_law.u_star(U, max(rn, law_floor), nu)
     return us * us / (U * depth)
 
 
@@ -196,7 +202,7 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 depth = r0
                 if layer is not None:
                     depth = layer[i]
-                tx, ty, tz, g = _wall_shear(ui, vi, wi, nxw[i], nyw[i], n2, max(rn[i], law_floor),
+                tx, ty, tz, g = _wall_shear(ui, vi, wi, nxw[i], nyw[i], n2, rn[i], law_floor,
                                             phase_nu[phase[i]], depth)
                 ax[i] -= g * tx
                 ay[i] -= g * ty
@@ -215,12 +221,12 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
 
 
 @jit
-def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, nu, depth):
+def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, law_floor, nu, depth):
     """The velocity (tx, ty, tz) along the wall of normal (nx, ny, nz) and the rate g of the wall
-    law's shear (17) on it, a_t = -g v_t (g = 0 at rest), the law solved at height ``rn_i``.
+    law's shear (17) on it, a_t = -g v_t (g = 0 at rest), the law solved at max(``rn_i``, ``law_floor``).
 
-    The callers pass max(r_n, ``law_floor``): 0 as printed (each particle's own r_n), or r0/2
-    with ``walls.wall_law_height: first_row``.  An SPH particle's velocity is a kernel average
+    ``law_floor``: 0 as printed (each particle's own r_n), or r0/2 with
+    ``walls.wall_law_height: first_row`` (``law_floor``).  An SPH particle's velocity is a kernel average
     over ~h = 1.3 r0, so a particle at r_n << r0/2 carries about the first row's velocity,
     not the law's u(r_n); solved there the law returns a u* far above the wall's (at y+ = 8,
     i.e. 1 mm here, the first row's 0.115 m/s gives u* 0.012 against 0.008 m/s) and the
@@ -235,7 +241,7 @@ def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, nu, depth):
     ty = vi - vn * ny
     tz = wi - vn * nz
     U = math.sqrt(tx * tx + ty * ty + tz * tz)
-    g = shear_rate(U, rn_i, nu, depth) if U > 0.0 else 0.0     # (17)
+    g = shear_rate(U, rn_i, nu, depth, law_floor) if U > 0.0 else 0.0     # (17)
     return tx, ty, tz, g
 
 
@@ -280,7 +286,7 @@ def _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0,
         depth = r0
         if layer is not None:
             depth = layer[i]
-        tx, ty, tz, g = _wall_shear(u[i], v[i], wi, nxw[i], nyw[i], n2, max(rn[i], law_floor),
+        tx, ty, tz, g = _wall_shear(u[i], v[i], wi, nxw[i], nyw[i], n2, rn[i], law_floor,
                                     phase_nu[phase[i]], depth)
         if g > 0.0:
             an = ax[i] * nxw[i] + ay[i] * nyw[i] + azi * n2

@@ -122,7 +122,7 @@ TERMS = {
     "viscous_local": ("visc_c",),                       # physics.lattice_correction: local
     "wall_stress_layer": ("layer_depth",),              # walls.wall_stress: layer (sph/boundaries.py)
     "shifting": ("gcx", "gcy", "gcz", "divr"),          # physics.shifting (sph/shifting.py)
-    "layer_shifting": ("gmx", "gmy", "gmz"),                         # physics.shifting.region: wall_layer
+    "layer_shifting": ("gmx", "gmy", "gmz"),            # physics.shifting.region: wall_layer
 }
 
 # the Numba face of the state: every registered field (None when disabled),

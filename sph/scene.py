@@ -179,7 +179,7 @@ SCHEMA = _object(
                   # null (the resolved default): every phase
                   "phases": {"oneOf": [{"type": "null"},
                                        {"type": "array", "items": {"type": "string"}, "minItems": 1}]},
-                  # all: every particle; wall_layer: the wall-normal part inside the wall layer only
+                  # all: every particle; wall_layer: the wall layer's particles only, against their mirror images
                   "region": {"enum": list(shifting.REGIONS)}})]}},
         ),
         "numerics": _object(

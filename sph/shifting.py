@@ -59,9 +59,10 @@ residual: in 3D a particle lowered towards the wall is pushed back up only
 from below ~0.4 r0 (h = 1.3 r0), ~0.25 r0 (1.5), ~0.1 r0 (1.8), and further
 down above that, so the rows settle there, not at r0/2 (at h = 1.8 r0 it
 drove the lid's particles into the lid); with the images a particle lowered
-anywhere in (0, r0/2) is pushed back up.  Shifting along the normal alone sorted the layer into one
-sharp row at 0.62 r0 with a void above it (the tangential disorder turned
-into normal motion); in all directions it does not.  This use of Lind et
+anywhere in (0, r0/2) is pushed back up.  Shifting along the normal alone
+sorted the layer into one sharp row at 0.62 r0 with a void above it (the
+tangential disorder turned into normal motion); in all directions it does
+not.  This use of Lind et
 al.'s shift as the wall layer's bound is ours, not the paper's nor the
 literature's; its measured effect is in sph/scenes/turbulent_channel.yaml.
 

@@ -181,7 +181,7 @@ class Simulation:
             # region wall_layer: the particles with r_n < h_b only, against their mirror images (sph/shifting.py)
             shift_layer=self.h if shift and shift["region"] == "wall_layer" else None,
             # the wall law's height: each particle's r_n, or no closer than r0/2 (sph/boundaries.py)
-            law_floor=0.5 * self.r0 if wl["wall_law_height"] == "first_row" else 0.0, outflow_table=None)
+            law_floor=boundaries.law_floor(wl["wall_law_height"], self.r0), outflow_table=None)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from sph import kernel, viscosity, wall_law
+from sph import boundaries, kernel, viscosity, wall_law
 from validation import metrics
 
 U_STAR = 0.008    # m/s, the imposed friction velocity of the scenes (issue 12)
@@ -104,7 +104,7 @@ def bed_forces(run_dir, snapshot_path) -> dict:
 
     All over the bed area (x and z extent of the domain).
     """
-    from sph import boundaries, integrators, scene as scene_mod, simulation, walls
+    from sph import integrators, scene as scene_mod, simulation, walls
 
     record = json.loads((Path(run_dir) / "run.json").read_text())
     sim = simulation.Simulation(scene_mod.resolve(record["scene"]))
@@ -127,7 +127,7 @@ def bed_forces(run_dir, snapshot_path) -> dict:
         U = math.hypot(tx, tz)
         if U > 0:
             depth = sim.layer_depth[i] if sim.layer_depth is not None else sim.r0
-            force += sim.mass[i] * boundaries.shear_rate(U, max(sim.rn[i], C.law_floor), nu, depth) * tx
+            force += sim.mass[i] * boundaries.shear_rate(U, sim.rn[i], nu, depth, C.law_floor) * tx
     integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
     lo, hi = sim.scene["domain"]["lo"], sim.scene["domain"]["hi"]
     area = (hi[0] - lo[0]) * (hi[2] - lo[2])
@@ -146,7 +146,7 @@ def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
     r0 = scene["particles"]["spacing"]
     h = r0 * scene["particles"]["h_over_spacing"]
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
-    floor = 0.5 * r0 if scene.get("walls", {}).get("wall_law_height") == "first_row" else 0.0
+    floor = boundaries.law_floor(scene.get("walls", {}).get("wall_law_height", "particle"), r0)
     out = []
     for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
         with xr.open_dataset(path) as ds:

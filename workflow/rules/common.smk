@@ -91,11 +91,17 @@ def _index(res):
     return int(res.lstrip("r"))
 
 
-def sph_variants(benchmark):
-    """The SPH scene's variants (config sph.variants): labels v_<name>, each run at one spacing."""
-    if not AVAILABLE.get(benchmark, {}).get("sph"):
+def variants(benchmark, solver):
+    """A solver side's variants (config sph.variants / foam.variants): labels v_<name>, each run
+    at one resolution; none where that side cannot run."""
+    if not AVAILABLE.get(benchmark, {}).get(solver):
         return []
-    return [f"v_{v['name']}" for v in BENCHMARKS[benchmark]["sph"].get("variants", [])]
+    return [f"v_{v['name']}" for v in BENCHMARKS[benchmark][solver].get("variants", [])]
+
+
+def _variant(benchmark, solver, res):
+    """The config entry of variant ``res`` (v_<name>) of a solver side."""
+    return next(v for v in BENCHMARKS[benchmark][solver].get("variants", []) if f"v_{v['name']}" == res)
 
 
 def sph_settings(wildcards):
@@ -104,19 +110,12 @@ def sph_settings(wildcards):
     b = BENCHMARKS[wildcards.benchmark]
     settings = dict(b["sph"].get("set", {}))
     if wildcards.res.startswith("v_"):
-        variant = next(v for v in b["sph"].get("variants", []) if f"v_{v['name']}" == wildcards.res)
+        variant = _variant(wildcards.benchmark, "sph", wildcards.res)
         settings["particles.spacing"] = b["sph"]["spacings"][variant.get("resolution", 0)]
         settings.update(variant.get("set", {}))
         return settings
     settings["particles.spacing"] = b["sph"]["spacings"][_index(wildcards.res)]
     return settings
-
-
-def foam_variants(benchmark):
-    """The twin's variants (config foam.variants): labels v_<name>, each run at one resolution."""
-    if not AVAILABLE.get(benchmark, {}).get("foam"):
-        return []
-    return [f"v_{v['name']}" for v in BENCHMARKS[benchmark]["foam"].get("variants", [])]
 
 
 def foam_settings(wildcards):
@@ -125,7 +124,7 @@ def foam_settings(wildcards):
     b = BENCHMARKS[wildcards.benchmark]
     settings = dict(b["foam"].get("set", {}))
     if wildcards.res.startswith("v_"):
-        variant = next(v for v in b["foam"].get("variants", []) if f"v_{v['name']}" == wildcards.res)
+        variant = _variant(wildcards.benchmark, "foam", wildcards.res)
         settings.update(b["foam"]["resolutions"][variant.get("resolution", -1)]["set"])
         settings.update(variant.get("set", {}))
         return settings
@@ -164,10 +163,10 @@ def compare_inputs(wildcards):
         "foam_cases": solver_outputs(b, "foam", "case"),
         "foam_costs": benchmark_records(b, "foam"),
         # the twin's variants (config foam.variants), for the benchmark's own figures
-        "foam_variant_fields": [f"{RESULTS}/{b}/foam/{v}/fields.nc" for v in foam_variants(b)],
-        "foam_variant_cases": [f"{RESULTS}/{b}/foam/{v}/case" for v in foam_variants(b)],
+        "foam_variant_fields": [f"{RESULTS}/{b}/foam/{v}/fields.nc" for v in variants(b, "foam")],
+        "foam_variant_cases": [f"{RESULTS}/{b}/foam/{v}/case" for v in variants(b, "foam")],
         # the SPH scene's variants (config sph.variants), for the benchmark's own page
-        "sph_variant_runs": [f"{RESULTS}/{b}/sph/{v}/run" for v in sph_variants(b)],
+        "sph_variant_runs": [f"{RESULTS}/{b}/sph/{v}/run" for v in variants(b, "sph")],
     }
 
 
