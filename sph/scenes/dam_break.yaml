@@ -24,9 +24,9 @@ walls:
     - {type: polyline, points: [[0.0, 1.0], [0.0, 0.0], [0.584, 0.0], [0.584, 1.0], [0.0, 1.0]]}
 physics:
   les: {model: smagorinsky, C_S: 0.01}
-  # not in the paper: without it the run stops at t = 0.34 s (rho = 0.699 rho_0 in the
-  # splash up the right wall); see sph/density_diffusion.py and the stability table
-  # of validation/dam_break_stability.py. Set physics.density_diffusion=null for the paper's scheme.
+  # not in the paper: without it the paper's scheme goes under-dense in the splash up the right
+  # wall and stops (docs/findings/dam_break.md; sph/density_diffusion.py, the stability table of
+  # validation/dam_break_stability.py). Set physics.density_diffusion=null for the paper's scheme.
   density_diffusion: {delta: 0.1, hydrostatic: true}
 time:
   end: 1.0

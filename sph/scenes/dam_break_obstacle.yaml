@@ -22,10 +22,8 @@ walls:
   treatment: wall_layer
   repulsive_strength: 14.3    # Monaghan (1994): D = 5 g H, H = 0.292 m
   # the obstacle's edges are convex: the support face by face, and no wall layer past an edge,
-  # where the jet must be free to separate (sph/walls.py). With the default (faces) the layer
-  # turned the jet round the top corner: its underside left at 0-4 deg, VOF's at 47-50 deg;
-  # water only at L/40, surface distance to VOF 184x200 0.077/0.115 L at t = 0.2/0.3 s, with
-  # exact 0.020/0.070 (validation/dam_break_obstacle_jet.py)
+  # where the jet must be free to separate (sph/walls.py); with the default (faces) the layer
+  # turns the jet round the top corner (docs/findings/dam_break_obstacle.md)
   corners: exact
   geometry:
     # closed tank (the tutorial's top is an open atmosphere patch; the lid keeps

@@ -24,31 +24,25 @@ phases:
   # c0_air = u_max sqrt((rho_w/rho_air) / eps_air) = 2.39 sqrt(20/0.05) = 47.9 m/s (20 u_max):
   # the water presses on the air with pressures of order rho_w u_max^2, which compress it by
   # (rho_w/rho_air) (u_max/c0_air)^2; eps_air = 5 % keeps that well inside the 30 % density
-  # band (water: 1 % at c0 = 10 u_max). With c0_air = c0_water (B_air = B_water/20) trapped
-  # air under the landing jet reached 1.31 rho_air at t = 0.37 s (L/20, an earlier solver); with B_air = B_water
-  # (c0_air = 107 m/s) the step would cost 4.5x, this 2x. Another density ratio needs its own c0_air
-  # (validation/dam_break_stability.air_c0: 1/100 -> 107 m/s, 1/1000 -> 338.5 m/s). At L/20 with
-  # corners exact 1/100 runs to 0.999 s (trapped air at 1.300 rho_air), 1/1000 to 0.72 s, and
-  # c0_air = c0_water at 1/20 to 0.97 s; with corners faces 1 s, 0.75 s and 1 s (the stability table's rows).
+  # band (water: 1 % at c0 = 10 u_max); c0_air = c0_water over-compresses the trapped air, and
+  # B_air = B_water would shorten the step. Another density ratio needs its own c0_air
+  # (validation/dam_break_stability.air_c0: 1/100 -> 107 m/s, 1/1000 -> 338.5 m/s); how each ran:
+  # docs/findings/dam_break_obstacle.md (the stability table's rows).
   air: {rho0: 50.0, mu: 1.8e-5, c0: 47.9}
 fluid:
   - {phase: water, lo: [0.0, 0.0], hi: [0.1461, 0.292], hydrostatic_surface: 0.292}
   # the air block overlaps the obstacle: particles inside it are not placed.
   # Real air (1/1000): this layer has a free surface of its own, where stray air particles fly
-  # off and expand; from starts perturbed by 0.01 m/s (L/20) the runs stopped there at 0.37 and
-  # 0.56 s without shifting, 0.38 and 0.41 s with it. With air filling the tank, as the twin's
-  # (4x the particles), and physics.shifting: {} the rows of validation/air_robustness.py (FILLED)
-  # run to 1 s at L/10 and L/20 and from both perturbed starts
+  # off and expand; real air needs air filling the tank, as the twin's, and physics.shifting: {}
+  # (the rows of validation/air_robustness.py, FILLED; docs/findings/dam_break_obstacle.md)
   - {phase: air, lo: [0.1461, 0.0], hi: [0.584, 0.0973], hydrostatic_surface: 0.0973}
 gravity: {magnitude: 9.81}
 walls:
   treatment: wall_layer
   repulsive_strength: 14.3    # Monaghan (1994): D = 5 g H, H = 0.292 m
   # the obstacle's edges are convex: the support face by face, and no wall layer past an edge,
-  # where the jet must be free to separate (sph/walls.py). With the default (faces) the layer
-  # turned the jet round the top corner: its underside left at 0-4 deg, VOF's at 47-50 deg;
-  # water only at L/40, surface distance to VOF 184x200 0.077/0.115 L at t = 0.2/0.3 s, with
-  # exact 0.020/0.070 (validation/dam_break_obstacle_jet.py)
+  # where the jet must be free to separate (sph/walls.py); with the default (faces) the layer
+  # turns the jet round the top corner (docs/findings/dam_break_obstacle.md)
   corners: exact
   geometry:
     # closed tank (the tutorial's top is an open atmosphere patch; the lid keeps
@@ -59,15 +53,12 @@ physics:
   les: {model: smagorinsky, C_S: 0.01}
   density_diffusion: {delta: 0.1, hydrostatic: true}   # as dam_break (not in the paper)
   # not in the paper: (p_a + p_b)/(rho_a rho_b) (Colagrossi & Landrini 2003) instead of (8)'s
-  # p_a/rho_a^2 + p_b/rho_b^2, which pushed the water face into the air and blew up at
-  # t = 0.0026 s (air at 1.33 rho_air at the foot of the column); see sph/forces.py
+  # p_a/rho_a^2 + p_b/rho_b^2, which pushes the water face into the air (sph/forces.py;
+  # docs/findings/dam_break_obstacle.md)
   pressure_gradient: interface
-  # not in the paper: rho >= rho_0 (Hughes & Graham 2010; sph/density_diffusion.py). At L/40
-  # without it the splash went under-dense, water at 0.6997 rho_0 at t = 0.42 s; with it the run
-  # reaches 1 s (46,800 steps), at the price of a density that only ratchets up (water up to
-  # 1.065 rho_0, air 1.165 rho_air at 1 s) and ~12 % more per step. At real air's 1/1000 (L/20)
-  # trapped air left the band (1.30 rho_air) at t = 0.72 s with it and at 0.40 s without it
-  # (corners exact; faces: 0.75 and 0.56 s; an earlier solver: 0.82 s and 1 s).
+  # not in the paper: rho >= rho_0 (Hughes & Graham 2010; sph/density_diffusion.py): without it the
+  # splash goes under-dense; the price is a density that only ratchets up
+  # (docs/findings/dam_break_obstacle.md)
   density_floor: true
 time:
   end: 1.0

@@ -20,7 +20,7 @@ fluid:
   - {phase: water, lo: [0.0, 0.0, 0.0], hi: [0.04, 0.02, 0.004], hydrostatic_surface: 0.02}
 gravity: {magnitude: 9.81, slope_deg: 15.0}
 physics:
-  lattice_correction: local   # sph/viscosity.py; the 2D scene keeps lattice (0.39 % there, local 0.46 %)
+  lattice_correction: local   # sph/viscosity.py; the 2D scene keeps lattice (docs/findings/laminar_channel.md)
 walls:
   treatment: wall_layer
   geometry:

@@ -39,10 +39,8 @@ phases:
   # the paper's air at 1/20 of water; c0_air from u_max as in dam_break_obstacle_air:
   # u_max sqrt((rho_w / rho_air) / eps_air) = 5 sqrt(20 / 0.05) = 100 m/s (eps_air = 5 %)
   # Real air (1/1000): phases.air.{rho0: 1, c0: 707.1, gamma: 1.4} with physics.shifting: {}
-  # (sph/shifting.py) and open_boundaries.2.density: zero_gradient; without shifting it stops within
-  # 0.06-0.14 s (air thrown at 50-90 m/s at the water surface, compressed to 1.3 rho_air); with it
-  # but a frozen outflow, one perturbed start stopped at 0.45 s at the outlet (water frozen in the
-  # buffer in tension drew an air particle in); with both, the rows of validation/air_robustness.py
+  # (sph/shifting.py) and open_boundaries.2.density: zero_gradient (a frozen outflow buffer in
+  # tension draws air in); the rows of validation/air_robustness.py, docs/findings/stepped_spillway.md
   air: {rho0: 50.0, mu: 1.8e-5, c0: 100.0}
 fluid:
   # One lattice (the box 0..4l x 0..0.25) split by half-planes: the pseudo-bottom through the
@@ -111,8 +109,7 @@ walls:
   geometry:
     # fluid on the left: the approach under the inflow buffers (along the pseudo-bottom,
     # 0.04 m), riser 1 below the top step edge, then tread, riser, ... and the floor to the
-    # outlet, where it drops: what moves down in the outflow buffer (frozen velocities; an air
-    # particle went 0.1 mm into the floor at t = 0.012 s, r0 = 4 mm) meets no wall
+    # outlet, where it drops: what moves down in the outflow buffer (frozen velocities) meets no wall
     - type: polyline
       points: [[-0.0386370331, 0.2103527618], [0.0, 0.2], [0.0, 0.15], [0.1866025404, 0.15],
                [0.1866025404, 0.1], [0.3732050808, 0.1], [0.3732050808, 0.05], [0.5598076211, 0.05],
@@ -120,9 +117,8 @@ walls:
     # the lid: parallel to the pseudo-bottom d + 0.03 m above it (level over the tail), from the
     # outlet back to behind the inflow buffers, fluid below: a closed air layer. It rises at the
     # outlet, so that what moves up in the outflow buffer (frozen velocities) meets no wall.
-    # Too low: at r0 = 4 mm the water reaches it over steps 2-4 from ~0.2 s (the steps' friction
-    # thickens the stream); lifted to 0.06 m with p_b = 40 kPa the run blew up at t = 0.034-0.041 s
-    # (air at 0.70 rho_0 just past the inlet), with p_b = 10 kPa not tried
+    # Too low for long runs (the steps' friction thickens the stream until the water reaches it);
+    # what a higher lid did: docs/findings/stepped_spillway.md
     - type: polyline
       points: [[1.0464101615, 0.1], [1.0464101615, 0.0473681733], [0.7464101615, 0.0473681733],
                [-0.0267949897, 0.2545478691]]
@@ -132,9 +128,9 @@ physics:
   # the interface pressure term (Colagrossi & Landrini 2003), as the two-phase scenes
   pressure_gradient: interface
   # not the dam breaks' density floor: the stream over a step cavity lowers the pressure there
-  # below the surface's, so a gauge-pressure WCSPH goes into tension. With the floor (rho >= rho_0,
-  # p >= 0) voids opened through the water within 0.025 s (r0 = 2 mm); without it, tension made
-  # filaments (tensile instability, water at 0.97 rho_0, r0 = 4 mm). A background pressure keeps
+  # below the surface's, so a gauge-pressure WCSPH goes into tension: with the floor (rho >= rho_0,
+  # p >= 0) voids open through the water, without it tension makes filaments (tensile instability;
+  # docs/findings/stepped_spillway.md). A background pressure keeps
   # both phases in compression (sph/eos.py); it needs a region without a free surface: hence the
   # closed air layer under the lid (p_b = 10 kPa ~ rho_w U^2 / 2 at U = 4.5 m/s)
   density_floor: false

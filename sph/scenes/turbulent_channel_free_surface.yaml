@@ -39,14 +39,12 @@ physics:
   density_diffusion: {delta: 0.1}
 walls:
   treatment: wall_layer
-  # issue 12 item 3 (sph/boundaries.py): tau_w over the layer's volume (lid, H/10, 12-20 s: the bed's
-  # wall-law force 0.99-1.00 rho u*^2 per bed area; the printed u*^2/r0 per particle grew to 1.24 as
-  # the layer disordered), the gradient (16) renormalised at the wall, the wall shear implicit
+  # issue 12 item 3 (sph/boundaries.py), as turbulent_channel: tau_w over the layer's volume, the
+  # gradient (16) renormalised at the wall, the wall shear implicit (docs/findings/turbulent_channel.md)
   wall_stress: layer
   gradient_correction: true
   friction: implicit
-  # no unreturned tangential pressure correction: with it the bed's rows gained +0.14-0.18 rho u*^2 per
-  # bed area (lid, H/10, 12-20 s); without it the momentum budget closes on the wall law alone
+  # no unreturned tangential pressure correction: without it the momentum budget closes on the wall law alone
   tangential_pressure_correction: false
   geometry:
     - {type: plane, point: [0.0, 0.0, 0.0], normal: [0.0, 1.0, 0.0]}
