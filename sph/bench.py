@@ -16,8 +16,8 @@ reported:
   two-phase scenes use for a density ratio (sph/scenes/dam_break_obstacle_air.yaml):
   the Colagrossi-Landrini pressure term (``physics.pressure_gradient: interface``)
   and c0_air = u_max sqrt(ratio / eps) = 20 m/s, u_max = c0 / 10, eps = 5 %, which
-  compresses the air by at most eps.  With the pressure term of (8) the air left
-  its density band within 40 steps (2D, 4,032 particles: 1.315 rho_0 at step 26);
+  compresses the air by at most eps (with the pressure term of (8) the air leaves
+  its density band within a few dozen steps);
 - ``shifting``: particle shifting (``physics.shifting``, ``sph/shifting.py``): the
   concentration gradient in the continuity pass and the shift after the step.
 

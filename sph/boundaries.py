@@ -146,10 +146,9 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
     the factor of the tangential part of the gradient-deficit correction below.  That part
     is felt by the particle near the wall alone, no neighbour feels it back, so it adds
     momentum wherever the wall rows feel a mean tangential pressure force: in
-    turbulent_channel (lid, H/10, 12-20 s) the rows above dragged the bed's rows forward
-    through the pressure term, and its correction added +0.14-0.18 rho u*^2 per bed area
-    (``validation.turbulent_channel.bed_forces``), so the bulk kept accelerating at ~1e-4 m/s^2
-    with the bed's wall-law force at rho u*^2.  Along a flat bed the tangential pressure
+    turbulent_channel the rows above drag the bed's rows forward through the pressure
+    term, and its correction feeds them (``validation.turbulent_channel.bed_forces``;
+    docs/findings/turbulent_channel.md).  Along a flat bed the tangential pressure
     gradient of a channel has no mean, and the correction exists for walls along gravity
     (a tank's side walls: the first row sinks without it), so a channel may switch it off.
 
@@ -228,10 +227,8 @@ def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, law_floor, nu, depth):
     ``law_floor``: 0 as printed (each particle's own r_n), or r0/2 with
     ``walls.wall_law_height: first_row`` (``law_floor``).  An SPH particle's velocity is a kernel average
     over ~h = 1.3 r0, so a particle at r_n << r0/2 carries about the first row's velocity,
-    not the law's u(r_n); solved there the law returns a u* far above the wall's (at y+ = 8,
-    i.e. 1 mm here, the first row's 0.115 m/s gives u* 0.012 against 0.008 m/s) and the
-    layer's particles near the bed brake the flow (turbulent_channel, lid, H/8: the bulk fell
-    6 % between 150 and 275 s as the wall layer's particles walked towards the bed).  The
+    not the law's u(r_n); solved there the law returns a u* far above the wall's and the
+    layer's particles near the bed brake the flow (docs/findings/turbulent_channel.md).  The
     wall-modelled LES's rule is the same: the matching height must lie where the LES field
     resolves the velocity, not in the first cell (Kawai & Larsson 2012, Phys. Fluids 24,
     015105); here no closer than the first row's centre on the lattice, r0/2.

@@ -21,16 +21,13 @@ but pushes outwards wherever a kernel is cut by a free surface, so it only
 suits scenes without one (a closed tank full of water and air).  Snapshots
 write the gauge pressure p - p_b (attribute ``background_pressure``).
 
-Measured, it is not free here: a uniform p_b exerts no force only where the
-kernel sums are exact; their errors (a particle arrangement off the lattice,
-the wall support's continuum integral against the discrete sums) times
-p_b/rho drive the particles, air most (rho_air ~ 1 kg/m3).  Water under air
-at rest in a closed 0.1 m tank (tests/test_eos.py), largest water speed after
-0.02 s: 0.017 m/s without p_b and with 100 Pa, 0.045 with 1 kPa, 0.16 with
-10 kPa; with 100 kPa (~ B of real air, what would make (11) with gamma = 1.4
-the adiabatic law p_b (rho/rho_0)^1.4) the air leaves its density band at
-step 587.  In dam_break_obstacle_air, whose air has a free surface, p_b =
-B_air (81.8 kPa at 1/1000) blew up within 30 steps.  The default is 0.
+It is not free here: a uniform p_b exerts no force only where the kernel
+sums are exact; their errors (a particle arrangement off the lattice, the
+wall support's continuum integral against the discrete sums) times p_b/rho
+drive the particles, air most (rho_air ~ 1 kg/m3); a p_b of the order of
+real air's B (which would make (11) with gamma = 1.4 the adiabatic law
+p_b (rho/rho_0)^1.4) blows up (tests/test_eos.py; the measurements in
+docs/findings/solver.md).  The default is 0.
 """
 import numpy as np
 

@@ -65,29 +65,24 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     fields next to any wall and arrangement (Randles & Libersky 1996, Comput.
     Methods Appl. Mech. Eng. 139, 375-408; Bonet & Lok 1999, ibid. 180,
     97-115), before nu_t, div_t and the local viscous correction use it.  On
-    the lattice's first row (r0/2, h = 1.3 r0) the sum alone gives 0.53 of
-    du/dy.  The flat-wall tables of the pressure correction (``walls``,
-    continuum integrals) were tried first: on the lattice they restore 0.94 of
-    du/dy at the first row (tests/test_turbulent_channel.py), because the
-    discrete row sums differ from the continuum's there.  Particles farther
-    than 2h from every wall keep (16) as printed.
+    the lattice's first row (r0/2, h = 1.3 r0) the sum alone gives about half
+    of du/dy; the flat-wall tables of the pressure correction (``walls``,
+    continuum integrals), tried first, fall short there because the discrete
+    row sums differ from the continuum's (tests/test_turbulent_channel.py;
+    docs/findings/turbulent_channel.md).  Particles farther than 2h from every
+    wall keep (16) as printed.
 
     ``raw_div_t``: None, div_t from the gradient above (renormalised where
     ``renormalise``); True (``walls.divergence_correction: false``): div_t from
     the sum (16) as printed, while nu_t and the rest keep the renormalised
-    gradient.  Why: in turbulent_channel (lid, H/8, to 100 s) with the
-    renormalised div_t the bed's wall layer filled (256 -> 348 particles, the
-    first row's mean height 6.25 -> 5.52 mm; the layer's normal velocity
-    -r_n div_t walks particles towards the bed), with the printed one it held
-    (324, 6.76 mm), as with gradient_correction off (325, 6.78 mm); the lid's
-    layer (no shear) keeps its row either way.  A reading: M^-1's off-diagonal
-    terms on a disordered layer carry the bed's shear du/dy into du/dx + dw/dz.
-    Not a remedy for the channel's profile: run on to 345 s the layer held
-    (307-327 particles) but the mean density crept up (1000 -> 1005.2, against
-    ~1000 with the renormalised div_t), so the absolute pressure (~20 Pa) on the
-    symmetric pressure term carried the shear between the rows (the first row
-    1.09 x the log law, the bulk 0.1533 -> 0.1309 m/s, RMS 0.6 -> 0.27 u*: a plug);
-    20 Pa of background pressure does the same to the default within 20 s.
+    gradient.  Why: in turbulent_channel with the renormalised div_t the bed's
+    wall layer fills (the layer's normal velocity -r_n div_t walks particles
+    towards the bed), with the printed one it holds.  A reading: M^-1's
+    off-diagonal terms on a disordered layer carry the bed's shear du/dy into
+    du/dx + dw/dz.  Not a remedy for the channel's profile: the mean density
+    creeps up, and the absolute pressure on the symmetric pressure term then
+    carries the shear between the rows (a plug flow).  Measured:
+    docs/findings/turbulent_channel.md.
 
     ``layer``: None, or the array that receives, for each wall-layer particle,
     the fluid volume of the wall layer per unit wall area around it (m),
@@ -449,22 +444,15 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
     68, 1703, sec. 2.2; Price 2012, J. Comput. Phys. 231, 759), at the price of
     momentum conservation (pairs are not antisymmetric).  The symmetric form's
     force from a uniform p on disordered particles, p/rho^2 sum_b m_b grad W,
-    is what turns the absolute pressure into lattice rigidity: in the
-    turbulent channel with a lid (no hydrostatic pressure) the first row keeps
-    its log-law speed, with a uniform 1000 Pa added (rho g H, the free
-    surface's bed pressure) it reaches the bulk speed within 0.2 s, as the
-    free-surface variant does (issue 12 probe; sph/scenes/turbulent_channel*.yaml).
+    is what turns the absolute pressure into lattice rigidity: it is what
+    flattens the free-surface channel's profile, which a uniform pressure
+    added to the lid channel reproduces and this form undoes.
     The walls' mirror support of the constant part is then zero
-    (``boundaries.wall_forces``, ``support``).  With that 1000 Pa and this
-    form the lid's first row kept its speed as without it (0.1136 -> 0.1090
-    m/s in 1 s against 0.1091, bulk unchanged to 1e-4).  Not for free
-    surfaces: the truncated sum there misses the p = 0 outside, which the
-    symmetric form supplies; turbulent_channel_free_surface at H/10 left the
-    density band at its surface after 87 steps (0.69 rho_0, t = 0.027 s).
-    Nor, as it stands, for long runs: in turbulent_channel (H/10, wall-layer
-    options on) the particle noise grew from ~3 s (u' 0.9 u* at 4 s, 23 u* at
-    8 s) and the run left the density band at 9.7 s; the symmetric form's
-    pairwise repulsion, which it drops, is what keeps particles apart.
+    (``boundaries.wall_forces``, ``support``).  Not for free surfaces: the
+    truncated sum there misses the p = 0 outside, which the symmetric form
+    supplies.  Nor, as it stands, for long runs: the symmetric form's pairwise
+    repulsion, which it drops, is what keeps particles apart, and without it
+    the particle noise grows.  Measured: docs/findings/turbulent_channel.md.
 
     ``apx, apy, apz``: None, or arrays that receive the pressure part of the
     acceleration alone (the wall treatment corrects it near walls).

@@ -49,9 +49,7 @@ the nearest wall instead of the support S (``forces.continuity_gradient``,
 and the normal pressure force is dropped, so nothing restores the
 arrangement across it: d ln r_n / dt = -div_t is a random walk in ln r_n
 that nothing bounds below, and the particles pile up against the wall
-(turbulent_channel, lid, H/8: particles below r0/4 from 0 to 180 of the
-layer's ~380 in 275 s, where a uniform fluid holds ~64; the first row slowed
-0.118 -> 0.089 m/s and the bulk turned from accelerating to decelerating).
+(turbulent_channel; docs/findings/turbulent_channel.md).
 The shift is the restoring term the dropped pressure force would have been.
 The images, not S: on the lattice the fluid and its images give grad C = 0
 exactly (the images continue the rows), where the continuum S leaves a
@@ -64,21 +62,13 @@ sorted the layer into one sharp row at 0.62 r0 with a void above it (the
 tangential disorder turned into normal motion); in all directions it does
 not.  This use of Lind et
 al.'s shift as the wall layer's bound is ours, not the paper's nor the
-literature's; its measured effect is in sph/scenes/turbulent_channel.yaml.
+literature's; its measured effect is in docs/findings/turbulent_channel.md.
 
-Measured (one thread each, tests/test_shifting.py for the behaviour):
-- stepped_spillway with air at 1/1000 (gamma 1.4, c0_air 707 m/s, 6 mm):
-  without shifting it stopped at t = 0.095 s (air at 1.31 rho_air by the
-  outlet), with it, every phase shifted or the air alone, it ran to 0.3 s
-  (112,284 steps, 181-197 s wall); the rows of validation.air_robustness
-  give the rest.
-- turbulent_channel (lid, H/10, 4,000 particles) to 6 s, without / with:
-  first row 0.1070 / 0.1081 m/s (log law 0.1139), row-5 RMS u' 0.56 / 0.42
-  u*, the same cost (92 / 96 s wall), but the mean density rose 0.24 % /
-  0.70 % (1.1 kg/m3 per s with it, uniform over the depth): shifting moves
-  the particles and leaves their densities, so the continuity density
-  drifts from the arrangement's.  No remedy for the channel's missing
-  turbulence; its scenes leave it off.
+What it did elsewhere (tests/test_shifting.py for the behaviour): it keeps
+the stepped spillway with real air running (docs/findings/stepped_spillway.md);
+in the turbulent channel it moves the particles and leaves their densities,
+so the continuity density drifts from the arrangement's, and its scenes
+leave it off (docs/findings/turbulent_channel.md).
 """
 import math
 

@@ -34,27 +34,18 @@ at h = 1.3 r0 (2D / 3D):
   particle's velocity gradient (16), over the continuum's), so whatever the
   arrangement is now; a pair then uses 2 mu / (c_a + c_b), symmetric, so
   momentum is still conserved.  Exact for shear on any point-symmetric
-  arrangement (tests/test_viscous_local.py: rows slid by r0/2, where
-  ``lattice`` is 4.7 % off, to 0.03 %).  Cost: the velocity gradient in the
-  continuity pass and a second visit of each particle's listed neighbours.
+  arrangement (tests/test_viscous_local.py: rows slid by r0/2).  Cost: the
+  velocity gradient in the continuity pass and a second visit of each
+  particle's listed neighbours.
 
 ``constant`` divides C_mu by the ratio of the chosen arrangement, computed
 from the discrete sums at the scene's own h/r0 (not fitted to any
 benchmark); ``local`` uses the continuum constant and its per-particle
-ratio.  The default is ``lattice``.  Measured on the laminar channel at
-t = 3.75 H^2/nu (relative L2 error of u at the particles):
-
-                      lattice   sheared   local
-    2D, r0 = H/20      0.39 %    1.29 %    0.46 %
-    3D, 3200 (paper)   1.28 %    1.01 %    0.26 %
-
-Why ``lattice`` misses in 3D: in the run the rows slide past each other by
-different fractions of r0, and the moment x^2 y^2 of a row's neighbourhood
-ranges over 0.947-0.997 of the continuum's (lattice 0.954), so the bulk is
-~2 % too viscous.  ``local`` removes that (bulk within 0.3 %); what is left,
-in 2D most, is the second row at a wall (1.5 r0, outside the wall layer of
-h_b = 1.3 r0, its kernel cut by the wall): 4.3 % fast in 2D, 1.8 % in 3D.
-In 2D the lattice constant's over-viscous bulk offsets that by chance.
+ratio.  The default is ``lattice``.  Why ``lattice`` misses in 3D: in a run
+the rows slide past each other by different fractions of r0, so the moment
+x^2 y^2 of a row's neighbourhood is not the lattice's, and ``local`` follows
+it; the laminar channel's errors with each choice, and why the 2D scene keeps
+``lattice``: docs/findings/laminar_channel.md.
 tests/test_forces.py checks each ratio against the Numba pass itself.
 """
 from __future__ import annotations

@@ -49,12 +49,9 @@ v_n(r_n) = -r_n div_t integrates continuity from v_n = 0 on a face below the
 particle; past a sharp edge there is no face below it, and imposing it with
 the radial normal turns the flow round the edge instead of letting it
 separate.  In dam_break_obstacle (validation/dam_break_obstacle_jet.py) the
-jet's underside left the obstacle's top corner at 0-4 degrees with ``faces``
-(the water ran along the top and down the back) against interFoam's 47-50,
-and at 47-52 with ``exact``; of its two parts the wall layer is what
-mattered: with the edges out of the layer alone the jet separated as with
-both, with the support alone it did not and the run blew up at t = 0.22 s
-(ablation modes of commit 186af99).  ``faces`` stays the default because
+jet ran along the obstacle's top and down its back with ``faces`` and
+separates as interFoam's with ``exact``; of its two parts the wall layer is
+what matters (docs/findings/dam_break_obstacle.md).  ``faces`` stays the default because
 ``exact`` also changes the support at concave corners (the dam-break tank's),
 so every walled scene's numbers move; the obstacle scenes set ``exact``.
 Overlapping walls (a box sunk into the floor) count their overlap twice in
@@ -69,9 +66,9 @@ of the kernel.  For a flat wall at distance d the truncated sums deliver
     psi_t(d) = integral beyond the wall of (-w'(s)/s) dx_t^2 dV
 
 (both 1/2 at d = 0, 0 at d >= 2h; ``gradient_deficit_tables``).  Without
-this, the first row of water along a vertical wall feels only ~75 % of the
-hydrostatic gradient at h = 1.3 r0 and sinks: a tank at rest circulates at
-~0.1 sqrt(g H).  ``boundaries.wall_forces`` divides the pressure
+this, the first row of water along a vertical wall feels only part of the
+hydrostatic gradient and sinks, and a tank at rest circulates
+(docs/findings/dam_break.md).  ``boundaries.wall_forces`` divides the pressure
 acceleration's components by these factors near walls, which makes the
 pressure gradient exact for linear pressure fields next to a flat wall.
 """
