@@ -22,8 +22,8 @@ the water's density range.
 
 ``run`` writes DIR/NAME/ (snapshots and run.json, as ``sph run``) per row; ``summary`` reads
 them (also the rows made by ``sph run SCENE --out DIR/NAME`` with the row's overrides, printed
-by ``run --dry-run``).  Cost on this machine (one thread each): the obstacle rows ~1-4 min, the
-spillway at 6 mm ~10 min and at 4 mm ~35 min to 1 s.
+by ``run --dry-run``).  What the rows cost and found: docs/findings/stepped_spillway.md and
+docs/findings/dam_break_obstacle.md.
 """
 from __future__ import annotations
 
@@ -41,8 +41,8 @@ OBSTACLE, SPILLWAY = "dam_break_obstacle_air", "stepped_spillway"
 AIR = {OBSTACLE: ["phases.air.rho0=1", "phases.air.c0=338.5", "phases.air.gamma=1.4",
                   "physics.density_floor=[water]"],
        SPILLWAY: ["phases.air.rho0=1", "phases.air.c0=707.1", "phases.air.gamma=1.4",
-                  # the outflow's buffer density from the fluid, not frozen (sph/open_boundaries.py:
-                  # frozen, the 6 mm seed-2 start stopped at 0.452 s at the outlet; with it, 1 s)
+                  # the outflow's buffer density from the fluid, not frozen (sph/open_boundaries.py;
+                  # docs/findings/stepped_spillway.md)
                   "open_boundaries.2.density=zero_gradient"]}
 SHIFT = {OBSTACLE: "physics.shifting={surface_threshold: 1.5}", SPILLWAY: "physics.shifting={}"}
 # the block a perturbation goes to: the obstacle case's water column, the spillway's stream

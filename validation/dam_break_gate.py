@@ -16,19 +16,8 @@ releases over that range of speeds); the sweep covers it.  The OpenFOAM twin
 has no gate: v1912's interFoam moves walls only with a dynamic mesh (a mesh
 motion solver or overset), which this project does not set up.
 
-Measured (rel. RMS front error against the experiment up to T = 2.7; T at
-Z = 3, experiment 2.70; one thread, 2 shared cores):
-
-    r0        instant        0.75 m/s       1.5 m/s        3 m/s          6 m/s          12 m/s
-    L/20      10.8 % 2.32    4.7 % 2.54     5.4 % 2.51     5.9 % 2.49     6.3 % 2.46     8.1 % 2.41
-    L/40      12.2 % 2.30    12.3 % 2.39    10.9 % 2.40    9.6 % 2.43     9.3 % 2.42     10.7 % 2.37
-
-At L/40 the gate explains at most a quarter of the lead (at L/20 about
-half, so the L/20 number is partly resolution): the release delays the
-front, but water shoots out under a slowly rising gate as a sluice jet
-(sqrt(2 g 2L) = 2.4 m/s) that leads early, and the plate's 0.02 m (Z + 0.14)
-is in front of the column from the start.  Most of the lead of every
-numerical method over this experiment stays unexplained by the release.
+What the sweep found (how much of the front's lead the gate explains, at
+two resolutions): docs/findings/dam_break.md.
 
     python -m validation.dam_break_gate --out DIR [--spacing 0.0073] [--speeds 0.75 1.5 3 6]
 

@@ -34,64 +34,10 @@ rule dam_break_study calls ``from_workflow`` on the benchmark's own runs
 (water only, its three spacings and three meshes) and shows the figures on
 the study's page.
 
-What it found (issue 10 item 4; runs to 0.5 s, outputs every 0.02 s; the
-reference is interFoam at 184 x 200; angles in degrees at t = 0.2 s,
-"underside" the jet's lower surface 0.02-0.04 m from the corner, "centroid"
-that of the water above y = 0.1 m at x >= 0.25 m seen from the corner;
-surface distance over L at t = 0.2 / 0.3 s):
-
-==============================  ============  ============  ===================================
-run                             underside     centroid      surface distance 0.2/0.3
-==============================  ============  ============  ===================================
-VOF 46x50, 69x75, 92x100, 138   38/47/49/49   68/71/71/71   .054/.104 .034/.067 .023/.065 .013/.050
-VOF 184x200                     50            71            (reference)
-VOF, air at 1/20: 92, 138       54/55         75/75         .077/.324 .067/.291
-SPH water, faces: L/10-L/40     4/1/0         84/52/62      .185/.361 .139/.265 .077/.115
-SPH water, exact: L/10-L/80     71/52/47/48   71/68/71/71   .165/.241 .074/.081 .020/.070 .013/.098
-SPH + air 1/20, exact: L/10-40  64/58/50      73/62/70      .179/.276 .108/.097 .030/.049
-==============================  ============  ============  ===================================
-
-- The defect: the wall layer at the obstacle's convex top corner.  Past the
-  edge the particle's nearest wall point is the edge and its normal the
-  radial one from it (already corner-aware), and the layer's kinematic
-  v_n = -r_n div_t (sph/boundaries.py) removed that radial velocity within
-  h of the edge: the first row of the jet was turned round the corner and
-  the jet ran along the top and down the back (underside 0-4 degrees at
-  every resolution).  ``walls.corners: exact`` (sph/walls.py, now in both
-  obstacle scenes) leaves the edge out of the layer and integrates the
-  pressure support over the finite faces.  Controlled at L/20 and L/40: the
-  layer change alone gives .051/.063 and .020/.077, the support change alone
-  .135/.316 and blow-ups at 0.31 and 0.22 s, both .074/.081 and .020/.070.
-  The workflow's metric (L/20 against VOF 92x100, mean of 0.2 and 0.3 s)
-  goes from 0.153 (the issue's 0.14-0.15) to 0.054.
-- The obstacle's resolution (3.3 x 6.6 particles at L/20) is physics of the
-  discretisation: with exact corners the jet converges; L/10 (1.6 x 3.3, 2h
-  wider than the obstacle) is .17/.24 off; at L/40 and L/80 the distance at
-  0.2 s is within the VOF meshes' own (.02 and .01 against 92x100's .02).
-  L/80 blew up at t = 0.40 s (spray under-dense near the lid; without exact
-  it blew up at 0.16 s).
-- Air density is physics, and large: interFoam with air at 1/20 everywhere
-  (rho = 50, mu = 1.8e-5, like the SPH air) throws a shorter, steeper jet
-  than with real air, 0.29-0.32 L off it at 0.3 s.  The SPH air case has its
-  1/20 air only in the lower third, so its jet flies through the void above:
-  at L/40 it is as close to real-air VOF as the water-only run (.030/.049).
-  With ``faces`` the air case looked better than water only (underside 60
-  at L/20) because air particles sat in the corner's layer and the water
-  rode over them; with air at 1/1000 it was attached again (5).  After
-  0.35 s the water-only runs drift off (0.15-0.17 L at 0.4-0.5 s, L/20 and
-  L/40): without air the cavity under the jet collapses; with air it holds
-  (0.08 L at L/40; VOF 92x100 0.07).
-- Stability with exact corners, to 1 s: water only at L/10, L/15, L/20 and the
-  air case at L/20 and L/40 finish; water only at L/40 (no density floor)
-  blows up in the splash at 0.46 s (faces: 0.24 s, outputs every 0.05 s).
-  The stability table's air rows at L/20 move (sph/scenes/dam_break_obstacle_air.yaml):
-  1/100 now ends at 0.999 s (trapped air at 1.300 rho_air), 1/1000 at 0.72 s
-  (faces 0.75 s); with c0_air = c0_water at 1/100 an air particle entered the
-  obstacle at its downstream top corner at 0.17 s (faces: band at 0.23 s).
-- The VOF side converges: the centroid angle is 68/71/71/71/71 on the five
-  meshes, the underside 38/47/49/49/50, and 138x150 lies .013/.050 from
-  184x200; only the thin tip depends on the mesh (0.26/0.29/0.31/0.38 m at
-  0.3 s, and on 184x200 the sheet breaks up below 0.24 m).
+What it found (issue 10 item 4: the angles and surface distances of every
+run, the convex corner's defect and ``walls.corners: exact``, the
+resolution, the air density, stability, the VOF side's convergence):
+docs/findings/dam_break_obstacle.md.
 """
 from __future__ import annotations
 

@@ -48,7 +48,7 @@ from validation.dam_break import L, front_errors, run_case
 
 # the largest speed as the scenes take it (c0 = 24 m/s = 10 u_max): sqrt(2 g H), the free-fall
 # speed from the column height H = 2L, 2.39 m/s.  (Ritter's dry-bed front speed 2 sqrt(g H) would
-# be 3.38 m/s; the largest particle speed measured at L/20 is 3.3 m/s, in the jet over the obstacle.)
+# be 3.38 m/s; the largest particle speed measured: docs/findings/dam_break.md.)
 U_MAX = math.sqrt(2.0 * 9.81 * 2 * L)
 MAX_WALL = 90.0  # s per row: a row whose time step shrinks is reported as too slow, not waited for
 DIFFUSION = "physics.density_diffusion={delta: 0.1, hydrostatic: true}"
@@ -113,17 +113,13 @@ def rows(spacing: float, which: str = "default"):
                         s + [rho, f"phases.air.c0={c_air}", "physics.pressure_gradient=symmetric"]))
         if ratio == 1000:
             # air as the ideal gas it is (gamma 1.4, Colagrossi & Landrini 2003) and the floor on the
-            # water alone (sph/density_diffusion.py): ran to 1 s at L/10 and L/20, where gamma 7 with
-            # the floor on both (0.34 s) or on water only (0.62 s) did not. Not robust yet: from two
-            # starts perturbed by 0.01 m/s (seeds 1, 2) at L/20 it stopped at 0.55 s (an air particle
-            # into the far corner's wall) and 0.37 s (a stray air particle expanding in the empty top)
+            # water alone (sph/density_diffusion.py); how far it runs: docs/findings/dam_break_obstacle.md
             out.append(("density_ratio", f"1/{ratio}: interface term, c0_air = {c_air:g} m/s, air gamma 1.4, "
                         "density floor on water only", air,
                         s + [rho, f"phases.air.c0={c_air}", "phases.air.gamma=1.4", "physics.density_floor=[water]"]))
         if ratio == 1000 and full:
             # the scene's density floor ratchets the trapped air's density up (it can compress, never
-            # expand back below rho_0): at 1/1000 it left the band at t = 0.82 s; without the floor it ran
-            # to 1 s in an earlier commit, 0.56 s on 9e0c2b5's successors, 0.31-0.40 s on corners: exact
+            # expand back below rho_0), so real air gets a row without it (docs/findings/dam_break_obstacle.md)
             out.append(("density_ratio", f"1/{ratio}: interface term, c0_air = {c_air:g} m/s, no density floor", air,
                         s + [rho, f"phases.air.c0={c_air}", "physics.density_floor=false"]))
     return out
