@@ -45,7 +45,7 @@ def test_the_particle_estimate_counts_the_lattice_of_the_fluid_blocks():
     assert scene.estimated_particles(s) == 800 == simulation.Simulation(s).n   # 40 x 20
     s3 = scene.load("laminar_channel_3d", ["particles.spacing=2e-4"])   # 200 x 100 x 20 = 400,000
     assert scene.estimated_particles(s3) == 400_000
-    # a million 3D particles ran in about 1.3 GiB, Python and Numba included (the README's measurement),
+    # a million 3D particles ran in about 1.3 GiB, Python and Numba included (docs/findings/solver.md),
     # before the neighbour list added ~0.45 GiB (475 bytes per particle measured at 200,976)
     per_million = (scene.estimated_memory_bytes(s3) - scene.FIXED_BYTES) / 0.4 / 2**30
     assert 1.4 < per_million < 1.9

@@ -20,7 +20,7 @@ SAFETY = 3.0  # predicted wall time x 3: a busier or slower node, LES and walls 
 LIGHT_MEM_MB = 1000  # the stages that read, grid, compare and plot: 105-300 MB measured (benchmark records)
 
 # SPH (sph_run, sph_grid, dam-break study): cost of one step, one thread
-# (sph bench and the workflow's run.json files on this machine, README "Measured")
+# (sph bench and the workflow's run.json files on this machine, docs/findings/solver.md)
 SPH_STEP_S = 1.5e-4  # per step, any size: 0.13-0.2 ms at 50-200 particles (2D)
 SPH_PARTICLE_STEP_S = {2: 0.6e-6, 3: 2.5e-6}  # 2D 0.43-0.75 us at 2,000-40,000; 3D 2.2-2.5 us at 97,336
 SPH_START_S = 120.0  # Python, the scene and a cold Numba compile (30-35 s for a 2D scene on one busy core)
