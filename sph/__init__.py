@@ -1,6 +1,6 @@
 """SPH-LES: weakly compressible SPH with Kajtar-Monaghan viscosity, Smagorinsky
-sub-filter viscosity and a wall-law wall layer (Nakayama & Hisasue; see
-docs in ../shared/docs/method.md).  Layers, bottom up:
+sub-filter viscosity and a wall-law wall layer (Nakayama & Hisasue; the
+method restated in docs/method.md).  Layers, bottom up:
 
 - ``jit``        one place for the Numba flags
 - ``particles``  the particle state: one registry of named fields, capacity + active count
