@@ -33,20 +33,40 @@ def _object(properties: dict, required=(), **extra) -> dict:
             "additionalProperties": False, **extra}
 
 
+def _d(schema: dict, description: str) -> dict:
+    """``schema`` with a ``description`` (what the key means, its source and why): a copy, so
+    that shared pieces (POSITIVE, VECTOR) stay undescribed.  Validation ignores it;
+    scripts/options_reference.py writes docs/options.md from these."""
+    return {**schema, "description": description}
+
+
 # A box that moves (a gate lifted, a sluice): velocity reached after a
 # constant-acceleration ramp from `start`, held until `stop` (sph/walls.py).
-MOTION = _object({"velocity": VECTOR, "start": {"type": "number", "minimum": 0},
-                  "ramp": {"type": "number", "minimum": 0}, "stop": POSITIVE}, ["velocity"])
+MOTION = _object({"velocity": _d(VECTOR, "the speed reached (m/s)"),
+                  "start": _d({"type": "number", "minimum": 0}, "time the motion starts (s)"),
+                  "ramp": _d({"type": "number", "minimum": 0},
+                             "time to reach `velocity` at constant acceleration (s; 0: at once)"),
+                  "stop": _d(POSITIVE, "time the box stops (s; absent: never)")}, ["velocity"],
+                 description="a box that moves with a prescribed speed (a gate lifted; sph/walls.py)")
 
 WALL = {
     "oneOf": [
-        _object({"type": {"const": "segment"}, "start": POINT2, "end": POINT2}, ["type", "start", "end"]),
-        _object({"type": {"const": "polyline"}, "points": {"type": "array", "items": POINT2, "minItems": 2}},
-                ["type", "points"]),
+        _object({"type": {"const": "segment"}, "start": _d(POINT2, "one end (m)"), "end": _d(POINT2, "the other end (m)")},
+                ["type", "start", "end"], description="2D: a straight wall between two points"),
+        _object({"type": {"const": "polyline"},
+                 "points": _d({"type": "array", "items": POINT2, "minItems": 2},
+                              "the vertices in order (m); closed if the last equals the first")},
+                ["type", "points"], description="2D: connected segments (a tank, a stepped chute)"),
         # a plane may be free-slip under the scene's wall_layer (a lid: sph/boundaries.py)
-        _object({"type": {"const": "plane"}, "point": VECTOR, "normal": VECTOR,
-                 "treatment": {"enum": ["wall_layer", "free_slip"]}}, ["type", "point", "normal"]),
-        _object({"type": {"const": "box"}, "lo": VECTOR, "hi": VECTOR, "motion": MOTION}, ["type", "lo", "hi"]),
+        _object({"type": {"const": "plane"}, "point": _d(VECTOR, "a point of the plane (m)"),
+                 "normal": _d(VECTOR, "the normal, pointing into the fluid"),
+                 "treatment": _d({"enum": ["wall_layer", "free_slip"]},
+                                 "this plane's own treatment under the scene's wall_layer: free_slip is a lid "
+                                 "without wall shear (sph/boundaries.py)")},
+                ["type", "point", "normal"], description="an infinite plane (a line in 2D)"),
+        _object({"type": {"const": "box"}, "lo": _d(VECTOR, "lower corner (m)"), "hi": _d(VECTOR, "upper corner (m)"),
+                 "motion": MOTION}, ["type", "lo", "hi"],
+                description="a solid box, fluid outside it (an obstacle, a gate)"),
     ]
 }
 
@@ -54,24 +74,52 @@ WALL = {
 # `profile` or a `file`.  The branch is picked by if/then on `profile`, not by
 # oneOf: a oneOf error reports the branch that got furthest, which for a typo
 # in a parabola is the uniform branch's "'uniform' was expected".
-PERTURBATION = _object({"amplitude": POSITIVE, "seed": {"type": "integer", "minimum": 0},
-                        "modes": {"type": "integer", "minimum": 1, "maximum": 256},
-                        "wavelength": POSITIVE, "bed": NUMBER}, ["amplitude", "seed"])
-_BED_PROFILE = {"depth": POSITIVE, "bed": NUMBER, "direction": VECTOR, "perturbation": PERTURBATION}
+PERTURBATION = _object({"amplitude": _d(POSITIVE, "RMS of the added field over the block's points (m/s)"),
+                        "seed": _d({"type": "integer", "minimum": 0}, "random seed: same seed, same field"),
+                        "modes": _d({"type": "integer", "minimum": 1, "maximum": 256},
+                                    "random Fourier modes of the potential (default 8)"),
+                        "wavelength": _d(POSITIVE, "wavelength of the modes (m); default half the block's "
+                                                   "smallest extent"),
+                        "bed": _d(NUMBER, "y of the bed where the field vanishes (m); default the profile's bed")},
+                       ["amplitude", "seed"],
+                       description="a divergence-free random field added to the velocity, the curl of a random "
+                                   "potential (Kraichnan 1970), damped to zero at the bed")
+_BED_PROFILE = {"depth": _d(POSITIVE, "depth H of the layer (m)"),
+                "bed": _d(NUMBER, "y of the bed y_b (m); y is the bed-normal axis"),
+                "direction": _d(VECTOR, "unit direction of the flow (default +x)"),
+                "perturbation": PERTURBATION}
 VELOCITY_FORMS = {
-    "uniform": _object({"profile": {"const": "uniform"}, "value": VECTOR, "perturbation": PERTURBATION},
-                       ["profile", "value"]),
-    "parabola": _object({"profile": {"const": "parabola"}, "u_max": POSITIVE, **_BED_PROFILE},
-                        ["profile", "depth", "bed"]),
-    "log_law": _object({"profile": {"const": "log_law"}, "u_star": POSITIVE,
-                        "roughness": {"type": "number", "minimum": 0}, "kappa": POSITIVE, "B": NUMBER,
-                        **_BED_PROFILE}, ["profile", "depth", "bed"]),
+    "uniform": _object({"profile": {"const": "uniform"}, "value": _d(VECTOR, "the velocity (m/s)"),
+                        "perturbation": PERTURBATION},
+                       ["profile", "value"], description="the same velocity everywhere"),
+    "parabola": _object({"profile": {"const": "parabola"},
+                         "u_max": _d(POSITIVE, "surface speed U (m/s); default the steady film down the "
+                                               "slope, g_s H^2 / (2 nu)"),
+                         **_BED_PROFILE}, ["profile", "depth", "bed"],
+                        description="half plane Poiseuille u = U (2 eta' - eta'^2), eta' = (y - y_b)/H: "
+                                    "the laminar open channel"),
+    "log_law": _object({"profile": {"const": "log_law"},
+                        "u_star": _d(POSITIVE, "friction velocity u* (m/s); default sqrt(g_s H), uniform flow "
+                                               "down the slope"),
+                        "roughness": _d({"type": "number", "minimum": 0},
+                                        "k_s (m); absent or 0: smooth wall, else Nikuradse's fully rough law"),
+                        "kappa": _d(POSITIVE, "von Karman constant (default the wall law's 0.41)"),
+                        "B": _d(NUMBER, "log-law intercept (default the wall law's 5.2)"),
+                        **_BED_PROFILE}, ["profile", "depth", "bed"],
+                       description="the law of the wall: u+ = y+ in the sublayer, ln(y+)/kappa + B above "
+                                   "(Pope 2000, ch. 7)"),
 }
 VELOCITY = {
     "type": "object",
-    "properties": {"profile": {"enum": list(VELOCITY_FORMS)}},
+    "description": "a velocity profile or a file (sph/initial_velocity.py); a fluid block without one starts "
+                   "at rest, an inflow needs one",
+    "properties": {"profile": _d({"enum": list(VELOCITY_FORMS)}, "the form: uniform, parabola or log_law")},
     "allOf": [{"if": {"required": ["file"]},
-               "then": _object({"file": {"type": "string", "minLength": 1}, "perturbation": PERTURBATION},
+               "then": _object({"file": _d({"type": "string", "minLength": 1},
+                                           "netCDF file of points x y [z] and velocities u v [w] (e.g. an "
+                                           "OpenFOAM field), interpolated onto the particles; relative to the "
+                                           "scene's folder"),
+                                "perturbation": PERTURBATION},
                                ["file"]),
                "else": {"required": ["profile"]}}]
     + [{"if": {"properties": {"profile": {"const": name}}, "required": ["profile"]}, "then": form}
@@ -83,124 +131,227 @@ VELOCITY = {
 # an inflow carries `depth` of `phase` with a velocity profile along the
 # normal, its tangent coordinate s as the distance from the bed.
 OPENING = _object(
-    {"type": {"enum": ["inflow", "outflow"]}, "point": VECTOR, "normal": VECTOR, "width": POSITIVE,
-     "span": POINT2, "phase": {"type": "string"}, "depth": POSITIVE, "velocity": VELOCITY,
-     "density": {"enum": ["hydrostatic", "rest", "frozen", "zero_gradient"]}, "layers": {"type": "integer", "minimum": 1, "maximum": 20}},
+    {"type": _d({"enum": ["inflow", "outflow"]},
+                "inflow: buffer particles fed at the line become fluid when they cross it; outflow: fluid that "
+                "crosses it becomes buffer particles, removed beyond the buffer"),
+     "point": _d(VECTOR, "a point of the line, where the tangent coordinate s starts (m)"),
+     "normal": _d(VECTOR, "the direction of the flow across the line (in the x-y plane)"),
+     "width": _d(POSITIVE, "length of the opening along the tangent (-n_y, n_x) (m)"),
+     "span": _d(POINT2, "3D: [z_lo, z_hi] of the strip (m)"),
+     "phase": _d({"type": "string"}, "inflow: the phase it feeds (default water)"),
+     "depth": _d(POSITIVE, "inflow: the depth that carries fluid (m; default the width)"),
+     "velocity": VELOCITY,
+     "density": _d({"enum": ["hydrostatic", "rest", "frozen", "zero_gradient"]},
+                   "buffer density: an inflow's hydrostatic (default) or rest (rho_0); an outflow's frozen at "
+                   "the crossing (default) or zero_gradient (the fluid's Shepard density every step)"),
+     "layers": _d({"type": "integer", "minimum": 1, "maximum": 20},
+                  "buffer rows of r0; default ceil(2h/r0) + 1, so the buffer covers the kernel's support")},
     ["type", "point", "normal", "width"],
     allOf=[{"if": {"properties": {"type": {"const": "inflow"}}}, "then": {"required": ["velocity"]}}],
+    description="an inflow or outflow line (2D) or strip (3D) with its buffer (sph/open_boundaries.py)",
 )
 
 SCHEMA = _object(
     {
-        "name": {"type": "string"},
-        "description": {"type": "string"},
-        "dimension": {"enum": [2, 3]},
+        "name": _d({"type": "string"}, "the scene's name (a built-in loads by it)"),
+        "description": _d({"type": "string"}, "what the scene is, in prose"),
+        "dimension": _d({"enum": [2, 3]}, "2D or 3D"),
         "domain": _object(
-            {"lo": VECTOR, "hi": VECTOR, "periodic": {"type": "array", "items": {"type": "boolean"}}},
-            ["lo", "hi"],
+            {"lo": _d(VECTOR, "lower corner (m)"), "hi": _d(VECTOR, "upper corner (m)"),
+             "periodic": _d({"type": "array", "items": {"type": "boolean"}},
+                            "per axis: a particle leaving one side re-enters on the other")},
+            ["lo", "hi"], description="the box particles live in; one leaving it is removed",
         ),
         "particles": _object(
-            {"spacing": POSITIVE, "h_over_spacing": {"type": "number", "exclusiveMinimum": 1, "maximum": 3}},
-            ["spacing"],
+            {"spacing": _d(POSITIVE, "r0, the initial lattice spacing (m)"),
+             "h_over_spacing": _d({"type": "number", "exclusiveMinimum": 1, "maximum": 3},
+                                  "h / r0; the kernel's support is 2h (the paper's 1.3)")},
+            ["spacing"], description="the initial lattice and the kernel width",
         ),
         "phases": {
             "type": "object",
             "minProperties": 1,
+            "description": "one entry per phase, by name (water, air, ...)",
             "additionalProperties": _object(
-                {"rho0": POSITIVE, "mu": {"type": "number", "minimum": 0}, "c0": POSITIVE,
-                 "gamma": {"type": "number", "minimum": 1}},
-                ["rho0", "mu", "c0"],
+                {"rho0": _d(POSITIVE, "rest density rho_0 (kg/m3)"),
+                 "mu": _d({"type": "number", "minimum": 0}, "dynamic viscosity (Pa s)"),
+                 "c0": _d(POSITIVE, "numerical sound speed (m/s) of (11), about 10 x the largest speed, so "
+                                    "the density varies by about 1 %"),
+                 "gamma": _d({"type": "number", "minimum": 1},
+                             "exponent of the equation of state (11) (7; air as an ideal gas 1.4)")},
+                ["rho0", "mu", "c0"], description="a phase's fluid: the equation of state (11) and viscosity",
             ),
         },
-        "fluid": {
+        "fluid": _d({
             "type": "array",
             "minItems": 1,
             "items": _object(
-                {"phase": {"type": "string"}, "lo": VECTOR, "hi": VECTOR,
-                 "hydrostatic_surface": NUMBER,
+                {"phase": _d({"type": "string"}, "the block's phase"),
+                 "lo": _d(VECTOR, "lower corner of the block (m)"), "hi": _d(VECTOR, "upper corner of the block (m)"),
+                 "hydrostatic_surface": _d(NUMBER, "y of the free surface the initial pressure is hydrostatic "
+                                                   "below (m)"),
                  "velocity": VELOCITY,
                  # half-planes that cut the box: points with (x - point).normal >= 0 are kept
                  # (normal into the fluid, as a plane wall's), e.g. water under a sloping surface
-                 "clip": {"type": "array", "items": _object({"point": VECTOR, "normal": VECTOR},
-                                                            ["point", "normal"])}},
+                 "clip": _d({"type": "array", "items": _object({"point": _d(VECTOR, "a point of the half-plane's "
+                                                                                     "edge (m)"),
+                                                                "normal": _d(VECTOR, "points into the kept side")},
+                                                               ["point", "normal"])},
+                            "half-planes that cut the box: points with (x - point).normal >= 0 are kept (water "
+                            "under a sloping surface)")},
                 ["phase", "lo", "hi"],
             ),
-        },
+        }, "blocks of particles on the lattice at t = 0; points closer than r0/2 to a wall are not placed"),
         # inflow and outflow buffers (sph/open_boundaries.py)
-        "open_boundaries": {"type": "array", "items": OPENING},
-        "gravity": _object({"magnitude": {"type": "number", "minimum": 0},
-                            "slope_deg": {"type": "number", "minimum": -90, "maximum": 90}}),
+        "open_boundaries": _d({"type": "array", "items": OPENING},
+                              "inflow and outflow buffers (sph/open_boundaries.py)"),
+        "gravity": _object({"magnitude": _d({"type": "number", "minimum": 0}, "|g| (m/s2)"),
+                            "slope_deg": _d({"type": "number", "minimum": -90, "maximum": 90},
+                                            "the frame tilted with a slope: g = (g sin, -g cos, 0), flow down "
+                                            "the slope is +x")},
+                           description="gravity in the scene's frame"),
         # m/s^2 added to gravity (sph/simulation.gravity_vector): drives a closed channel
-        "body_force": VECTOR,
+        "body_force": _d(VECTOR, "an acceleration (m/s2) added to gravity (sph/simulation.gravity_vector): "
+                                 "drives a closed channel"),
         "walls": _object(
-            {"treatment": {"enum": list(boundaries.TREATMENTS)},
-             "geometry": {"type": "array", "items": WALL},
-             "repulsive_strength": POSITIVE,
+            {"treatment": _d({"enum": list(boundaries.TREATMENTS)},
+                             "wall_layer: the paper's wall layer with the wall law (17); free_slip: the same "
+                             "without shear; repulsive: Monaghan's (1994) wall force; none"),
+             "geometry": _d({"type": "array", "items": WALL}, "the walls, as geometry (sph/walls.py)"),
+             "repulsive_strength": _d(POSITIVE, "D of the repulsive force (m2/s2), of the order of the squared "
+                                                "largest speed (Monaghan: 5 g H)"),
              # the support and wall layer at corners (sph/walls.py)
-             "corners": {"enum": list(walls.CORNERS)},
+             "corners": _d({"enum": list(walls.CORNERS)},
+                           "faces: each plane's support; exact: the support face by face and no wall layer "
+                           "past a convex edge, so a jet separates from it (sph/walls.py)"),
              # wall-layer options (sph/boundaries.py, issue 12), off by default
-             "wall_stress": {"enum": list(boundaries.WALL_STRESS)},
-             "friction": {"enum": list(boundaries.FRICTION)},
-             "gradient_correction": {"type": "boolean"},
+             "wall_stress": _d({"enum": list(boundaries.WALL_STRESS)},
+                               "row: (17) as printed, u*^2/r0 per unit mass; layer: u*^2/L_a, L_a the layer's "
+                               "fluid volume per wall area, so the bed feels tau_w also when the layer "
+                               "disorders (sph/boundaries.py)"),
+             "friction": _d({"enum": list(boundaries.FRICTION)},
+                            "explicit as printed, or implicit: the wall shear backward-Euler in v_t, stable for "
+                            "any dt"),
+             "gradient_correction": _d({"type": "boolean"},
+                                       "the velocity gradient (16) renormalised within 2h of a wall (Randles & "
+                                       "Libersky 1996): exact for linear fields there"),
              # false: the tangential divergence from the printed sum (16) (sph/forces.py, raw_div_t)
-             "divergence_correction": {"type": "boolean"},
+             "divergence_correction": _d({"type": "boolean"},
+                                         "false: with gradient_correction, the wall layer's tangential "
+                                         "divergence from the printed sum (16) (sph/forces.py, raw_div_t)"),
              # the tangential part of the pressure gradient's wall correction (sph/boundaries.py)
-             "tangential_pressure_correction": {"type": "boolean"},
+             "tangential_pressure_correction": _d({"type": "boolean"},
+                                                  "the tangential part of the pressure gradient's wall "
+                                                  "correction, which no neighbour feels back; a channel may "
+                                                  "switch it off (sph/boundaries.py)"),
              # where the wall law is solved: each particle's r_n, or max(r_n, r0/2) (sph/boundaries.py)
-             "wall_law_height": {"enum": list(boundaries.WALL_LAW_HEIGHT)}},
+             "wall_law_height": _d({"enum": list(boundaries.WALL_LAW_HEIGHT)},
+                                   "where the wall law is solved: particle (its own r_n, as printed) or "
+                                   "first_row (max(r_n, r0/2): a particle's velocity is a kernel average)")},
+            description="wall treatment, geometry and the wall layer's options",
         ),
         "physics": _object(
-            {"les": {"oneOf": [{"type": "null"},
-                               _object({"model": {"const": "smagorinsky"},
-                                        "C_S": {"type": "number", "exclusiveMinimum": 0, "maximum": 1}},
-                                       ["model"])]},
-             "artificial_viscosity": {"oneOf": [{"type": "null"},
-                                                _object({"alpha": {"type": "number", "exclusiveMinimum": 0,
-                                                                   "maximum": 10}}, ["alpha"])]},
-             "lattice_correction": {"enum": ["lattice", "sheared", "none", "local"]},
+            {"les": _d({"oneOf": [{"type": "null"},
+                                  _object({"model": _d({"const": "smagorinsky"}, "the sub-filter model"),
+                                           "C_S": _d({"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+                                                     "nu_t = C_S h^2 |S| (15): the square of the classical "
+                                                     "constant (default 0.01)")},
+                                          ["model"])]},
+                       "Smagorinsky sub-filter viscosity (14)-(16) (sph/turbulence.py); null: off"),
+             "artificial_viscosity": _d({"oneOf": [{"type": "null"},
+                                                   _object({"alpha": _d({"type": "number", "exclusiveMinimum": 0,
+                                                                         "maximum": 10},
+                                                                        "alpha of Monaghan's term")},
+                                                           ["alpha"])]},
+                                        "Monaghan's artificial viscosity (the paper's foil); null: off"),
+             "lattice_correction": _d({"enum": ["lattice", "sheared", "none", "local"]},
+                                      "C_mu divided by the ratio the discrete sums deliver: on a lattice, on "
+                                      "rows slid at random, none (continuum), or local per particle "
+                                      "(sph/viscosity.py)"),
              # stability options, see sph/density_diffusion.py
-             "density_diffusion": {"oneOf": [{"type": "null"},
-                                             _object({"delta": {"type": "number", "exclusiveMinimum": 0,
-                                                                "maximum": 1},
-                                                      "hydrostatic": {"type": "boolean"}}, ["delta"])]},
+             "density_diffusion": _d({"oneOf": [{"type": "null"},
+                                                _object({"delta": _d({"type": "number", "exclusiveMinimum": 0,
+                                                                      "maximum": 1}, "delta of delta-SPH"),
+                                                         "hydrostatic": _d({"type": "boolean"},
+                                                                           "the hydrostatic correction of "
+                                                                           "Fourtakas et al. 2019 (default true)")},
+                                                        ["delta"])]},
+                                     "delta-SPH (Molteni & Colagrossi 2009), a stability option not in the "
+                                     "paper (sph/density_diffusion.py); null: off"),
              # true/false, or the phases it acts on (sph/density_diffusion.py)
-             "density_floor": {"oneOf": [{"type": "boolean"},
-                                         {"type": "array", "items": {"type": "string"}, "minItems": 1}]},
+             "density_floor": _d({"oneOf": [{"type": "boolean"},
+                                            {"type": "array", "items": {"type": "string"}, "minItems": 1}]},
+                                 "rho >= rho_0 (Hughes & Graham 2010): true, false, or the phases it acts on "
+                                 "(sph/density_diffusion.py)"),
              # Pa added to every phase's pressure (sph/eos.py): closed scenes with air only
-             "background_pressure": {"type": "number", "minimum": 0},
-             "continuity": {"enum": [None, "mass", "volume"]},
+             "background_pressure": _d({"type": "number", "minimum": 0},
+                                       "Pa added to every phase's pressure, for scenes without a free surface "
+                                       "(sph/eos.py); snapshots keep the gauge pressure"),
+             "continuity": _d({"enum": [None, "mass", "volume"]},
+                              "mass: (9) as printed; volume: weighted by V_b; null: mass for one phase, volume "
+                              "for two"),
              # the pressure term of (8); "interface": Colagrossi & Landrini (2003), see sph/forces.py
-             "pressure_gradient": {"enum": ["symmetric", "interface", "difference"]},
+             "pressure_gradient": _d({"enum": ["symmetric", "interface", "difference"]},
+                                     "the pressure term of (8): symmetric as printed; interface: (p_a + p_b)/"
+                                     "(rho_a rho_b) (Colagrossi & Landrini 2003) for density ratios; difference: "
+                                     "no force from a uniform pressure, an experiment (sph/forces.py)"),
              # particle shifting (sph/shifting.py); null: off
-             "shifting": {"oneOf": [{"type": "null"}, _object(
-                 {"coefficient": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
-                  "surface_threshold": {"oneOf": [{"type": "null"},
-                                                  {"type": "number", "exclusiveMinimum": 0, "maximum": 3}]},
+             "shifting": _d({"oneOf": [{"type": "null"}, _object(
+                 {"coefficient": _d({"type": "number", "exclusiveMinimum": 0, "maximum": 10},
+                                    "A of D = A h |v| dt (Skillen et al. 2013; default 2)"),
+                  "surface_threshold": _d({"oneOf": [{"type": "null"},
+                                                     {"type": "number", "exclusiveMinimum": 0, "maximum": 3}]},
+                                          "div r below which a particle is at a free surface and does not move; "
+                                          "null: every particle moves (no free surface)"),
                   # null (the resolved default): every phase
-                  "phases": {"oneOf": [{"type": "null"},
-                                       {"type": "array", "items": {"type": "string"}, "minItems": 1}]},
+                  "phases": _d({"oneOf": [{"type": "null"},
+                                          {"type": "array", "items": {"type": "string"}, "minItems": 1}]},
+                               "the phases that move; null: every phase"),
                   # all: every particle; wall_layer: the wall layer's particles only, against their mirror images
-                  "region": {"enum": list(shifting.REGIONS)}})]}},
+                  "region": _d({"enum": list(shifting.REGIONS)},
+                               "all: every particle; wall_layer: the wall layer's particles only, against their "
+                               "mirror images")})]},
+                            "Fickian particle shifting (Lind et al. 2012), a stability option not in the paper "
+                            "(sph/shifting.py); null: off"),
+             },
+            description="the model's terms and options; each option off by default, costing nothing when off",
         ),
         "numerics": _object(
-            {"integrator": {"enum": list(integrators.INTEGRATORS)},
-             "dt_factor": {"type": "number", "exclusiveMinimum": 0, "maximum": 4},
-             "density_band": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
-             "cell_divisions": {"type": "integer", "minimum": 1, "maximum": 4},
+            {"integrator": _d({"enum": list(integrators.INTEGRATORS)},
+                              "euler (the paper's first order, density before velocity) or symplectic "
+                              "(velocity Verlet, second order) (sph/integrators.py)"),
+             "dt_factor": _d({"type": "number", "exclusiveMinimum": 0, "maximum": 4},
+                             "multiplies the stable time step (CFL, viscous and force limits)"),
+             "density_band": _d({"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
+                                "a run stops when a density leaves rho_0 (1 +- band)"),
+             "cell_divisions": _d({"type": "integer", "minimum": 1, "maximum": 4},
+                                  "k: link cells of width 2h/k (1: the paper's 2h) (sph/neighbours.py)"),
              # the momentum pass reuses the continuity pass's pairs (sph/forces.py)
-             "neighbour_list": {"type": "boolean"}},
+             "neighbour_list": _d({"type": "boolean"},
+                                  "the momentum pass reuses the pairs the continuity pass listed (sph/forces.py)")},
+            description="time stepping and neighbour search",
         ),
-        "time": _object({"end": POSITIVE, "output_interval": POSITIVE}, ["end", "output_interval"]),
-        "statistics": {"oneOf": [{"type": "null"}, _object(
-            {"grid": _object({a: {"type": "array", "prefixItems": [NUMBER, NUMBER, {"type": "integer", "minimum": 1}],
-                                  "minItems": 3, "maxItems": 3} for a in "xyz"}, ["x", "y"]),
-             "start": {"type": "number", "minimum": 0},
-             "interval": POSITIVE,
-             "normalisation": {"enum": ["none", "shepard", "linear"]}},
+        "time": _object({"end": _d(POSITIVE, "end time (s)"),
+                         "output_interval": _d(POSITIVE, "time between snapshots (s)")},
+                        ["end", "output_interval"], description="the run's end and its snapshots"),
+        "statistics": _d({"oneOf": [{"type": "null"}, _object(
+            {"grid": _object({a: _d({"type": "array", "prefixItems": [NUMBER, NUMBER, {"type": "integer", "minimum": 1}],
+                                     "minItems": 3, "maxItems": 3}, f"[lo, hi, n] of the grid along {a} (m)")
+                              for a in "xyz"}, ["x", "y"],
+                             description="the grid the particles are interpolated onto (sph/grid.py); z in 3D"),
+             "start": _d({"type": "number", "minimum": 0}, "time the averaging starts (s): skip the spin-up"),
+             "interval": _d(POSITIVE, "time between samples (s)"),
+             "normalisation": _d({"enum": ["none", "shepard", "linear"]},
+                                 "the interpolation (18): none as printed, shepard, or linear "
+                                 "(sph/interpolation.py)")},
             ["grid", "interval"])]},
+            "time means, RMS and <u'v'> on a grid during the run, DIR/statistics.nc (sph/run_statistics.py); "
+            "null: off"),
     },
     ["name", "dimension", "domain", "particles", "phases", "fluid", "time"],
+    description="a scene: geometry, phases, physics, numerics and output",
 )
+
 
 DEFAULTS = {
     "description": "",
