@@ -64,3 +64,10 @@ def test_every_link_points_into_the_repository_at_a_file_that_exists(doc):
             missing.append(target)
     assert not outside, f"{doc.name}: links outside the repository: {outside}"
     assert not missing, f"{doc.name}: links to files that do not exist: {missing}"
+
+
+def test_the_readme_is_a_door():
+    """Short, and about the code as it stands: its measured results live in docs/findings/."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 150
+    assert "../shared" not in text
