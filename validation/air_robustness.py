@@ -1,9 +1,8 @@
 """Real air (1/1000) robust? Two resolutions and two perturbed starts, obstacle case and spillway (issue 9 item 6).
 
 The rows of the dam-break stability table at 1/1000 (``validation.dam_break_stability``) and the
-stepped spillway at 1/1000 stopped early from some starts: the obstacle case at L/20 from starts
-perturbed by 0.01 m/s at 0.55 s and 0.37 s, the spillway at 6 mm at 0.095 s (air particles thrown
-at 40-80 m/s at the water surface by the outlet).  Each row here is one run with air at 1/1000,
+stepped spillway at 1/1000 stopped early from some starts (docs/findings/dam_break_obstacle.md,
+docs/findings/stepped_spillway.md).  Each row here is one run with air at 1/1000,
 gamma 1.4 (Colagrossi & Landrini 2003) and the case's c0_air, and particle shifting on
 (``physics.shifting``, sph/shifting.py; the obstacle case with its free surface threshold 1.5,
 the spillway, closed under its lid, without one): two resolutions from the lattice start and two

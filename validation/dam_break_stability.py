@@ -23,9 +23,9 @@ steps, wall time and the cost per particle step.  Separately, the cost of
 each option per step on the bench block (``sph.bench``'s periodic lattice, 2D).
 
 Row sets (``--rows``): ``full`` (every row, L/40 included: the workflow's
-default profile at r0 = L/20, ~12 min on one thread, and config/paper.yaml's
-at L/40), ``default`` (17 rows: no hydrostatic-free delta-SPH, no L/40, the
-pressure term of (8) only at 1/20; 45 s at L/10) and ``quick`` (the smoke
+default profile at r0 = L/20 and config/paper.yaml's at L/40), ``default``
+(17 rows: no hydrostatic-free delta-SPH, no L/40, the pressure term of (8)
+only at 1/20) and ``quick`` (the smoke
 profile: a few rows to 0.3 s).  Each row is capped at ``--max-wall``.
 
     python -m validation.dam_break_stability --out DIR [--spacing 0.0146] [--rows default|full|quick] [--max-wall 60]

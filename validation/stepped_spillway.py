@@ -194,8 +194,7 @@ def steady_start(time, mass_in, mass_out, window: float, tolerance: float = 0.01
     ending within the run) has mean fluxes in and out within ``tolerance`` of each other
     (relative to the flux in); NaN if none does (issue 9 item 3: window = 5 passes over the
     chute, tolerance 1 %).  Every later window, not the first that passes: a filling transient
-    whose deficit and surplus cancel over one window would pass it (stepped_spillway at r0 =
-    4 mm: the 5-pass window from t = 0 within 0.3 %, those from 0.12-0.32 s 2.4-4.0 % off)."""
+    whose deficit and surplus cancel over one window would pass it (docs/findings/stepped_spillway.md)."""
     t = np.asarray(time, float)
     f = window_fluxes(t, mass_in, mass_out, window)
     ends = np.flatnonzero(np.isfinite(f["imbalance"]))
