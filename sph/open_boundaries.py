@@ -32,18 +32,14 @@ outflow (the domain at xi < 0, buffer at 0 <= xi < T)
     ``density: zero_gradient`` the density is not frozen but follows the
     fluid's at the line (``outflow_density``).  A particle
     crosses outwards, but within the step its velocity can turn (air at
-    1/1000 is thrown at 40-60 m/s at the water surface) or particle
-    shifting can carry it across: in stepped_spillway at 1/1000 an air
-    particle frozen at u_n = -4.4 m/s, v = -48 m/s went back upstream of
-    the outlet and into the floor (6 mm, perturbed start, t = 0.32 s).
+    1/1000 is thrown fast at the water surface) or particle shifting can
+    carry it across, and a frozen backflow would carry it back upstream of
+    the outlet (docs/findings/stepped_spillway.md).
 
 Frozen densities keep what a particle had when it crossed, noise
-included: in stepped_spillway at 1/1000 (6 mm, perturbed start) water in
-the buffer was frozen as low as 0.88-0.96 rho_0 (100-300 kPa below the
-rest pressure with c0 = 50 m/s, against a background of 10 kPa; the fluid
-near the line at 0.96-1.02) and an air particle
-next to it was drawn in at 60 m/s and squeezed to 1.30 rho_air at the line
-(t = 0.45 s).  ``zero_gradient`` sets, every step, each buffer particle's
+included: water frozen in tension in the buffer draws neighbouring air in
+(stepped_spillway at 1/1000; docs/findings/stepped_spillway.md).
+``zero_gradient`` sets, every step, each buffer particle's
 density to the Shepard average of the fluid of its own phase within its
 kernel support, rho_a = sum_b m_b W_ab / sum_b V_b W_ab (zero normal
 gradient of the density, so of the pressure, at the line: the zeroth-order

@@ -57,8 +57,8 @@ C0_WATER = 24.0  # the scenes' water c0: 10 u_max
 EPS_AIR = 0.05
 ROW_SETS = ("quick", "default", "full")
 # Numba threads of the rows: one.  The rows are small (200-1600 particles at L/10-L/20), and on a
-# shared machine a parallel region waits for its slowest, descheduled thread: measured on two
-# busy cores, the air case at L/10 took 1.4-5.6 ms a step with two threads, 0.2 ms with one.
+# shared machine a parallel region waits for its slowest, descheduled thread (measured:
+# docs/findings/solver.md).
 ROW_THREADS = 1
 
 
