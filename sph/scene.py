@@ -7,6 +7,12 @@ the walls).  Every mistake raises ``SceneError`` with one line naming the key
 path, the bad value and what is allowed; the CLI prints it and exits 2.
 
 Built-in scenes live in ``sph/scenes/`` and load by name.
+
+Every entry of ``SCHEMA`` carries a ``description`` (``_d``): what the key
+means, its source and why; ``scripts/options_reference.py`` writes
+docs/options.md from them, and tests/test_docs.py fails when an entry has
+none or the committed file is stale.  A new option comes with its
+description and a regenerated docs/options.md.
 """
 from __future__ import annotations
 
