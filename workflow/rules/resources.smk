@@ -1,6 +1,7 @@
 # Resources of every rule: threads, mem_mb (MiB) and runtime (minutes), from a
 # job's resolution and the measured cost of its stage. The scheme, the numbers
-# and where they were measured: workflow/README.md, "Resources and profiles".
+# and where they were measured: workflow/README.md, "Resources and profiles", and
+# docs/findings/solver.md.
 #
 # - threads are the cores a job uses: 1 unless its solver runs in parallel and
 #   the run is large enough to gain from it (SPH: particles / 20,000;
