@@ -46,8 +46,8 @@ density floor (``physics.density_floor: true``)
     of under-dense particles changes.
     ``density_floor: [water]`` floors the listed phases only: trapped air
     must expand back after a compression, which a floor at rho_0 forbids
-    (it only ratchets up: at 1/1000 and L/20 the trapped air left the band
-    at 1.30 rho_air at t = 0.82 s with the floor, validation/dam_break_stability).
+    (it only ratchets up, until the trapped air leaves its density band:
+    validation/dam_break_stability, docs/findings/dam_break_obstacle.md).
 """
 from .jit import jit, jit_parallel, prange
 
