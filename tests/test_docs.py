@@ -71,3 +71,16 @@ def test_the_readme_is_a_door():
     text = (ROOT / "README.md").read_text()
     assert len(text.splitlines()) <= 150
     assert "../shared" not in text
+
+
+def test_every_pointer_from_code_and_scenes_into_docs_exists():
+    """Scenes and docstrings point to their findings (docs/findings/<benchmark>.md): those files exist."""
+    pointer = re.compile(r"docs/[\w/.-]+\.md")
+    missing = set()
+    for folder in ("sph", "validation", "workflow", "scripts", "tests"):
+        for path in (ROOT / folder).rglob("*"):
+            if path.suffix in (".py", ".yaml", ".smk", ".md") and path.is_file():
+                for target in pointer.findall(path.read_text(errors="ignore")):
+                    if not (ROOT / target).exists() and target not in PENDING:
+                        missing.add(f"{path.relative_to(ROOT)}: {target}")
+    assert not missing, sorted(missing)
