@@ -15,6 +15,7 @@ method restated in docs/method.md).  Layers, bottom up:
 - ``boundaries`` the per-particle wall treatments and periodic wrapping
 - ``open_boundaries``  inflow and outflow buffers, mass bookkeeping
 - ``initial_velocity`` a fluid block's velocity at t = 0 (profiles, perturbation, file)
+- ``timestep``   the stable time step (CFL, viscous and force limits)
 - ``integrators`` euler (the paper's) and symplectic, on grouped arguments
 - ``callbacks``  what the run loop calls: snapshots, run record, statistics, progress, caps
 - ``simulation`` the model (state + constants + chunked stepping) and the run loop

@@ -36,12 +36,8 @@ positions once more at the end of either scheme's step, x += dr, from the
 concentration gradient of the step's continuity pass: after pass B, so its
 link cells never see the shift, and before the open boundaries' transfer.
 
-Time step, times ``dt_factor``, from the state at the start of the step
-(the accelerations of the step before for the force limit):
-
-    dt = min( C_CFL h / (c0_max + |v|_max),   C_CFL = 0.25   Monaghan (1992); Morris et al. (1997)
-              C_VISC h^2 / nu_max,           C_VISC = 0.125 Morris, Fox & Zhu (1997)
-              C_FORCE sqrt(h / |a|_max) )    C_FORCE = 0.25 Monaghan (1992)
+The time step (``timestep.time_step``: CFL, viscous and force limits) is
+taken from the state at the start of the step.
 
 All of it runs in Numba: ``advance`` takes up to ``max_steps`` steps or
 stops exactly on ``t_stop``, so Python only sees chunks of steps.
@@ -53,21 +49,18 @@ branches on the members of a tuple, only on a function's own arguments,
 so the group-level functions here unpack the groups into the leaf kernels
 (the pair loops, the wall terms), whose optional arguments are pruned.
 """
-import math
 from collections import namedtuple
 
 import numpy as np
 
 from . import boundaries, density_diffusion, eos, forces, neighbours, open_boundaries, shifting, walls
 from .jit import jit
+from .timestep import time_step
 
 EULER, SYMPLECTIC = 0, 1
 INTEGRATORS = {"euler": EULER, "symplectic": SYMPLECTIC}
 SKIN = {"euler": 0.0, "symplectic": 0.25}  # link-cell skin in units of h * dt_factor
 
-C_CFL = 0.25
-C_VISC = 0.125
-C_FORCE = 0.25
 DT_COLLAPSE = 1e-3  # a step below this fraction of the first step counts as collapsed
 
 # status codes returned by ``advance``
@@ -206,29 +199,6 @@ def add_gravity(ax, ay, az, gravity):
         ay[i] += gravity[1]
         if az is not None:
             az[i] += gravity[2]
-
-
-@jit
-def time_step(u, v, w, ax, ay, az, rho, mu_eff, h, c_max, dt_factor):
-    """The stable time step of the current state (CFL, viscous and force limits)."""
-    vmax2 = 0.0
-    amax2 = 0.0
-    nu_max = 0.0
-    for i in range(u.shape[0]):
-        s = u[i] * u[i] + v[i] * v[i]
-        a = ax[i] * ax[i] + ay[i] * ay[i]
-        if w is not None:
-            s += w[i] * w[i]
-            a += az[i] * az[i]
-        vmax2 = max(vmax2, s)
-        amax2 = max(amax2, a)
-        nu_max = max(nu_max, mu_eff[i] / rho[i])
-    dt = C_CFL * h / (c_max + math.sqrt(vmax2))
-    if nu_max > 0.0:
-        dt = min(dt, C_VISC * h * h / nu_max)
-    if amax2 > 0.0:
-        dt = min(dt, C_FORCE * math.sqrt(h / math.sqrt(amax2)))
-    return dt * dt_factor
 
 
 @jit

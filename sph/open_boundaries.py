@@ -78,6 +78,7 @@ import numpy as np
 from . import eos, forces, initial_velocity, kernel
 from .jit import jit
 from .particles import FLUID, INFLOW, OUTFLOW
+from .timestep import C_CFL
 
 # the openings as one table for the Numba layer
 Openings = namedtuple("Openings", "table")
@@ -332,8 +333,6 @@ class OpenBoundaries:
         if self.u_max <= 0.0:
             return 1 << 40
         sim = self.sim
-        from .integrators import C_CFL
-
         dt_upper = C_CFL * sim.h / sim.c_max * float(sim.scene["numerics"]["dt_factor"])
         return max(1, int(math.floor(sim.r0 / (self.u_max * dt_upper))))
 
