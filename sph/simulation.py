@@ -407,6 +407,18 @@ class Simulation:
                 break
         return status, bad, done
 
+    def evaluate_rates(self) -> None:
+        """Both halves of the right-hand side (8)-(10) at the current state, without a step.
+
+        The link-cell sort, the wall geometry, the density rate and the accelerations are left
+        in the state (``drho``, ``ax`` ...), as the solver applies them: for diagnostics that
+        need the solver's own forces (``validation.turbulent_channel.bed_forces``).
+        """
+        P, C, W = self.state.arrays(), self.constants, self.walls
+        NL = self._neighbour_list()
+        cell, first, rlo, rhi, shift, _ = integrators.rates_density(P, C, W, self.grid.group(), NL)
+        integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
+
     def _neighbour_list(self) -> integrators.NeighbourList:
         """The list buffer for the active particles, or index None (off, or too many particles to encode)."""
         n = self.state.n

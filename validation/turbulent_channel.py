@@ -104,15 +104,14 @@ def bed_forces(run_dir, snapshot_path) -> dict:
 
     All over the bed area (x and z extent of the domain).
     """
-    from sph import integrators, scene as scene_mod, simulation, walls
+    from sph import scene as scene_mod, simulation, walls
 
     record = json.loads((Path(run_dir) / "run.json").read_text())
     sim = simulation.Simulation(scene_mod.resolve(record["scene"]))
     with xr.open_dataset(snapshot_path) as ds:
         sim.load_state(ds.load())
-    P, C, W = sim.state.arrays(), sim.constants, sim.walls
-    NL = sim._neighbour_list()
-    cell, first, rlo, rhi, shift, _ = integrators.rates_density(P, C, W, sim.grid.group(), NL)
+    sim.evaluate_rates()
+    C, W = sim.constants, sim.walls
     nu = float(sim.phase_nu[0])
     force = 0.0
     for i in range(sim.n):
@@ -128,7 +127,6 @@ def bed_forces(run_dir, snapshot_path) -> dict:
         if U > 0:
             depth = sim.layer_depth[i] if sim.layer_depth is not None else sim.r0
             force += sim.mass[i] * boundaries.shear_rate(U, sim.rn[i], nu, depth, C.law_floor) * tx
-    integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
     lo, hi = sim.scene["domain"]["lo"], sim.scene["domain"]["hi"]
     area = (hi[0] - lo[0]) * (hi[2] - lo[2])
     q = np.minimum(sim.rn / sim.h, 2.0)
