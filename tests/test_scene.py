@@ -2,6 +2,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
@@ -93,3 +94,14 @@ def test_every_builtin_scene_loads():
     for name in scene.builtin_names():
         s = scene.load(name)
         assert s["name"] == name
+
+
+@pytest.mark.parametrize("name", scene.builtin_names())
+def test_every_builtin_scene_steps(name):
+    """Each built-in scene, as shipped, takes three steps and stays finite (so none rots)."""
+    from sph import integrators, simulation
+
+    sim = simulation.Simulation(scene.load(name))
+    status, bad, steps = sim.advance(1.0, 3)
+    assert status == integrators.RUNNING and steps == 3, sim.failure_message(status, bad)
+    assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
