@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -161,7 +162,7 @@ SCHEMA = _object(
     {
         "name": _d({"type": "string"}, "the scene's name (a built-in loads by it)"),
         "description": _d({"type": "string"}, "what the scene is, in prose"),
-        "dimension": _d({"enum": [2, 3]}, "2D or 3D"),
+        "dimension": _d({"type": "integer", "enum": [2, 3]}, "2D or 3D"),
         "domain": _object(
             {"lo": _d(VECTOR, "lower corner (m)"), "hi": _d(VECTOR, "upper corner (m)"),
              "periodic": _d({"type": "array", "items": {"type": "boolean"}},
@@ -385,6 +386,14 @@ SHIFTING_DEFAULTS = {"coefficient": shifting.COEFFICIENT, "surface_threshold": N
                      "region": "all"}
 
 
+# JSON Schema counts 2.0 as an integer; the solver takes counts and the dimension as Python ints
+# (range(2.0) is a TypeError deep inside), so here an integer is an int, and not a bool
+Validator = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda checker, value: isinstance(value, int) and not isinstance(value, bool)))
+
+
 class SceneError(ValueError):
     """A scene that cannot run; the message is one line naming the key and the allowed values."""
 
@@ -410,8 +419,8 @@ def _path(parts) -> str:
 
 def _format(err: jsonschema.ValidationError) -> str:
     """One line for the most specific schema error."""
-    while err.context:  # oneOf: report the branch that got furthest
-        err = max(err.context, key=lambda e: len(e.absolute_path))
+    while err.context:  # oneOf: report the branch that got furthest, one of the right type first
+        err = max(err.context, key=lambda e: (len(e.absolute_path), e.validator not in ("type", "const")))
     where = _path(err.absolute_path)
     if err.validator == "additionalProperties":
         allowed = ", ".join(sorted(err.schema.get("properties", {}))) or "(none)"
@@ -436,6 +445,59 @@ def _check_finite(node, parts: list, origin: str) -> None:
         raise SceneError(f"{origin}: {_path(parts)} = {node!r}: must be a finite number")
 
 
+class SceneLoader(yaml.SafeLoader):
+    """YAML as people write scene files: ``1e-3`` and ``1.0e3`` are numbers, a key given twice is refused.
+
+    PyYAML follows YAML 1.1, where a float needs a dot and a signed exponent
+    (``1.0e+3``), so ``1e-3`` was read as a string; here a float is YAML 1.2's
+    (and Python's) ``[-+]?(.d+ | d+(.d*)?)([eE][-+]?d+)?``.  A mapping that names
+    a key twice (where PyYAML keeps the last silently) raises ``SceneError``
+    naming the key and both lines.
+    """
+
+
+# a copy of the resolver table, so that yaml.safe_load elsewhere keeps YAML 1.1
+SceneLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+SceneLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def _float_1_2(loader, node):
+    text = loader.construct_scalar(node)
+    try:
+        return float(text)
+    except ValueError:      # YAML 1.1's forms (1_000.5, 1:30.0, .inf) the regex above also tags as float
+        return yaml.SafeLoader.construct_yaml_float(loader, node)
+
+
+def _mapping_without_duplicates(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            first = seen.setdefault(key, key_node)
+        except TypeError:       # an unhashable key: PyYAML's own error says so
+            break
+        if first is not key_node:
+            raise SceneError(f"key {key!r} appears twice in one mapping (lines {first.start_mark.line + 1} and "
+                             f"{key_node.start_mark.line + 1}): keep one")
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+SceneLoader.add_constructor("tag:yaml.org,2002:float", _float_1_2)
+SceneLoader.add_constructor("tag:yaml.org,2002:map", lambda loader, node: dict(
+    _mapping_without_duplicates(loader, node)))
+
+
+def read_yaml(text: str):
+    """A scene's YAML (or a --set value) with SceneLoader; SceneError or yaml.YAMLError on a mistake."""
+    return yaml.load(text, Loader=SceneLoader)
+
+
 def parse_override(text: str) -> tuple[list[str], object]:
     """'key.path=value' -> (['key', 'path'], value parsed as YAML).
 
@@ -445,29 +507,99 @@ def parse_override(text: str) -> tuple[list[str], object]:
     if "=" not in text:
         raise SceneError(f"--set {text!r}: expected key.path=value")
     key, value = text.split("=", 1)
-    parsed = yaml.safe_load(value)
-    if isinstance(parsed, str):  # YAML 1.1 reads '1e-9' as a string
+    keys = key.strip().split(".")
+    if any(not k.strip() or k != k.strip() for k in keys):
+        raise SceneError(f"--set {text!r}: {key.strip()!r} is not a key path (names and indices joined by dots, "
+                         f"e.g. time.end or fluid.0.lo)")
+    try:
+        parsed = read_yaml(value)
+    except SceneError as e:
+        raise SceneError(f"--set {text!r}: {e}") from None
+    except yaml.YAMLError as e:
+        raise SceneError(f"--set {text!r}: the value is not valid YAML: {str(e).splitlines()[0]}") from None
+    if isinstance(parsed, str):  # '1e999' and other forms float() reads
         try:
             parsed = float(parsed)
         except ValueError:
             pass
-    return key.strip().split("."), parsed
+    return keys, parsed
+
+
+def _branches(schema: dict) -> list[dict]:
+    """A schema and the alternatives it allows (oneOf, anyOf, allOf, if/then/else), flattened."""
+    out, todo = [], [schema]
+    while todo:
+        node = todo.pop()
+        if not isinstance(node, dict):
+            continue
+        out.append(node)
+        for key in ("oneOf", "anyOf", "allOf"):
+            todo += node.get(key, [])
+        todo += [node[k] for k in ("then", "else") if k in node]
+    return out
+
+
+def _child_schemas(schema: dict, key) -> list[dict] | None:
+    """The schemas of ``key`` (a name or an index) under ``schema``; None where the schema has no such key."""
+    found, any_object = [], False
+    for node in _branches(schema):
+        if isinstance(key, int):
+            prefix = node.get("prefixItems", [])
+            if key < len(prefix):
+                found.append(prefix[key])
+            elif isinstance(node.get("items"), dict):
+                found.append(node["items"])
+            continue
+        if key in node.get("properties", {}):
+            found.append(node["properties"][key])
+        elif isinstance(node.get("additionalProperties"), dict):
+            found.append(node["additionalProperties"])
+        elif node.get("type") == "object" and node.get("additionalProperties") is not False:
+            any_object = True
+    if not found and any_object:
+        return [{}]
+    return found or None
+
+
+def _keys_of(schema: dict) -> list[str]:
+    return sorted({k for node in _branches(schema) for k in node.get("properties", {})})
 
 
 def apply_override(raw: dict, keys: list[str], value) -> None:
-    node = raw
-    for k in keys[:-1]:
+    """Set raw[keys] = value, with every key checked against SCHEMA first (the value's type is
+    checked by ``resolve``): an unknown key, an index past a list's end or into a value raise
+    ``SceneError`` naming the path and what is there."""
+    node, schema = raw, SCHEMA
+    where = "--set " + ".".join(keys)
+    for depth, k in enumerate(keys):
+        here = ".".join(keys[:depth]) or "(top level)"
+        last = depth == len(keys) - 1
         if isinstance(node, list):
-            node = node[int(k)]
+            if not re.fullmatch(r"[0-9]+", k):
+                raise SceneError(f"{where}: {here} is a list; {k!r} is not an index (0..{len(node) - 1})")
+            index = int(k)
+            if index >= len(node):
+                span = f"indices 0..{len(node) - 1}" if node else "no entries"
+                raise SceneError(f"{where}: {here} has {len(node)} entr{'y' if len(node) == 1 else 'ies'} "
+                                 f"({span}); a --set can change an entry, not add one")
+            children = _child_schemas(schema, index) or [{}]
+            if last:
+                node[index] = value
+            else:
+                node, schema = node[index], {"anyOf": children}
             continue
-        node = node.setdefault(k, {})
-        if not isinstance(node, (dict, list)):
-            raise SceneError(f"--set {'.'.join(keys)}: {k} is not a section")
-    last = keys[-1]
-    if isinstance(node, list):
-        node[int(last)] = value
-    else:
-        node[last] = value
+        if not isinstance(node, dict):
+            raise SceneError(f"{where}: {here} is a value ({node!r}), not a section with keys")
+        children = _child_schemas(schema, k)
+        if children is None:
+            allowed = ", ".join(_keys_of(schema)) or "(none)"
+            raise SceneError(f"{where}: unknown key {k!r} in {here}; allowed keys: {allowed}")
+        if last:
+            node[k] = value
+            return
+        if node.get(k) is None:     # absent, or null (physics.les: null): a section to fill
+            node[k] = {}
+        node, schema = node[k], {"anyOf": children}
 
 
 def load(scene: str | Path, overrides: list[str] | tuple = ()) -> dict:
@@ -479,8 +611,16 @@ def load(scene: str | Path, overrides: list[str] | tuple = ()) -> dict:
             raise SceneError(f"scene {scene!r}: no such built-in scene; built-in scenes: {', '.join(builtin_names())}")
     if not path.exists():
         raise SceneError(f"scene file {str(path)!r} does not exist")
+    if path.is_dir():
+        raise SceneError(f"scene file {str(path)!r} is a folder, not a YAML file")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = read_yaml(path.read_text())
+    except OSError as e:
+        raise SceneError(f"scene file {str(path)!r} cannot be read: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise SceneError(f"scene file {str(path)!r} is not text (UTF-8): {e.reason} at byte {e.start}") from None
+    except SceneError as e:
+        raise SceneError(f"{path}: {e}") from None
     except yaml.YAMLError as e:
         raise SceneError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from None
     if not isinstance(raw, dict):
@@ -500,7 +640,7 @@ def resolve(raw: dict, origin: str = "scene") -> dict:
     """Validate a raw scene mapping and fill in the defaults."""
     # before the schema: NaN passes its range checks (nan > 0 is False, and so is nan <= 0)
     _check_finite(raw, [], origin)
-    errors = sorted(jsonschema.Draft202012Validator(SCHEMA).iter_errors(raw), key=lambda e: e.path)
+    errors = sorted(Validator(SCHEMA).iter_errors(raw), key=lambda e: e.path)
     if errors:
         raise SceneError(f"{origin}: {_format(errors[0])}")
     s = _merge(DEFAULTS, raw)
@@ -640,6 +780,7 @@ def _check_facts(s: dict, origin: str) -> None:
                 initial_velocity.check(block["velocity"], d)
             except ValueError as e:
                 fail(f"{where}.{e}")
+    _check_overlaps(s, origin)
     if "body_force" in s and len(s["body_force"]) != d:
         fail(f"body_force = {s['body_force']!r}: needs {d} entries for dimension {d}")
     for k, w in enumerate(s["walls"]["geometry"]):
@@ -650,6 +791,65 @@ def _check_facts(s: dict, origin: str) -> None:
             fail(f"walls.geometry.{k}.normal = {w['normal']!r}: must not be zero")
         if w["type"] == "segment" and w["start"] == w["end"]:
             fail(f"walls.geometry.{k}: start and end are the same point {w['start']!r}")
+
+
+def _inside(points, block, depth) -> np.ndarray:
+    """Which points lie inside a fluid block's region (its box and its clips) by more than depth."""
+    lo, hi = np.array(block["lo"], float), np.array(block["hi"], float)
+    inside = np.all((points > lo + depth) & (points < hi - depth), axis=1)
+    for cut in block.get("clip", []):
+        n = np.asarray(cut["normal"], float)
+        inside &= (points - np.asarray(cut["point"], float)) @ (n / np.linalg.norm(n)) > depth
+    return inside
+
+
+def _check_overlaps(s: dict, origin: str) -> None:
+    """Fluid blocks may touch, not overlap: an overlap would hold two lattices, each particle with its
+    full mass (a mass too large, particles a fraction of r0 apart).  Refused, naming both blocks;
+    merging them silently would hide which phase or velocity the overlap was meant to have.
+
+    Blocks without clips overlap where their boxes do (by more than round-off); a clipped block is
+    checked by its lattice points (``simulation.lattice_block``, what the run places): one of them
+    strictly inside the other block's region is an overlap.  So complementary clips of one box (the
+    stepped spillway's water under a plane, air above it) pass, and so do blocks that share a face.
+    A clipped pair whose lattice exceeds CLIP_COUNT_LIMIT points is checked by its boxes alone.
+    """
+    blocks = s["fluid"]
+    r0 = s["particles"]["spacing"]
+    tol = 1e-9 * r0
+    points = {}
+
+    def lattice(k):
+        if k not in points:
+            from .simulation import lattice_block
+            b = blocks[k]
+            lo, hi = np.array(b["lo"], float), np.array(b["hi"], float)
+            with np.errstate(over="ignore"):
+                count = float(np.prod(np.maximum(1.0, np.round((hi - lo) / r0))))
+            points[k] = lattice_block(lo, hi, r0, b.get("clip"))[0] if count <= CLIP_COUNT_LIMIT else None
+        return points[k]
+
+    for i in range(len(blocks)):
+        for j in range(i + 1, len(blocks)):
+            a, b = blocks[i], blocks[j]
+            lo = np.maximum(np.array(a["lo"], float), np.array(b["lo"], float))
+            hi = np.minimum(np.array(a["hi"], float), np.array(b["hi"], float))
+            if np.any(hi - lo <= tol):
+                continue                                  # boxes apart, or touching
+            if a.get("clip") or b.get("clip"):
+                pa, pb = lattice(i), lattice(j)
+                if pa is not None and pb is not None:
+                    shared = int(_inside(pb, a, tol).sum() + _inside(pa, b, tol).sum())
+                    if shared == 0:
+                        continue
+                    what = f"{shared} of their particles lie inside the other block"
+                else:
+                    what = "their boxes overlap"
+            else:
+                what = f"their boxes share {lo.tolist()!r}..{hi.tolist()!r}"
+            raise SceneError(f"{origin}: fluid.{i} ({a['phase']}, {a['lo']!r}..{a['hi']!r}) and fluid.{j} "
+                             f"({b['phase']}, {b['lo']!r}..{b['hi']!r}) overlap: {what}, which would place "
+                             f"two particles where one belongs; make the blocks touch, not overlap")
 
 
 # Peak resident memory of simulation.run per particle: in one process, a warm-up
