@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import sys
 import time as wallclock
+from decimal import ROUND_FLOOR, Decimal
 from pathlib import Path
 
 import numpy as np
@@ -52,12 +53,37 @@ def lands_on(times, t: float) -> bool:
     return bool(np.any(np.abs(np.asarray(times, float) - t) <= 1e-12 * max(1.0, t)))
 
 
+# the most times a schedule holds (sph.scene refuses a scene that asks for more)
+MAX_TIMES = 10**7
+
+
+def schedule(every: float, end: float, start: float = 0.0, first: int = 1) -> np.ndarray:
+    """start + k every for k = first, first + 1, ... up to end, in decimal arithmetic on the numbers
+    as written (their shortest repr), so that 6 x 0.05 is 0.3 and not 0.30000000000000004: a time
+    a scene names (its end, a multiple of its interval) is then landed on as that very float, once.
+
+    Computed as (S + k E) / 10^q with S, E the integers of start and every at q decimals: exact
+    integers over an exact power of ten, so each quotient is the float nearest the decimal value;
+    outside that range (2^53, 10^22) one Decimal per time.
+    """
+    s, e, stop = (Decimal(repr(float(v))) for v in (start, every, end))
+    count = int(((stop - s) / e).to_integral_value(rounding=ROUND_FLOOR))
+    if count - first + 1 > MAX_TIMES:
+        raise ValueError(f"{count - first + 1:.3g} times from {start!r} to {end!r} every {every!r}; "
+                         f"at most {MAX_TIMES:.0e}")
+    k = np.arange(first, count + 1)
+    q = max(0, -min(s.as_tuple().exponent, e.as_tuple().exponent))
+    S, E = int(s.scaleb(q)), int(e.scaleb(q))
+    if q <= 22 and abs(S) + abs(E) * max(count, 0) < 2**53:
+        return (S + k * E) / 10.0**q
+    return np.array([float(s + int(j) * e) for j in k], float)
+
+
 def output_times(end: float, every: float) -> np.ndarray:
-    """every, 2 every, ... up to end, and end itself."""
-    k = np.arange(1, int(np.floor(end / every * (1 + 1e-12))) + 1)
-    times = k * every
-    if times.size == 0 or times[-1] < end * (1 - 1e-12):
-        times = np.append(times, end)
+    """every, 2 every, ... up to end, and end itself (once: see ``schedule``)."""
+    times = schedule(every, end)
+    if times.size == 0 or times[-1] < end:
+        times = np.append(times, float(end))
     return times
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .callbacks import schedule
 from .grid import grid_coords, grid_points
 from .interpolation import interpolate_to_points
 from .statistics import StreamingStatistics
@@ -50,9 +51,8 @@ class RunStatistics:
         self.stats = StreamingStatistics(self.names, self.shape, pairs, settings["start"], settings["interval"])
 
     def sample_times(self, t_end: float) -> np.ndarray:
-        start, every = self.settings["start"], self.settings["interval"]
-        k = np.arange(int(np.floor((t_end - start) / every * (1 + 1e-12))) + 1)
-        return start + k * every
+        # decimal multiples, as the output times: a time both name is landed on once
+        return schedule(self.settings["interval"], t_end, start=self.settings["start"], first=0)
 
     def sample(self, sim, time: float) -> None:
         pos = np.stack([c for c in (sim.x, sim.y, sim.z) if c is not None], axis=1)

@@ -735,6 +735,14 @@ def _check_facts(s: dict, origin: str) -> None:
         if dom["periodic"][a] and hi[a] - lo[a] < 2 * h:
             fail(f"domain: periodic axis {'xyz'[a]} is {hi[a] - lo[a]:g} m long, shorter than the "
                  f"kernel support 2h = {2 * h:g} m")
+    from .callbacks import MAX_TIMES   # the run loop's schedules (output and statistics times)
+    t = s["time"]
+    if t["end"] / t["output_interval"] > MAX_TIMES:
+        fail(f"time.output_interval = {t['output_interval']!r}: {t['end'] / t['output_interval']:.3g} output "
+             f"times up to time.end = {t['end']!r}; at most {MAX_TIMES:.0e}")
+    st = s.get("statistics")
+    if st and (t["end"] - st.get("start", 0.0)) / st["interval"] > MAX_TIMES:
+        fail(f"statistics.interval = {st['interval']!r}: more than {MAX_TIMES:.0e} samples up to time.end")
     floor = s["physics"]["density_floor"]
     if isinstance(floor, list):
         for name in floor:

@@ -503,7 +503,7 @@ def run_loop(sim: Simulation, t_end: float, attached=(), chunk_seconds: float = 
     loop = callbacks.Loop(sim, t_end)
     attached = list(attached)
     wanted = [np.asarray(cb.times(sim), float) for cb in attached]
-    events = np.unique(np.concatenate(wanted + [np.array([float(t_end)])]))
+    events = _distinct(np.concatenate(wanted + [np.array([float(t_end)])]), float(t_end))
     events = events[(events > sim.t * (1 + 1e-12) + 1e-300) & (events <= t_end * (1 + 1e-12))]
     try:
         with _StopRequests() as requests:
@@ -517,6 +517,20 @@ def run_loop(sim: Simulation, t_end: float, attached=(), chunk_seconds: float = 
         for cb in attached:
             cb.finish(sim, loop)
     return loop
+
+
+def _distinct(times: np.ndarray, t_end: float) -> np.ndarray:
+    """Sorted times with those within round-off of each other (``callbacks.lands_on``) taken as one,
+    t_end where it is among them: two callbacks' 0.3 and 0.30000000000000004 are one landing, not a
+    landing and a step of 5.6e-17 s (which moves the wall layer's velocities, see sph/boundaries.py)."""
+    out = []
+    for t in np.unique(times):
+        if out and t - out[-1] <= 1e-12 * max(1.0, out[-1]):
+            if t == t_end:
+                out[-1] = t
+            continue
+        out.append(t)
+    return np.array(out, float)
 
 
 def _loop(sim, loop, attached, wanted, events, requests, chunk_seconds):
