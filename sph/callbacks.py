@@ -101,7 +101,9 @@ class SnapshotWriter(Callback):
         self.index = written             # snapshots 1..written exist already
 
     def write(self, sim, index: int, kind: str) -> None:
-        output.write_snapshot(output.snapshot_path(self.out_dir, index), sim.fields(), sim.attrs(kind))
+        # snapshots/ exists (simulation.run made it): one removed under a running solver is an error
+        output.write_snapshot(output.snapshot_path(self.out_dir, index), sim.fields(), sim.attrs(kind),
+                              make_folder=False)
 
     def times(self, sim):
         return self.all_times[self.index:]
@@ -111,7 +113,8 @@ class SnapshotWriter(Callback):
         self.index += 1                  # counted once it is on disk
 
     def failed(self, sim, loop):
-        output.write_snapshot(self.out_dir / "failed_state.nc", _finite(sim.fields()), sim.attrs("failed"))
+        output.write_snapshot(self.out_dir / "failed_state.nc", _finite(sim.fields()), sim.attrs("failed"),
+                              make_folder=False)
 
     def finish(self, sim, loop):
         if loop.status == "interrupted":
@@ -140,7 +143,6 @@ class RunRecord(Callback):
             steps_per_second=(steps / wall) if wall > 0 else 0.0,
             mass_balance=sim.mass_balance(),
         )
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         output.write_json_atomic(self.path, json.dumps(self.record, indent=2, default=float))
         return self.record
 

@@ -1,8 +1,10 @@
 """The ``sph`` command: run, scenes, bench, export.
 
-Errors a user can fix (a bad scene, a bad --set) print one line and exit
-with status 2, without a traceback.  A blown-up run exits 1, an interrupted
-one 130.
+Errors a user can fix (a bad scene, a bad --set, a run folder in use or
+holding another run, a disk that cannot be written) print one line and exit
+with status 2, without a traceback.  A blown-up run exits 1, and so does a
+run the machine stopped (a full disk: run.json says ``failed`` and why); an
+interrupted one 130.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import re
 import sys
 from pathlib import Path
 
+from .run_folder import os_reason
 from .scene import SceneError
 
 
@@ -26,10 +29,15 @@ def cmd_run(args) -> int:
     try:
         s = scene.load(args.scene, args.set or [])
         out = Path(args.out or Path("runs") / s["name"])
-        record = simulation.run(s, out, resume=args.resume, progress=None if not args.quiet else False,
+        record = simulation.run(s, out, resume=args.resume, overwrite=args.overwrite,
+                                progress=None if not args.quiet else False,
                                 log=(lambda *a: None) if args.quiet else print)
     except (SceneError, ValueError) as e:
         _fail(str(e))
+    except simulation.RunFailed as e:
+        _fail(str(e), e.code)
+    except OSError as e:            # before the run folder was taken (a scene's velocity file, ...)
+        _fail(os_reason(e))
     if record["status"] == "blown_up":
         print(f"sph: {record['message']}", file=sys.stderr)
         print(f"sph: last good snapshot kept in {out / 'snapshots'}; bad state in {out / 'failed_state.nc'}",
@@ -82,19 +90,33 @@ def cmd_export(args) -> int:
     run_dir = Path(args.run_dir)
     if not (run_dir / "snapshots").is_dir():
         _fail(f"{run_dir}: not a run folder (no snapshots/ inside)")
-    for path in export_vtk(run_dir):
+    try:
+        paths = export_vtk(run_dir, warn=lambda m: print(f"sph: warning: {m}", file=sys.stderr))
+    except OSError as e:
+        _fail(f"export of {run_dir}: {os_reason(e)}")
+    for path in paths:
         print(path)
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors as one line, as every other mistake (the usage is one --help away)."""
+
+    def error(self, message):
+        _fail(f"{message} (see {self.prog} --help)")
+
+
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="sph", description="SPH-LES solver of the validation workbench")
+    p = _Parser(prog="sph", description="SPH-LES solver of the validation workbench")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scene (built-in name or YAML file)")
     r.add_argument("scene")
     r.add_argument("--out", help="run folder (default runs/SCENE)")
     r.add_argument("--set", action="append", metavar="KEY.PATH=VALUE", help="override a scene value (repeatable)")
-    r.add_argument("--resume", action="store_true", help="continue from the newest snapshot in --out")
+    again = r.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="continue from the newest snapshot in --out")
+    again.add_argument("--overwrite", action="store_true",
+                       help="replace the run already in --out (without it such a folder is refused)")
     r.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     r.set_defaults(func=cmd_run)
     s = sub.add_parser("scenes", help="list the built-in scenes")

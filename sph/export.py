@@ -21,6 +21,8 @@ import meshio
 import netCDF4
 import numpy as np
 
+from . import output
+
 AXES = ("x", "y", "z")
 VELOCITY = ("u", "v", "w")
 
@@ -56,14 +58,28 @@ def _snapshot_mesh(path: Path) -> tuple[float, meshio.Mesh]:
     return time, meshio.Mesh(points, cells, point_data=point_data)
 
 
-def export_particles(run_dir, out_dir=None) -> list[Path]:
-    """Particle snapshots of a run as .vtu files plus ``particles.pvd``."""
+def export_particles(run_dir, out_dir=None, warn=None) -> list[Path]:
+    """Particle snapshots of a run as .vtu files plus ``particles.pvd``.
+
+    A snapshot that cannot be read (truncated by a crash) is left out and reported through
+    ``warn`` (one line each); without ``warn`` it raises ``output.DamagedSnapshot``.
+    """
     run_dir = Path(run_dir)
     out_dir = Path(out_dir) if out_dir else run_dir / "vtk"
     out_dir.mkdir(parents=True, exist_ok=True)
     written, entries = [], []
-    for snap in sorted((run_dir / "snapshots").glob("snap_*.nc")):
-        time, mesh = _snapshot_mesh(snap)
+    for snap in output.snapshots(run_dir):
+        try:
+            time, mesh = _snapshot_mesh(snap)
+        except Exception as e:     # netCDF4 raises OSError (errno < 0: its own codes), KeyError... on a bad file
+            if isinstance(e, OSError) and (e.errno or 0) > 0:
+                raise              # the system's error (permission, I/O), not the file's
+            damaged = output.DamagedSnapshot(f"{snap}: damaged snapshot ({' '.join(str(e).split())[:200]}), "
+                                             f"left out of the export")
+            if warn is None:
+                raise damaged from e
+            warn(str(damaged))
+            continue
         target = out_dir / f"{snap.stem}.vtu"
         meshio.write(target, mesh, binary=True)
         written.append(target)
@@ -116,7 +132,7 @@ def export_grid(fields_nc, out_dir) -> list[Path]:
     return written
 
 
-def export_vtk(run_dir, grid_fields=None, out_dir=None) -> list[Path]:
+def export_vtk(run_dir, grid_fields=None, out_dir=None, warn=None) -> list[Path]:
     """Everything of a run for ParaView: particle snapshots, and gridded fields if given.
 
     Writes into ``RUN_DIR/vtk/`` (or ``out_dir``); returns the files written,
@@ -125,7 +141,7 @@ def export_vtk(run_dir, grid_fields=None, out_dir=None) -> list[Path]:
     """
     run_dir = Path(run_dir)
     out_dir = Path(out_dir) if out_dir else run_dir / "vtk"
-    written = export_particles(run_dir, out_dir)
+    written = export_particles(run_dir, out_dir, warn)
     if grid_fields is None:
         grid_fields = next((p for p in (run_dir / "fields.nc", run_dir.parent / "fields.nc") if p.exists()), None)
     if grid_fields is not None and Path(grid_fields).exists():

@@ -28,8 +28,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import platform
 import signal
+import sys
 import time as wallclock
 from pathlib import Path
 
@@ -37,7 +39,7 @@ import numba
 import numpy as np
 
 from . import (__version__, boundaries, callbacks, eos, forces, initial_velocity, integrators, kernel,
-               open_boundaries, output, particles, shifting, viscosity, walls)
+               open_boundaries, output, particles, run_folder, shifting, viscosity, walls)
 from .neighbours import CellGrid
 
 FAILURES = {
@@ -103,6 +105,7 @@ class Simulation:
 
     def __init__(self, scene: dict):
         self.scene = scene
+        self._scene_attrs = None
         self.dim = d = scene["dimension"]
         self.r0 = scene["particles"]["spacing"]
         self.h = self.r0 * scene["particles"]["h_over_spacing"]
@@ -340,6 +343,8 @@ class Simulation:
 
     def attrs(self, kind: str) -> dict:
         """Snapshot attributes: time, step, kind, and what a resume needs besides the fields."""
+        if self._scene_attrs is None:       # the resolved scene, for a resume's check (sph/output.py)
+            self._scene_attrs = output.scene_attrs(self.scene)
         return {"time": self.t, "step": self.step, "dt_ref": self.dt_ref, "kind": kind, "scene": self.scene["name"],
                 "dimension": self.dim, "phases": ",".join(self.phases), "sph_version": __version__,
                 "background_pressure": self.p_background,
@@ -350,7 +355,8 @@ class Simulation:
                 **{f"{key}_{name}": value for k, name in enumerate(self.phases)
                    for key, value in (("mass_initial", self.mass_initial_phase[k]),
                                       ("mass_in", float(self.ledger[2 + 2 * k])),
-                                      ("mass_out", float(self.ledger[3 + 2 * k])))}}
+                                      ("mass_out", float(self.ledger[3 + 2 * k])))},
+                **self._scene_attrs}
 
     def load_state(self, ds) -> None:
         """Replace the state by a snapshot's (for resume)."""
@@ -511,11 +517,21 @@ def run_loop(sim: Simulation, t_end: float, attached=(), chunk_seconds: float = 
     except KeyboardInterrupt:           # Ctrl-C, and SIGTERM through Terminated
         loop.status = "interrupted"
         loop.message = f"interrupted at step {sim.step}, t = {sim.t:.6g} s; continue with --resume"
+    except OSError as e:                # a full disk, a folder gone: recorded with the reason, raised on
+        loop.status = "failed"
+        loop.message = f"stopped at step {sim.step}, t = {sim.t:.6g} s: {run_folder.os_reason(e)}"
+        raise
     finally:
         if loop.status == "running":    # an exception other than an interrupt: record it as a failure
             loop.status, loop.message = "failed", f"stopped at step {sim.step}, t = {sim.t:.6g} s by an error"
-        for cb in attached:
-            cb.finish(sim, loop)
+        first = None
+        for cb in attached:             # every callback finishes (the progress bar closes) even if one fails
+            try:
+                cb.finish(sim, loop)
+            except Exception as e:
+                first = first or e
+        if first is not None:
+            raise first
     return loop
 
 
@@ -565,13 +581,49 @@ def _loop(sim, loop, attached, wanted, events, requests, chunk_seconds):
         requests.check()
 
 
+class RunFailed(RuntimeError):
+    """The machine stopped a run (a full or read-only disk, a folder removed): one line, and
+    ``code`` the exit status (2 before the first step, 1 once the run was under way)."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
+def _warn(message: str) -> None:
+    print(f"sph: warning: {message}", file=sys.stderr)
+
+
 def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None = None,
-        log=print, attach=()) -> dict:
+        log=print, attach=(), overwrite: bool = False, warn=_warn) -> dict:
     """Run a resolved scene into out_dir; returns the run record also written to run.json.
 
+    The folder is locked for the run (``sph.run_folder``); one that holds a run already is
+    refused (``RunFolderError``) unless ``resume`` (continue it) or ``overwrite`` (replace it).
+    An operating-system error (a full disk, no permission, the folder removed) ends the run with
+    ``RunFailed``: temporary files removed, run.json ``failed`` with the reason where it can
+    still be written, the snapshots kept for a resume once the cause is gone.
     ``attach``: further callbacks (after the snapshot writer, statistics and record).
+    ``warn``: where one-line warnings go (a damaged snapshot skipped on resume).
     """
-    out_dir = Path(out_dir)
+    folder = run_folder.RunFolder(out_dir)
+    folder.acquire()
+    progress_of = {"record": None, "started": False}
+    try:
+        return _run(folder, scene, resume, overwrite, progress, log, attach, warn, progress_of)
+    except OSError as e:
+        raise _record_failure(folder, scene, e, progress_of) from None
+    finally:
+        folder.release()
+
+
+def _run(folder, scene, resume, overwrite, progress, log, attach, warn, progress_of) -> dict:
+    out_dir = folder.path
+    held = folder.holds_run()
+    if held and not resume and not overwrite:
+        raise run_folder.RunFolderError(
+            f"run folder {out_dir} already holds a run ({held}); continue it with --resume, replace it with "
+            f"--overwrite, or choose another --out")
     sim = Simulation(scene)
     record_path = out_dir / "run.json"
     previous = {"steps": 0, "wall_time_s": 0.0, "pair_interactions": 0}
@@ -579,35 +631,42 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     times = callbacks.output_times(t_end, scene["time"]["output_interval"])
     written = 0
     stats = _run_statistics(sim)
-    existing = output.snapshots(out_dir)
-    if resume and existing:
-        if record_path.exists():
-            _check_resumable(json.loads(record_path.read_text()).get("scene"), scene, out_dir)
-        last = output.read_snapshot(existing[-1])
-        if last.attrs.get("dimension", sim.dim) != sim.dim:
-            raise ValueError(f"{existing[-1]}: snapshot is {last.attrs['dimension']}D, the scene is {sim.dim}D")
-        sim.load_state(last)
-        index = int(existing[-1].stem.split("_")[1])
-        written = index - 1 if last.attrs["kind"] == "interrupt" else index
-        if record_path.exists():
-            previous = {k: json.loads(record_path.read_text()).get(k, v) for k, v in previous.items()}
+    existing = output.snapshots(out_dir) if resume else []
+    last = _newest_readable(existing, warn) if existing else None
+    if resume and last is not None:
+        path, ds = last
+        recorded = _read_record(record_path, warn)
+        _check_resumable_snapshot(ds, path, (recorded or {}).get("scene"), scene, out_dir)
+        if ds.attrs.get("dimension", sim.dim) != sim.dim:
+            raise ValueError(f"{path}: snapshot is {ds.attrs['dimension']}D, the scene is {sim.dim}D")
+        try:
+            sim.load_state(ds)
+        except (KeyError, ValueError) as e:
+            raise ValueError(f"--resume: {path} cannot be continued under this scene: {e}") from None
+        folder.remove_temporary()
+        (out_dir / "failed_state.nc").unlink(missing_ok=True)   # an earlier blow-up's, not this run's
+        index = output.snapshot_index(path)
+        written = index - 1 if ds.attrs["kind"] == "interrupt" else index
+        if recorded:
+            previous = {k: recorded.get(k, v) for k, v in previous.items()}
         if stats is not None:
             stats.load(out_dir)
-        log(f"resuming {scene['name']} from {existing[-1].name} at t = {sim.t:.6g} s, step {sim.step}")
+        log(f"resuming {scene['name']} from {path.name} at t = {sim.t:.6g} s, step {sim.step}")
     else:
-        for f in existing:
-            f.unlink()
+        folder.clear()                  # a new run: nothing of an earlier one stays beside it
+        (out_dir / "snapshots").mkdir()
     writer = callbacks.SnapshotWriter(out_dir, times, written)
-    if not (resume and existing):
+    record = {"scene": scene, "particles": sim.n, "dimension": sim.dim, "h": sim.h, "C_mu": sim.C_mu,
+              "phases": sim.phases, "status": "running", "message": "", "versions": versions(),
+              "threads": numba.get_num_threads()}
+    progress_of["record"] = record
+    if last is None:
         writer.write(sim, 0, "scheduled")
     elif written < len(times) and callbacks.lands_on(times[written:written + 1], sim.t):
         # interrupted exactly at an output time (e.g. during its write): the state is that
         # snapshot's, so it is written now as the scheduled one the loop will not land on again
         writer.at_time(sim, None, sim.t)
 
-    record = {"scene": scene, "particles": sim.n, "dimension": sim.dim, "h": sim.h, "C_mu": sim.C_mu,
-              "phases": sim.phases, "status": "running", "message": "", "versions": versions(),
-              "threads": numba.get_num_threads()}
     attached = [writer]
     if stats is not None:
         attached.append(callbacks.Statistics(stats, out_dir, float(times[-1]), times))
@@ -615,8 +674,90 @@ def run(scene: dict, out_dir: Path, resume: bool = False, progress: bool | None 
     attached += [recorder, callbacks.Progress(scene["name"], t_end, progress), *attach]
     recorder.save(sim, callbacks.Loop(sim, t_end))
 
+    progress_of["started"] = True
     run_loop(sim, t_end, attached)
     return recorder.record
+
+
+def _newest_readable(paths: list[Path], warn):
+    """(path, dataset) of the newest snapshot that reads back whole; a damaged one (truncated by a
+    crash, a full disk) is reported, renamed ``*.nc.damaged`` (kept, out of the run's sequence)
+    and the one before it taken.  RunFolderError where none reads."""
+    damaged = []
+    for path in reversed(paths):
+        try:
+            return path, output.read_snapshot(path)
+        except output.DamagedSnapshot as e:
+            target = path.with_name(path.name + ".damaged")
+            os.replace(path, target)
+            damaged.append(target.name)
+            warn(f"{e}; renamed {target.name}, resuming from the snapshot before it")
+    raise run_folder.RunFolderError(
+        f"--resume: no snapshot in {paths[0].parent} reads back ({len(damaged)} damaged, renamed *.damaged); "
+        f"start the run again with --overwrite")
+
+
+def _read_record(path: Path, warn) -> dict | None:
+    """run.json, or None where it is missing or not JSON (reported)."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        return None
+    try:
+        record = json.loads(text)
+    except ValueError as e:
+        warn(f"{path}: not valid JSON ({e}); checking the resume against the snapshot alone")
+        return None
+    return record if isinstance(record, dict) else None
+
+
+def _check_resumable_snapshot(ds, path: Path, recorded_scene, scene: dict, out_dir: Path) -> None:
+    """The scene of a resume against the snapshot's own (``scene_json``) and run.json's: either may
+    differ from it in RESUMABLE_CHANGES only.  A snapshot without a scene (written before issue 25)
+    and no run.json: nothing to check against, refused."""
+    text = ds.attrs.get("scene_json")
+    if text is None and recorded_scene is None:
+        raise run_folder.RunFolderError(
+            f"--resume: {path} does not say which scene it belongs to (written by an older sph) and "
+            f"{out_dir / 'run.json'} is missing; the resume cannot be checked: start again with --overwrite")
+    if text is not None:
+        _check_resumable(json.loads(text), scene, path)
+    if recorded_scene is not None:
+        _check_resumable(recorded_scene, scene, out_dir / "run.json")
+
+
+def _record_failure(folder, scene: dict, error: OSError, progress_of: dict) -> RunFailed:
+    """The run stopped on an OSError: temporary files removed, run.json ``failed`` with the reason
+    (rewritten in place where a new file cannot be made, e.g. on a full disk); the RunFailed."""
+    folder.remove_temporary()
+    started = progress_of["started"]
+    record = progress_of["record"] or {"scene": scene, "status": "running", "message": "",
+                                       "versions": versions()}
+    reason = run_folder.os_reason(error)
+    where = (f"stopped at step {record.get('steps', 0)}, t = {record.get('time', 0.0):.6g} s" if started
+             else "stopped before the first step")
+    message = f"{where}: {reason}"
+    if record.get("status") == "failed" and record.get("message"):
+        message = record["message"]          # the run loop's, with the step where it stopped
+    record.update(status="failed", message=message)
+    path = folder.path / "run.json"
+    text = json.dumps(record, indent=2, default=float)
+    try:
+        output.write_json_atomic(path, text)
+        noted = ""
+    except OSError:
+        try:                                 # in place: the old record's blocks take the new one
+            with open(path, "r+" if path.exists() else "w") as f:
+                f.write(text)
+                f.truncate()
+                f.flush()
+                os.fsync(f.fileno())
+            noted = ""
+        except OSError as e:
+            noted = f"; run.json could not be updated ({run_folder.os_reason(e)})"
+    advice = ("once the cause is gone, continue with --resume" if folder.path.is_dir()
+              else "the run folder is gone")
+    return RunFailed(f"{message}{noted}; {advice}", 1 if started else 2)
 
 
 # what a resume may change: how far the run goes, and the scene's prose (the snapshots' numbering
@@ -641,10 +782,10 @@ def _scene_changes(old, new, path="") -> list[str]:
     return [] if same else [f"{path} ({old!r} -> {new!r})"]
 
 
-def _check_resumable(recorded: dict | None, scene: dict, out_dir: Path) -> None:
-    """A resume continues the recorded run: the scene may differ from run.json's in
-    ``RESUMABLE_CHANGES`` only (a resumed state read under another spacing, kernel or physics
-    would run on as a different model without a word)."""
+def _check_resumable(recorded: dict | None, scene: dict, source: Path) -> None:
+    """A resume continues the recorded run: the scene may differ from the recorded one (run.json's,
+    or the snapshot's own, ``source``) in ``RESUMABLE_CHANGES`` only (a resumed state read under
+    another spacing, kernel or physics would run on as a different model without a word)."""
     if recorded is None:
         return
     from .scene import SceneError, resolve
@@ -657,7 +798,7 @@ def _check_resumable(recorded: dict | None, scene: dict, out_dir: Path) -> None:
     changes = [c for c in _scene_changes(recorded, json.loads(json.dumps(scene, default=float)))
                if c.split(" ", 1)[0] not in RESUMABLE_CHANGES]
     if changes:
-        raise ValueError(f"--resume: the scene differs from the run in {out_dir / 'run.json'}: "
+        raise ValueError(f"--resume: the scene differs from the run in {source}: "
                          f"{'; '.join(changes)}; only {', '.join(RESUMABLE_CHANGES)} may change on a resume "
                          f"(give the run's --set options again, or start a new --out)")
 

@@ -346,10 +346,10 @@ def test_an_interrupt_during_a_scheduled_snapshot_loses_no_snapshot(tmp_path, mo
     s = channel("time.end=0.2", "time.output_interval=0.05")
     write = output.write_snapshot
 
-    def interrupted_write(path, fields, attrs):
+    def interrupted_write(path, fields, attrs, **options):
         if Path(path).name == "snap_000001.nc" and attrs["kind"] == "scheduled":
             raise KeyboardInterrupt
-        write(path, fields, attrs)
+        write(path, fields, attrs, **options)
     with monkeypatch.context() as m:
         m.setattr(output, "write_snapshot", interrupted_write)
         assert simulation.run(s, tmp_path, progress=False)["status"] == "interrupted"
