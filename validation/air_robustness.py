@@ -33,6 +33,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from sph.output import snapshots as run_snapshots
+
 OBSTACLE, SPILLWAY = "dam_break_obstacle_air", "stepped_spillway"
 # air at 1/1000 as an ideal gas (gamma 1.4), each case's c0_air: the obstacle case's from
 # validation.dam_break_stability.air_c0 (338.5 m/s), the spillway's 5 sqrt(1000 / 0.05) = 707 m/s
@@ -114,14 +116,15 @@ def run(out: Path, only=(), t_end: float = 1.0, log=print) -> None:
             log(f"{row['name']}: kept ({record['status']} at t = {record['time']:.3f} s)")
             continue
         log(f"{row['name']}: {row['what']}" + (" (resumed)" if same else ""))
-        simulation.run(resolved, d, resume=same, progress=False)
+        # another scene (the rows changed) replaces the row's old run
+        simulation.run(resolved, d, resume=same, overwrite=not same, progress=False)
 
 
 def row_summary(run_dir: Path) -> dict:
     """Status, cost and mass balance (run.json), density and speed ranges (snapshots) of one row."""
     record = json.loads((run_dir / "run.json").read_text())
     air_rho, air_speed, water_rho = [], [], []
-    for path in sorted((run_dir / "snapshots").glob("*.nc")):
+    for path in run_snapshots(run_dir):
         with xr.open_dataset(path) as ds:
             phase, rho = ds["phase"].values, ds["rho"].values
             speed = np.hypot(ds["u"].values, ds["v"].values)

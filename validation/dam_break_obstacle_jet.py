@@ -385,7 +385,8 @@ def run_sph(scene, spacing, out, t_end=0.5, sets=(), threads=1):
     info = out / "run.json"
     if info.exists() and json.loads(info.read_text()).get("status") == "finished":
         return out
-    cmd = [sys.executable, "-m", "sph.cli", "run", scene, "--out", str(out),
+    # --overwrite: a run that did not finish (interrupted, blown up) is started again
+    cmd = [sys.executable, "-m", "sph.cli", "run", scene, "--out", str(out), "--overwrite",
            "--set", f"particles.spacing={spacing}", "--set", f"time.end={t_end}",
            "--set", "time.output_interval=0.02"]
     for s in sets:

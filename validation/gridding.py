@@ -18,6 +18,7 @@ import xarray as xr
 
 from sph.interpolation import interpolate_to_points
 from sph.statistics import StreamingStatistics
+from sph.output import snapshots as run_snapshots
 from validation.grid import AXES, grid_coords, grid_points
 
 VELOCITY = ("u", "v", "w")
@@ -33,7 +34,7 @@ UNITS = {
 
 
 def snapshot_paths(run_dir) -> list[Path]:
-    return sorted((Path(run_dir) / "snapshots").glob("snap_*.nc"))
+    return run_snapshots(run_dir)
 
 
 def read_run(run_dir) -> dict:

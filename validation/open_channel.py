@@ -35,13 +35,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from sph.output import snapshots as run_snapshots
 from validation import metrics as M
 
 VARIABLES = ("x", "y", "u", "kind")
 
 
 def snapshot_paths(run_dir) -> list[Path]:
-    return sorted((Path(run_dir) / "snapshots").glob("snap_*.nc"))
+    return run_snapshots(run_dir)
 
 
 def _time(path) -> float:

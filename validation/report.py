@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import metrics as M  # noqa: E402
 from validation import surface as S  # noqa: E402
 
@@ -420,7 +421,7 @@ def fig_front(record, bench, series: dict, reference_data, path) -> Path | None:
 
 
 def _nearest_snapshot(run_dir, t):
-    paths = sorted((Path(run_dir) / "snapshots").glob("snap_*.nc"))
+    paths = run_snapshots(run_dir)
     best, best_dt = None, np.inf
     for p in paths:
         with xr.open_dataset(p) as s:

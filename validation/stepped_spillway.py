@@ -64,6 +64,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sph.output import snapshots as run_snapshots
+
 # The twin's system/caseParameters and its inflow law (setExprBoundaryFieldsDict)
 TWIN = {"theta_deg": 15.0, "step_height": 0.05, "u_star": 0.2, "nu": 1.0e-6, "g": 9.81,
         "steps": 4, "tail": 0.3, "kappa": 0.41, "E": 9.8, "y_plus_sublayer": 11.0}
@@ -157,7 +159,7 @@ def ledger(run_dir, phases=("water", "air")) -> dict:
     import xarray as xr
 
     rows = []
-    for path in sorted((Path(run_dir) / "snapshots").glob("snap_*.nc")):
+    for path in run_snapshots(run_dir):
         with xr.open_dataset(path) as snap:
             a = snap.attrs
             rows.append([float(a["time"])] + [float(a.get(f"{k}_{p}", np.nan)) for p in phases

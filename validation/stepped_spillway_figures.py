@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
@@ -216,7 +217,7 @@ def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
     import xarray as xr
     from PIL import Image
 
-    paths = sorted((Path(run_dir) / "snapshots").glob("snap_*.nc"))
+    paths = run_snapshots(run_dir)
     if not paths:
         return None
     pick = paths if len(paths) <= frames else [paths[i] for i in np.linspace(0, len(paths) - 1, frames).astype(int)]

@@ -43,6 +43,7 @@ import numpy as np
 import xarray as xr
 
 from sph import boundaries, kernel, viscosity, wall_law
+from sph.output import snapshots as run_snapshots
 from validation import metrics
 
 U_STAR = 0.008    # m/s, the imposed friction velocity of the scenes (issue 12)
@@ -148,7 +149,7 @@ def run_history(run_dir, u_star=U_STAR, nu=NU) -> dict:
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
     floor = boundaries.law_floor(scene.get("walls", {}).get("wall_law_height", "particle"), r0)
     out = []
-    for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
+    for path in run_snapshots(run_dir):
         with xr.open_dataset(path) as ds:
             out.append(snapshot_profile(ds.load(), r0, h, depth, u_star, nu, floor))
     return {"run": str(run_dir), "scene": scene["name"], "r0": r0, "depth": depth, "particles": record.get("particles"),
@@ -262,7 +263,7 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
     planes = np.arange(1, rows + 1) * r0
     sums, n = None, 0
-    for path in sorted((run_dir / "snapshots").glob("snap_*.nc")):
+    for path in run_snapshots(run_dir):
         with xr.open_dataset(path) as ds:
             if not (t0 - 1e-9 <= float(ds.attrs["time"]) <= t1 + 1e-9):
                 continue
