@@ -413,8 +413,14 @@ def _merge(base: dict, extra: dict) -> dict:
     return out
 
 
+def _show(part) -> str:
+    """A key as printed in a message: itself, or its repr where it holds a line break or a control."""
+    text = str(part)
+    return text if text.isprintable() else repr(text)
+
+
 def _path(parts) -> str:
-    return ".".join(str(p) for p in parts) or "(top level)"
+    return ".".join(_show(p) for p in parts) or "(top level)"
 
 
 def _format(err: jsonschema.ValidationError) -> str:
@@ -570,9 +576,9 @@ def apply_override(raw: dict, keys: list[str], value) -> None:
     checked by ``resolve``): an unknown key, an index past a list's end or into a value raise
     ``SceneError`` naming the path and what is there."""
     node, schema = raw, SCHEMA
-    where = "--set " + ".".join(keys)
+    where = "--set " + _path(keys)
     for depth, k in enumerate(keys):
-        here = ".".join(keys[:depth]) or "(top level)"
+        here = _path(keys[:depth])
         last = depth == len(keys) - 1
         if isinstance(node, list):
             if not re.fullmatch(r"[0-9]+", k):
