@@ -16,6 +16,8 @@ method restated in docs/method.md).  Layers, bottom up:
 - ``open_boundaries``  inflow and outflow buffers, mass bookkeeping
 - ``initial_velocity`` a fluid block's velocity at t = 0 (profiles, perturbation, file)
 - ``integrators`` euler (the paper's) and symplectic, on grouped arguments
+- ``output``     snapshots: netCDF written atomically (fsync + rename), listed by number
+- ``run_folder`` a run folder's lock, its refusal of a second run, the removal of leftovers
 - ``callbacks``  what the run loop calls: snapshots, run record, statistics, progress, caps
 - ``simulation`` the model (state + constants + chunked stepping) and the run loop
 - ``scene``      YAML scenes, validated on load
