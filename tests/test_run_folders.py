@@ -94,6 +94,17 @@ def test_overwrite_replaces_the_old_run_and_leaves_nothing_of_it(straight, tmp_p
     assert json.loads((out / "run.json").read_text())["time"] == 0.0006
 
 
+def test_a_folder_holding_only_other_files_takes_a_new_run(tmp_path):
+    """The workflow's run.partial/: emptied, its own workflow_resume.json written, then sph run
+    without --resume or --overwrite (workflow/scripts/sph_run.py)."""
+    out = tmp_path / "run.partial"
+    out.mkdir()
+    (out / "workflow_resume.json").write_text("{}")
+    assert run_folder.RunFolder(out).holds_run() is None
+    assert run_cli(out, groups=(BASE, HALF)) == 0
+    assert (out / "workflow_resume.json").exists() and len(output.snapshots(out)) == 4
+
+
 def test_resume_and_overwrite_together_are_refused(tmp_path, capsys):
     with pytest.raises(SystemExit) as info:
         run_cli(tmp_path / "run", "--resume", "--overwrite")

@@ -7,7 +7,9 @@ Ctrl-C: the solver writes a final snapshot, ``status: interrupted``, exit
 130) fails the job and keeps ``run.partial/``; the next attempt of the same
 command (a cluster profile's retry, or the next ``snakemake``) continues it
 with ``sph run --resume``.  Snakemake removes a job's outputs before it runs
-and after it fails, so the partial run lives outside them.
+and after it fails, so the partial run lives outside them.  A fresh start empties
+``run.partial/`` first, so ``sph run`` needs no ``--overwrite`` (it refuses a folder
+holding a run: one this script could not empty stops here instead of mixing two runs).
 """
 import json
 import shutil
