@@ -167,6 +167,11 @@ def write_json_atomic(path: Path, text: str) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+    except OSError as e:
+        _remove(tmp)
+        if e.filename is None:   # a write's error names no file: name the one meant
+            raise OSError(e.errno, e.strerror, str(path)) from e
+        raise
     except BaseException:
         _remove(tmp)
         raise

@@ -346,3 +346,14 @@ def test_a_stale_lock_file_of_a_killed_run_does_not_block(tmp_path):
     (out / run_folder.LOCK_NAME).write_text("99999999\n")  # left by a process that is gone: no flock on it
     with run_folder.RunFolder(out) as folder:
         assert folder.holds_run() is None
+
+
+def test_a_failed_small_write_names_its_file_and_leaves_no_temporary(tmp_path, monkeypatch):
+    """On a full disk run.json's write fails in write() or fsync(), errors that name no file."""
+    def full(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+    monkeypatch.setattr(output.os, "fsync", full)
+    with pytest.raises(OSError) as info:
+        output.write_json_atomic(tmp_path / "run.json", "{}")
+    assert info.value.errno == errno.ENOSPC and info.value.filename == str(tmp_path / "run.json")
+    assert list(tmp_path.iterdir()) == []
