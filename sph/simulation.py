@@ -21,8 +21,9 @@ Snakemake and cluster schedulers send) write a snapshot of the current
 state (kind "interrupt") before exiting; ``resume`` continues from the
 newest snapshot and reproduces an uninterrupted run exactly (the state in a
 snapshot is the whole state: dt is recomputed from it); it refuses a scene
-that differs from the one in run.json in anything but ``time.end`` (and the
-description).
+that differs from the snapshot's own (``scene_json``) or run.json's in
+anything but ``time.end`` (and the description).  ``run`` holds the run
+folder's lock and keeps one run in it (``sph.run_folder``, docs/run_folders.md).
 """
 from __future__ import annotations
 
