@@ -29,7 +29,6 @@ real air's B (which would make (11) with gamma = 1.4 the adiabatic law
 p_b (rho/rho_0)^1.4) blows up (tests/test_eos.py; the measurements in
 docs/findings/solver.md).  The default is 0.
 """
-import numpy as np
 
 from .jit import jit, jit_parallel, prange
 

@@ -241,3 +241,17 @@ class ParticleState:
             if f.role == PERSISTENT:
                 self._data[f.name][:n] = np.asarray(data[f.name]).astype(f.dtype)
         self.n = n
+
+
+def lattice_block(lo, hi, r0, clip=()):
+    """Cell-centred lattice filling [lo, hi] with spacing as close to r0 as divides it exactly,
+    less the points outside any of the half-planes ``clip`` ({point, normal}: kept where
+    (x - point).normal >= 0)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    counts = np.maximum(1, np.round((hi - lo) / r0)).astype(int)
+    spacing = (hi - lo) / counts
+    axes = [lo[a] + (np.arange(counts[a]) + 0.5) * spacing[a] for a in range(lo.size)]
+    pts = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+    for cut in clip or ():
+        pts = pts[(pts - np.asarray(cut["point"], float)) @ np.asarray(cut["normal"], float) >= 0.0]
+    return pts, float(np.prod(spacing))

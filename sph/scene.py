@@ -28,6 +28,8 @@ import numpy as np
 import yaml
 
 from . import boundaries, initial_velocity, integrators, shifting, walls
+from .callbacks import MAX_TIMES   # the run loop's schedules (output and statistics times)
+from .particles import lattice_block
 
 NUMBER = {"type": "number"}
 POSITIVE = {"type": "number", "exclusiveMinimum": 0}
@@ -741,7 +743,6 @@ def _check_facts(s: dict, origin: str) -> None:
         if dom["periodic"][a] and hi[a] - lo[a] < 2 * h:
             fail(f"domain: periodic axis {'xyz'[a]} is {hi[a] - lo[a]:g} m long, shorter than the "
                  f"kernel support 2h = {2 * h:g} m")
-    from .callbacks import MAX_TIMES   # the run loop's schedules (output and statistics times)
     t = s["time"]
     if t["end"] / t["output_interval"] > MAX_TIMES:
         fail(f"time.output_interval = {t['output_interval']!r}: {t['end'] / t['output_interval']:.3g} output "
@@ -823,7 +824,7 @@ def _check_overlaps(s: dict, origin: str) -> None:
     merging them silently would hide which phase or velocity the overlap was meant to have.
 
     Blocks without clips overlap where their boxes do (by more than round-off); a clipped block is
-    checked by its lattice points (``simulation.lattice_block``, what the run places): one of them
+    checked by its lattice points (``particles.lattice_block``, what the run places): one of them
     strictly inside the other block's region is an overlap.  So complementary clips of one box (the
     stepped spillway's water under a plane, air above it) pass, and so do blocks that share a face.
     A clipped pair whose lattice exceeds CLIP_COUNT_LIMIT points is checked by its boxes alone.
@@ -835,7 +836,6 @@ def _check_overlaps(s: dict, origin: str) -> None:
 
     def lattice(k):
         if k not in points:
-            from .simulation import lattice_block
             b = blocks[k]
             lo, hi = np.array(b["lo"], float), np.array(b["hi"], float)
             with np.errstate(over="ignore"):
@@ -898,7 +898,7 @@ def list_bytes(scene: dict) -> float:
 
 
 def estimated_particles(scene: dict) -> float:
-    """Particles the fluid blocks place (sph.simulation.lattice_block), before walls remove any.
+    """Particles the fluid blocks place (sph.particles.lattice_block), before walls remove any.
 
     A float, so that an absurd spacing gives a huge count (or inf) instead of overflowing.
     """
@@ -909,7 +909,6 @@ def estimated_particles(scene: dict) -> float:
             lo, hi = np.array(block["lo"], float), np.array(block["hi"], float)
             count = float(np.prod(np.maximum(1.0, np.round((hi - lo) / r0))))
             if block.get("clip") and count <= CLIP_COUNT_LIMIT:   # a clipped block: count its points
-                from .simulation import lattice_block
                 count = float(len(lattice_block(lo, hi, r0, block["clip"])[0]))
             total += count
     return total

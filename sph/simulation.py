@@ -42,6 +42,8 @@ import numpy as np
 from . import (__version__, boundaries, callbacks, eos, forces, initial_velocity, integrators, kernel,
                open_boundaries, output, particles, run_folder, shifting, viscosity, walls)
 from .neighbours import CellGrid
+from .particles import lattice_block
+from .scene import SceneError, resolve
 
 FAILURES = {
     integrators.NON_FINITE: "a non-finite value (NaN or inf)",
@@ -80,20 +82,6 @@ def gravity_vector(scene: dict) -> np.ndarray:
     if force:
         vector[:len(force)] += np.asarray(force, float)
     return vector
-
-
-def lattice_block(lo, hi, r0, clip=()):
-    """Cell-centred lattice filling [lo, hi] with spacing as close to r0 as divides it exactly,
-    less the points outside any of the half-planes ``clip`` ({point, normal}: kept where
-    (x - point).normal >= 0)."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    counts = np.maximum(1, np.round((hi - lo) / r0)).astype(int)
-    spacing = (hi - lo) / counts
-    axes = [lo[a] + (np.arange(counts[a]) + 0.5) * spacing[a] for a in range(lo.size)]
-    pts = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
-    for cut in clip or ():
-        pts = pts[(pts - np.asarray(cut["point"], float)) @ np.asarray(cut["normal"], float) >= 0.0]
-    return pts, float(np.prod(spacing))
 
 
 class Simulation:
@@ -801,7 +789,6 @@ def _check_resumable(recorded: dict | None, scene: dict, source: Path) -> None:
     another spacing, kernel or physics would run on as a different model without a word)."""
     if recorded is None:
         return
-    from .scene import SceneError, resolve
     try:
         # with the defaults of this version: an option added since the run was started, at
         # its default, is no change

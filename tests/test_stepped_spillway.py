@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sph import output, scene, simulation
+from sph import output, particles, scene, simulation
 from sph.particles import FLUID, INFLOW
 from validation import stepped_spillway as SS
 
@@ -74,7 +74,7 @@ def test_a_point_level_with_a_step_edge_is_outside_the_step():
 
 def test_clip_keeps_one_side_of_each_half_plane():
     """A fluid block's clip: the lattice of its box less what lies beyond any half-plane."""
-    pts, vol = simulation.lattice_block([0, 0], [1, 1], 0.1, [{"point": [0, 1.05], "normal": [-1, -1]}])
+    pts, vol = particles.lattice_block([0, 0], [1, 1], 0.1, [{"point": [0, 1.05], "normal": [-1, -1]}])
     assert len(pts) == 55 and np.all(pts[:, 0] + pts[:, 1] <= 1.05) and vol == pytest.approx(0.01)
     raw = spillway(0.004)
     with pytest.raises(scene.SceneError, match=r"fluid.0.clip.0.normal"):
