@@ -78,3 +78,21 @@ def test_discretisation_error_is_against_the_model_not_the_experiment():
     assert record["model_error"]["name"] == "front_vs_experiment_rel_rms"
     assert {p["label"].split(" (")[0] for p in record["model_error"]["peers"]} == {"MPS", "SOLA-VOF"}
     assert math.isnan(record["discretisation"]["foam"]["order"])  # no OpenFOAM run
+
+
+def test_provenance_is_the_finest_runs_not_the_first_found():
+    """The page labels the scene and the OpenFOAM record as the finest run's: they must be r2's, not r0's
+    (issue 23: laminar showed spacing 0.002 and 40 cells where the finest is 0.0008 and 160)."""
+    empty = xr.Dataset()
+
+    def run(solver, i, dx, ok=True):
+        info = ({"scene": {"particles": {"spacing": dx}}} if solver == "sph" else {"cells": 40 * 2 ** i, "dx": dx})
+        return C.Run(solver, f"r{i}", dx, empty, empty, empty, info, ok=ok)
+
+    runs = [run("sph", 0, 0.002), run("sph", 1, 0.0012), run("sph", 2, 0.0008),
+            run("foam", 0, 0.002), run("foam", 1, 0.001), run("foam", 2, 0.0005, ok=False)]
+    made = C.provenance(runs)
+    assert made["scene"] == {"particles": {"spacing": 0.0008}} and made["scene_res"] == "r2"
+    # the finest OpenFOAM run failed: the finest that finished
+    assert made["foam_info"]["cells"] == 80 and made["foam_res"] == "r1"
+    assert C.provenance([]) == {"scene": None, "scene_res": None, "foam_info": {}, "foam_res": None}

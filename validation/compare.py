@@ -460,6 +460,20 @@ def finest_ok(runs, solver):
     return (good or mine or [None])[0]
 
 
+def provenance(runs) -> dict:
+    """What made the finest runs, for the page's "What made these results": the resolved SPH
+    scene of the finest finished SPH run and the run record of the finest finished OpenFOAM
+    run, each with the resolution it is from (the page says "the finest run's"; the first run
+    found is the coarsest, r0)."""
+    sph, foam = finest_ok(runs, "sph"), finest_ok(runs, "foam")
+    return {
+        "scene": (sph.info or {}).get("scene") if sph is not None else None,
+        "scene_res": sph.res if sph is not None else None,
+        "foam_info": dict(foam.info or {}) if foam is not None else {},
+        "foam_res": foam.res if foam is not None else None,
+    }
+
+
 # ------------------------------------------------------------------ discretisation error
 #
 # The discretisation error of a run is its distance to the converged solution of the
