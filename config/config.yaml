@@ -410,9 +410,12 @@ benchmarks:
       # (4 mm, a run to 3 s: steady from 0.62 s sampled every 0.01 s, from 1.75 s every 0.05 s)
       - name: steady_passes
         kind: spillway_steady_passes
-        threshold: null
+        threshold: 5.0
         sense: min
-        source: "reported: passes from the first t after which every 5-pass window balances within 1 % to the run's end"
+        source: >
+          issue 9: statistics over at least 5 passes of steady flow; scored since issue 23 (was reported
+          only): passes from the first t after which every 5-pass window balances within 1 % to the
+          run's end
       - name: mass_residual
         kind: spillway_mass_residual
         threshold: 1.0e-12

@@ -84,3 +84,31 @@ def test_ci_smoke_checks_the_baseline_and_the_smoke_baseline_is_a_summary():
     stored = B.load(B.baseline_path("smoke"))
     assert stored is not None, "validation/baselines/smoke.json: python -m validation.baseline refresh smoke"
     assert stored["profile"] == "smoke" and stored["metrics"] and "git_commit" in stored
+
+
+def test_a_metric_scored_now_and_only_reported_in_the_baseline_is_new_not_a_regression():
+    """issue 23: steady_passes got a threshold (5 passes); the stored baselines hold it unscored (threshold
+    null, pass null). Failing it now is the metric's first verdict, not a regression of CI's check."""
+    baseline = _summary()
+    row = baseline["metrics"]["dam_break/front_vs_experiment_rel_rms/sph"]
+    row.update(threshold=None, **{"pass": None})
+    now = _summary()
+    now["metrics"]["dam_break/front_vs_experiment_rel_rms/sph"].update(value=0.2, **{"pass": False})
+    rows = {r["key"]: r for r in B.diff(now, baseline)}
+    assert rows["dam_break/front_vs_experiment_rel_rms/sph"]["status"] == "new"
+    assert not B.regressions(list(rows.values()))
+
+
+def test_the_stored_baselines_still_read_against_the_config():
+    """Every scored metric of the default config is in the stored default baseline or diffs as new
+    (steady_passes: scored since issue 23)."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    stored = B.load(B.baseline_path("default"))
+    for b, cfg in config["benchmarks"].items():
+        for m in cfg.get("metrics", []):
+            k = B.key(b, m["name"], "sph")
+            if k in stored["metrics"] and m["threshold"] is not None:
+                was = stored["metrics"][k]
+                assert was["threshold"] in (None, m["threshold"]), k

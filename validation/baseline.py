@@ -114,7 +114,8 @@ def diff(summary: dict, baseline: dict | None, tolerance=TOLERANCE) -> list[dict
     ``status``: ``regression`` (passed in the baseline, does not pass now: fails, or
     is no longer computed), ``fixed`` (failed in the baseline, passes now),
     ``changed`` (relative change above ``tolerance``), ``unchanged``, ``new`` (not
-    in the baseline), ``gone`` (in the baseline, not in this summary)."""
+    in the baseline, or scored now and only reported there: no threshold), ``gone`` (in the
+    baseline, not in this summary)."""
     now = summary.get("metrics", {})
     before = (baseline or {}).get("metrics", {})
     rows = []
@@ -132,7 +133,9 @@ def diff(summary: dict, baseline: dict | None, tolerance=TOLERANCE) -> list[dict
             row["relative_change"] = row["change"] / scale if scale > 0 else (0.0 if row["change"] == 0 else math.inf)
         if a is None:
             row["status"] = "gone"
-        elif b is None:
+        elif b is None or (b.get("threshold") is None and a.get("threshold") is not None):
+            # not in the baseline, or scored now where the baseline only reported it: new, never a
+            # regression (a metric given a threshold cannot have crossed it)
             row["status"] = "new"
         elif row["baseline_pass"] is True and row["pass"] is not True:
             row["status"] = "regression"

@@ -88,6 +88,17 @@ class Run:
     def wall_time(self) -> float:
         return float(self.cost.get("s", self.info.get("wall_time_s", float("nan"))))
 
+    @property
+    def solver_time(self) -> float:
+        """The solver's own wall time, start-up apart: SPH, run.json's time-stepping loop (no
+        import, Numba compile or scene set-up); OpenFOAM, the solver log's last ClockTime (no
+        blockMesh, setFields, decomposition). Else the job's wall time."""
+        key = "solver_clock_time_s" if self.solver == "foam" else "wall_time_s"
+        value = self.info.get(key)
+        if value is None and self.solver == "foam":
+            value = self.info.get("wall_time_s")
+        return float(value) if isinstance(value, (int, float)) and value > 0 else self.wall_time
+
 
 def _open(path) -> xr.Dataset:
     if path is None or not Path(path).exists():
@@ -563,7 +574,8 @@ def discretisation(bench: dict, runs: list[Run]) -> dict:
         finest = mine[-1]
         rows = []
         for r in mine:
-            row = {"res": r.res, "dx": r.dx, "size": r.size, "wall_time_s": r.wall_time, "error": float("nan")}
+            row = {"res": r.res, "dx": r.dx, "size": r.size, "wall_time_s": r.wall_time,
+                   "solver_time_s": r.solver_time, "error": float("nan")}
             try:
                 row["difference_to_finest"] = 0.0 if r is finest else float(diff(r, finest, par, opt))
             except Exception as err:  # reported, not fatal
@@ -665,6 +677,7 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
             "solver": run.solver, "res": run.res, "dx": run.dx, "size": run.size,
             "wall_time_s": run.wall_time, "max_rss_mb": run.cost.get("max_rss", float("nan")),
             "solver_wall_time_s": float(run.info.get("wall_time_s", float("nan"))),
+            "solver_time_s": run.solver_time,
             "status": run.info.get("status", "finished" if run.ok else "failed"), "ok": run.ok,
             "metrics": values,
         })
@@ -688,8 +701,32 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
     if trade is not None:  # the model error: the trade metric against its reference, with its spread and peers
         model_error = {k: trade[k] for k in ("name", "kind", "reference", "threshold", "sense", "source", "spread", "peers")}
     return {"runs": records, "summary": summary, "discretisation": disc, "model_error": model_error,
+            "windows": windows(bench),
             # the observed order of the discretisation error only (never of an error against theory or experiment)
             "observed_order": {s: disc[s]["order"] for s in disc}, "trade_metric": bench["trade_metric"]}
+
+
+def windows(bench: dict) -> dict:
+    """The statistics window of each solver: start, end, length (s) and, where the benchmark has a
+    wall unit (parameters depth and u_star), its length in eddy turnovers H/u*. A benchmark whose
+    metrics read no time statistics (statistics.start 0, interval 0) has none."""
+    st = bench.get("statistics") or {}
+    start, interval = float(st.get("start", 0.0)), float(st.get("interval", 0.0))
+    if start <= 0.0 and interval <= 0.0:
+        return {}
+    par = bench.get("parameters", {})
+    unit = (float(par["depth"]) / float(par["u_star"])) if par.get("depth") and par.get("u_star") else None
+    out = {}
+    for solver, end_key, start_key in (("sph", "time.end", None), ("foam", "endTime", "averageStart")):
+        side = bench.get(solver) or {}
+        given = side.get("set", {})
+        if end_key not in given:
+            continue
+        t0 = float(given.get(start_key, start)) if start_key else start
+        t1 = float(given[end_key])
+        out[solver] = {"start": t0, "end": t1, "length_s": max(t1 - t0, 0.0),
+                       "turnover_s": unit, "turnovers": (max(t1 - t0, 0.0) / unit) if unit else None}
+    return out
 
 
 def _clean(obj):
