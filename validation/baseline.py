@@ -55,13 +55,22 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
     metrics, peers, benchmarks = {}, {}, {}
     for rec in records:
         b = rec["benchmark"]
+        disc = rec.get("discretisation") or {}
         for m in rec["summary"]:
+            spread = [v for v in (_finite(x.get("value")) for x in m.get("spread", [])) if v is not None]
             for s in SOLVERS:
+                # the metric on every finished run of this solver, coarsest first (does it fall under refinement?)
+                mine = sorted((r for r in rec.get("runs", []) if r["solver"] == s and r.get("ok", True)),
+                              key=lambda r: -(r.get("dx") or 0.0))
+                trend = [{"res": r["res"], "size": _finite(r.get("size")),
+                          "value": _finite((r.get("metrics") or {}).get(m["name"]))} for r in mine]
                 metrics[key(b, m["name"], s)] = {
                     "benchmark": b, "metric": m["name"], "solver": s, "kind": m["kind"],
+                    "label": m.get("label"), "against": m.get("against"),
                     "value": _finite(m.get(s)), "threshold": m.get("threshold"), "sense": m.get("sense", "max"),
                     "pass": m.get(f"{s}_pass"), "reference": m.get("reference"),
                     "cost_s": _finite(m.get(f"{s}_cost_s")), "size": _finite(m.get(f"{s}_size")),
+                    "trend": trend, "reference_uncertainty": _reference_uncertainty(m, s, spread, disc),
                 }
             scored = [{"label": p["label"], "value": _finite(p.get("value"))} for p in m.get("peers", [])]
             if scored:
@@ -84,9 +93,23 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
                 **common, "metric": "observed_order", "kind": "discretisation", "value": _finite(d.get("order")),
                 "reference": d.get("note") or f"{d['quantity']}, {d['reference']}"}
         benchmarks[b] = {
-            "title": rec.get("title", b),
+            "title": rec.get("title", b), "page": f"{b}.html", "trade_metric": rec.get("trade_metric"),
+            "notes": (rec.get("available") or {}).get("notes", []),
+            "windows": rec.get("windows") or {},
             "runs": [{"solver": r["solver"], "res": r["res"], "dx": r["dx"], "size": _finite(r["size"]),
-                      "wall_time_s": _finite(r["wall_time_s"]), "status": r["status"]} for r in rec["runs"]],
+                      "wall_time_s": _finite(r["wall_time_s"]),
+                      "solver_time_s": _finite(r.get("solver_time_s", r["wall_time_s"])), "status": r["status"],
+                      "ok": r.get("ok", r["status"] == "finished"),
+                      "metrics": {k: _finite(v) for k, v in (r.get("metrics") or {}).items() if not k.startswith("_")}}
+                     for r in rec["runs"]],
+            "discretisation": {
+                s: {"quantity": d.get("quantity"), "norm": d.get("norm"), "order": _finite(d.get("order")),
+                    "finest": d.get("finest"),
+                    "runs": [{"res": x["res"], "size": _finite(x.get("size")),
+                              "solver_time_s": _finite(x.get("solver_time_s", x.get("wall_time_s"))),
+                              "error": _finite(x.get("error")),
+                              "difference_to_finest": _finite(x.get("difference_to_finest"))} for x in d["runs"]]}
+                for s, d in disc.items() if d.get("runs")},
         }
     return {
         "profile": profile,
@@ -96,6 +119,26 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
         "metrics": metrics, "peers": peers, "benchmarks": benchmarks,
         "skipped": list(skipped), "disabled": list(disabled),
     }
+
+
+def _reference_uncertainty(m: dict, solver: str, spread: list, disc: dict) -> dict | None:
+    """How well the reference itself is known on this metric: the largest of its own spread (other
+    data of the reference scored on the metric) and, where the reference is the other solver's finest
+    run, that run's own discretisation error on the same quantity. None where neither is known."""
+    out = None
+    if spread:
+        out = {"value": max(spread), "what": "the reference's own spread (other data scored on this metric)"}
+    if m.get("against") == "twin" and solver == "sph":
+        d = disc.get("foam") or {}
+        if d.get("runs") and m.get("solution") and d.get("quantity") == m.get("solution"):
+            rows = d["runs"]
+            v = _finite(d.get("error_finest")) if _finite(d.get("order")) is not None else (
+                _finite(rows[-2].get("difference_to_finest")) if len(rows) > 1 else None)
+            if v is not None and (out is None or v > out["value"]):
+                how = "Richardson error" if _finite(d.get("order")) is not None else \
+                    f"distance of {rows[-2]['res']} to {d.get('finest')}"
+                out = {"value": v, "what": f"the twin's own discretisation error ({how})"}
+    return out
 
 
 def write(summary: dict, path) -> None:

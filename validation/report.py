@@ -26,9 +26,10 @@ import xarray as xr  # noqa: E402
 from validation import metrics as M  # noqa: E402
 from validation import surface as S  # noqa: E402
 
-SOLVER_NAME = {"sph": "SPH", "foam": "OpenFOAM"}
-COLOUR = {"sph": "tab:blue", "foam": "tab:orange"}
-PEER_COLOUR = ("tab:green", "tab:purple", "tab:brown", "tab:pink")
+from validation import style  # noqa: E402
+from validation.style import SOLVER_NAME  # noqa: E402
+COLOUR = style.SOLVER_COLOUR
+PEER_COLOUR = style.OTHER
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -120,39 +121,163 @@ def _log_axes(ax, which="xy"):
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
+def _trade_axes(ax_model, ax_disc, row, show_threshold=True):
+    """One solver's row of validation.verdict.trade on a model-error and a discretisation-error axis."""
+    s = row["solver"]
+    col = COLOUR[s]
+    if ax_model is not None and row["model"] and not row["reference_is_this_solver"]:
+        t, e, res = zip(*row["model"])
+        slope = f", slope {_fmt(row['model_slope'], 2)}" if _finite(row.get("model_slope")) else ""
+        ax_model.loglog(t, e, "o-", color=col, label=f"{SOLVER_NAME[s]}{slope}")
+        for ti, ei, ri in row["model"]:
+            ax_model.annotate(ri, (ti, ei), textcoords="offset points", xytext=(4, 4), fontsize=7, color=col)
+    if ax_disc is not None and row["discretisation"]:
+        t, e, res = zip(*row["discretisation"])
+        what = (f"order {_fmt(row['order'], 2)}, slope {_fmt(row['discretisation_slope'], 2)}"
+                if row["asymptotic"] and _finite(row.get("discretisation_slope")) else "distance to the finest run, no order")
+        ax_disc.loglog(t, e, "s--", color=col, mfc="white", label=f"{SOLVER_NAME[s]}: {what}")
+        for ti, ei, ri in row["discretisation"]:
+            ax_disc.annotate(ri, (ti, ei), textcoords="offset points", xytext=(4, 4), fontsize=7, color=col)
+
+
+def _threshold_band(ax, threshold):
+    if not _finite(threshold) or threshold <= 0:
+        return
+    ax.axhline(threshold, color=style.REFERENCE_COLOUR, ls="--", lw=0.9, label=f"threshold {_fmt(threshold)}")
+    lo = min(ax.get_ylim()[0], threshold / 3)
+    ax.axhspan(lo, threshold, color=style.PASS_BAND, zorder=0)
+
+
 def fig_trade(record: dict, path) -> Path | None:
-    """The speed-accuracy trade: each run's discretisation error (its distance to the converged
-    solution of the same solver) against wall time and against particles / cells."""
-    disc = record.get("discretisation") or {}
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.0))
-    any_point, quantity = False, ""
-    for solver in ("sph", "foam"):
-        d = disc.get(solver) or {}
-        pts, err, what = discretisation_points(d)
-        if not pts:
-            continue
-        any_point, quantity = True, f"{d['quantity']} ({d.get('norm', '')})"
-        for ax, x in ((axes[0], "wall_time_s"), (axes[1], "size")):
-            ax.loglog([r[x] for r in pts], err, "o-", color=COLOUR[solver], label=_disc_label(solver, d))
-            if what == "Richardson":  # what was measured: the distance of the coarser runs to the finest
-                meas = [r for r in d["runs"][:-1] if _finite(r.get("difference_to_finest")) and r["difference_to_finest"] > 0]
-                ax.loglog([r[x] for r in meas], [r["difference_to_finest"] for r in meas], "x", ms=7,
-                          color=COLOUR[solver], label=f"{SOLVER_NAME[solver]}: measured distance to {d['finest']}")
-            for r, e in zip(pts, err):
-                ax.annotate(r["res"], (r[x], e), textcoords="offset points", xytext=(4, 4), fontsize=7)
-    if not any_point:
-        plt.close(fig)
+    """The speed-accuracy trade as the index's table reads it (validation.verdict.trade): the model
+    error (the trade metric against the reference) and the discretisation error (against the solver's
+    own converged solution) of every run against the solver's own wall time, start-up apart."""
+    from validation import baseline as B
+    from validation import verdict as V
+
+    rows = V.trade(B.build([record], "page", {}))
+    if not any(r["model"] or r["discretisation"] for r in rows):
         return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    threshold = None
+    for r in rows:
+        _trade_axes(axes[0], axes[1], r)
+        threshold = r["threshold"] if _finite(r.get("threshold")) else threshold
+    label = (rows[0]["label"] if rows else "").removesuffix(" (–)")
+    if axes[0].has_data():
+        _threshold_band(axes[0], threshold)
+        axes[0].set_title(f"model error: {label}", fontsize=9, wrap=True)
+        axes[0].legend(fontsize=7.5)
+    else:
+        axes[0].text(0.5, 0.5, "no model error on the trade metric", ha="center", va="center", transform=axes[0].transAxes)
+    axes[0].set_ylabel("model error (–)")
+    disc = record.get("discretisation") or {}
+    q = next((f"{d['quantity']}, {d.get('norm', '')}" for d in disc.values() if d.get("quantity")), "")
+    axes[1].set_title(f"discretisation error: {q}", fontsize=9, wrap=True)
+    axes[1].set_ylabel("discretisation error (–)")
+    if axes[1].has_data():
+        axes[1].legend(fontsize=7.5)
     for ax in axes:
-        ax.set_ylabel("discretisation error")
-        _log_axes(ax)
-    axes[0].set_xlabel("wall time of the run (s, snakemake benchmark record)")
-    axes[1].set_xlabel("particles / cells")
-    fig.suptitle(f"{record['benchmark']}: discretisation error of {quantity} against cost\n"
-                 "(distance to the converged solution of the same solver)", fontsize=10)
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.tight_layout(rect=(0, 0.01 + 0.04 * len(labels), 1, 1))
-    fig.legend(handles, labels, loc="lower center", fontsize=7.5, ncol=1, frameon=False)
+        ax.set_xlabel("solver wall time (s), start-up apart")
+        if ax.has_data():
+            _log_axes(ax)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_headline(summary: dict, path) -> Path | None:
+    """The index's headline: every check against theory, experiment or the twin at the finest run of
+    each solver, as score / threshold on one axis (left of 1 passes), with the reference's own
+    uncertainty where known; read from summary.json alone."""
+    from validation import verdict as V
+
+    rows = {}
+    for m in V.checks(summary):
+        if m.get("against") not in ("theory", "experiment", "twin") or not _finite(m.get("threshold")):
+            continue
+        if m["threshold"] <= 0 or m.get("sense", "max") != "max":
+            continue
+        rows.setdefault((m["benchmark"], m["metric"]), {})[m["solver"]] = m
+    rows = {k: v for k, v in rows.items() if any(_finite(m.get("value")) for m in v.values())}
+    if not rows:
+        return None
+    keys = list(rows)
+    fig, ax = plt.subplots(figsize=(11, 0.34 * len(keys) + 1.4))
+    ax.axvspan(1e-4, 1.0, color=style.PASS_BAND, zorder=0)
+    ax.axvline(1.0, color=style.REFERENCE_COLOUR, lw=1.0, ls="--")
+    lo, hi = 1.0, 1.0
+    for i, k in enumerate(keys):
+        y = len(keys) - 1 - i
+        for s, mk, dy in (("sph", "o", 0.12), ("foam", "s", -0.12)):
+            m = rows[k].get(s)
+            if m is None or not _finite(m.get("value")) or m["value"] <= 0:
+                continue
+            r = m["value"] / m["threshold"]
+            lo, hi = min(lo, r), max(hi, r)
+            ax.plot(r, y + dy, mk, color=COLOUR[s], ms=7, label=SOLVER_NAME[s])
+            ru = m.get("reference_uncertainty") or {}
+            if _finite(ru.get("value")) and ru["value"] > 0:
+                u = ru["value"] / m["threshold"]
+                lo, hi = min(lo, u), max(hi, u)
+                # the bar runs from the axis' left edge: a score inside it is as close as the reference is to itself
+                ax.plot([1e-4, u], [y + dy] * 2, "-", color="0.6", lw=4, alpha=0.5, zorder=1, solid_capstyle="butt")
+    ax.set_yticks(range(len(keys)))
+    ax.set_yticklabels([f"{b}: {V.label(next(iter(rows[(b, n)].values()))).removesuffix(' (–)')}"
+                        for b, n in reversed(keys)], fontsize=7.5)
+    ax.set_xscale("log")
+    ax.set_xlim(max(lo / 2, 1e-3), hi * 2)
+    ax.set_ylim(-0.6, len(keys) - 0.4)
+    ax.set_xlabel("score / threshold at the finest run (left of 1 passes)")
+    handles, labels = ax.get_legend_handles_labels()
+    seen = {}
+    for h, l in zip(handles, labels):
+        seen.setdefault(l, h)
+    seen["reference's own uncertainty"] = plt.Line2D([], [], color="0.6", lw=4, alpha=0.5)
+    ax.legend(seen.values(), seen.keys(), fontsize=7.5, loc="lower right")
+    ax.grid(True, axis="x", which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def fig_index_trade(summary: dict, path) -> Path | None:
+    """Every benchmark's trade metric (solid) and discretisation error (dashed) against solver time,
+    one panel a benchmark, both solvers (from summary.json)."""
+    from validation import verdict as V
+
+    rows = V.trade(summary)
+    names = [b for b in summary.get("benchmarks", {}) if any((r["model"] or r["discretisation"]) for r in rows
+                                                            if r["benchmark"] == b)]
+    if not names:
+        return None
+    ncol = min(3, len(names))
+    nrow = -(-len(names) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(11, 3.1 * nrow + 0.4), squeeze=False)
+    for ax, b in zip(axes.flat, names):
+        threshold = None
+        for r in (r for r in rows if r["benchmark"] == b):
+            _trade_axes(ax, ax, r)
+            threshold = r["threshold"] if _finite(r.get("threshold")) else threshold
+        if ax.has_data():
+            _threshold_band(ax, threshold)
+            _log_axes(ax)
+        ax.set_title(b.replace("_", " "), fontsize=9)
+        ax.set_xlabel("solver time (s)", fontsize=8)
+        ax.set_ylabel("error (–)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in axes.flat[len(names):]:
+        ax.remove()
+    handles = [plt.Line2D([], [], color=COLOUR["sph"], marker="o", label="SPH, model error"),
+               plt.Line2D([], [], color=COLOUR["sph"], marker="s", mfc="white", ls="--", label="SPH, discretisation error"),
+               plt.Line2D([], [], color=COLOUR["foam"], marker="o", label="OpenFOAM, model error"),
+               plt.Line2D([], [], color=COLOUR["foam"], marker="s", mfc="white", ls="--",
+                          label="OpenFOAM, discretisation error"),
+               plt.Line2D([], [], color="k", ls="--", label="threshold")]
+    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7.5, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
@@ -201,36 +326,6 @@ def fig_model_error(record: dict, path) -> Path | None:
     against = me["reference"]
     ax.set_title(f"{record['benchmark']}: model error against {against}" +
                  ("\n(no theory or experiment: the other solver)" if me["kind"].endswith("_vs_foam") else ""), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
-
-
-def fig_overview(records: list[dict], path) -> Path | None:
-    """Every benchmark's discretisation error against wall time, SPH and OpenFOAM (the index's figure)."""
-    fig, ax = plt.subplots(figsize=(10, 5))
-    markers = "osD^v<>P*X"
-    any_point = False
-    for i, rec in enumerate(records):
-        for solver in ("sph", "foam"):
-            d = (rec.get("discretisation") or {}).get(solver) or {}
-            pts, err, what = discretisation_points(d)
-            if not pts:
-                continue
-            any_point = True
-            order = f", order {_fmt(d['order'], 2)}" if what == "Richardson" else ", vs finest"
-            ax.loglog([r["wall_time_s"] for r in pts], err, "-", marker=markers[i % len(markers)], color=COLOUR[solver],
-                      mfc=COLOUR[solver] if solver == "sph" else "white", alpha=0.85,
-                      label=f"{rec['benchmark']} {SOLVER_NAME[solver]}{order}")
-    if not any_point:
-        plt.close(fig)
-        return None
-    _log_axes(ax)
-    ax.set_xlabel("wall time of the run (s)")
-    ax.set_ylabel("discretisation error (each benchmark's own quantity)")
-    ax.set_title("Discretisation error against cost: SPH (filled, blue), OpenFOAM (open, orange)", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -506,68 +601,64 @@ def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
 
 
 # ------------------------------------------------------------------ html
+#
+# Pages from Jinja2 templates (validation/templates/): one stylesheet (report.css), one table
+# macro (macros.html: a <thead> that WeasyPrint repeats on every page a table spans); the
+# index reads summary.json alone (validation.verdict).
 
-# The print stylesheet, part of every page's CSS: what a browser's print-to-PDF and write_pdf
-# (WeasyPrint, print media) lay out. A4 portrait; the tables shrink their font and wrap inside
-# cells to fit the text width; a figure is never split; each page of the report starts a page.
-PRINT_CSS = """@media print{
-@page{size:A4;margin:14mm 11mm 15mm 11mm;
- @top-left{content:string(title);font:7.5pt sans-serif;color:#777}
- @bottom-right{content:counter(page) " / " counter(pages);font:7.5pt sans-serif;color:#777}}
-body{max-width:none;margin:0;padding:0;font-size:9pt}
-h1{font-size:15pt;string-set:title content()}h2{font-size:12pt}h3{font-size:10pt}
-h1,h2,h3{break-after:avoid}
-.nav,.screen-only{display:none}
-a{color:inherit;text-decoration:none}
-table{font-size:7pt;margin-bottom:0.5em}td,th{padding:1.5pt 3pt}tr,img,table.keep{break-inside:avoid}
-img{max-width:100%;display:block;margin:0 auto}
-details>summary{font-weight:bold}
-pre{white-space:pre-wrap;overflow:visible;font-size:5.5pt;columns:4;column-gap:1em}
-section.report-page+section.report-page{break-before:page}}"""
+from validation.tables import TEMPLATES, env as _env, html_table  # noqa: E402,F401
 
 
-CSS = """body{font-family:sans-serif;max-width:1180px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;font-size:88%;max-width:100%}td,th{border:1px solid #bbb;padding:3px 6px;text-align:left;vertical-align:top;overflow-wrap:break-word}
-th{background:#eee}.pass{background:#d7f5d7}.fail{background:#f8d0d0}.na{color:#888}
-.regression{background:#f3a0a0;font-weight:bold}.fixed{background:#b8ecb8}.changed{color:#8a5a00}
-.base{display:block;font-size:82%;color:#666}.id{white-space:nowrap}.small{font-size:85%;color:#444}
-.note{background:#fff6d5;padding:0.5em 1em;border-left:4px solid #e0b000}
-.lead{font-size:105%;background:#f3f7fb;padding:0.6em 1em;border-left:4px solid #5b8fc7}
-img{max-width:100%}pre{background:#f6f6f6;padding:0.5em;overflow-x:auto;font-size:80%}
-""" + PRINT_CSS
+def stylesheet() -> str:
+    """The report's one stylesheet (screen and print), inlined in every page."""
+    return (TEMPLATES / "report.css").read_text()
+
+
+CSS = stylesheet()
+
+
+def render(template: str, **context) -> str:
+    return _env().get_template(template).render(css=CSS, **context)
 
 
 def _wrap(name: str) -> str:
-    """A name for a table cell: escaped, with a line break allowed after each underscore, so that a
-    long identifier (u_profile_rel_l2) does not widen its column past the page."""
+    """A name for a table cell: escaped, with a line break allowed after each underscore."""
     return html.escape(str(name)).replace("_", "_<wbr>")
 
 
-def _cell_pass(p, change=None):
+def _mlabel(m: dict) -> str:
+    """A check's words without the '(–)' of a dimensionless norm."""
+    return (m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("name") or m.get("metric"))).removesuffix(" (–)")
+
+
+FLAG_TAG = {"regression": "regression", "fail": "fail", "window": "short window", "grows": "grows",
+            "reference": "reference"}
+
+
+def _tagged(flags):
+    return [dict(f, tag=FLAG_TAG[f["kind"]]) for f in flags]
+
+
+def _cell_pass(p, change=None) -> dict:
     """The pass cell; with the baseline's row, a regression or a fix is marked."""
     status = (change or {}).get("status")
-    if p is None:
-        text, cls = "–", "na"
-    else:
-        text, cls = ("pass", "pass") if p else ("FAIL", "fail")
+    text, cls = ("not scored", "none") if p is None else (("pass", "pass") if p else ("FAIL", "fail"))
     if status == "regression":
         was = {True: "pass", False: "FAIL", None: "–"}[change["baseline_pass"]]
-        return f'<td class="regression">{text} (was {was})</td>'
+        return {"html": f"{text} (was {was})", "class": "regression"}
     if status == "fixed":
-        return f'<td class="fixed">{text} (was FAIL)</td>'
-    return f'<td class="{cls}">{text}</td>'
+        return {"html": f"{text} (was FAIL)", "class": "fixed"}
+    return {"html": text, "class": cls}
 
 
 def _baseline_note(change) -> str:
-    """'was 0.084, +18 %' under a value, when a baseline row is given."""
     if not change or change["status"] == "unchanged":
         return ""
     if change["status"] == "new":
-        return '<span class="base">new (not in the baseline)</span>'
+        return '<span class="base">new (not scored in the baseline)</span>'
     rel = change.get("relative_change")
     tail = f", {100 * rel:+.1f} %" if _finite(rel) else ""
-    cls = "base changed" if change["status"] != "unchanged" else "base"
-    return f'<span class="{cls}">was {_fmt(change.get("baseline"))}{tail}</span>'
+    return f'<span class="base changed">was {_fmt(change.get("baseline"))}{tail}</span>'
 
 
 def _reference_cell(m) -> str:
@@ -582,19 +673,28 @@ def _reference_cell(m) -> str:
     return text
 
 
-def summary_rows(record, link=False, changes=None) -> str:
-    """Rows of the summary table; ``changes``: validation.baseline.diff rows by key."""
+SUMMARY_HEAD = ["benchmark", "check (against; norm)", "SPH", "SPH verdict", "OpenFOAM", "OpenFOAM verdict",
+                "reference", "threshold", "cost of the finest run (solver time, particles / cells)"]
+
+
+def summary_rows(record, link=False, changes=None) -> list[list]:
+    """Rows of the summary table (cells for the table macro); ``changes``: baseline diff rows by key."""
     from validation.baseline import key
 
     changes = changes or {}
+    runs = {(r["solver"], r["res"]): r for r in record.get("runs", [])}
     rows = []
     for m in record["summary"]:
         b = record["benchmark"]
-        bname = f'<a href="{b}.html">{b}</a>' if link else b  # short names, kept on one line (.id)
-        cost = "<br>".join(
-            f"{SOLVER_NAME[s]} {_fmt(m.get(f'{s}_cost_s'))} s ({_fmt(m.get(f'{s}_size'))})"
-            for s in ("sph", "foam") if m.get(f"{s}_cost_s") is not None)
-        against_foam = m["kind"] in ("front_vs_foam", "surface_distance_vs_foam")
+        bname = f'<a href="{b}.html">{b}</a>' if link else b
+        cost = []
+        for s in ("sph", "foam"):
+            fin = (record.get("discretisation") or {}).get(s, {}).get("finest")
+            r = runs.get((s, fin)) if fin else None
+            t = (r or {}).get("solver_time_s", m.get(f"{s}_cost_s"))
+            if m.get(f"{s}_cost_s") is not None:
+                cost.append(f"{SOLVER_NAME[s]} {_fmt(t)} s ({_fmt(m.get(f'{s}_size'))})")
+        against_foam = style.against(m["kind"]) == "twin"
         cells = []
         for s in ("sph", "foam"):
             change = changes.get(key(b, m["name"], s))
@@ -602,24 +702,21 @@ def summary_rows(record, link=False, changes=None) -> str:
                 value = "(the reference)"
             else:
                 value = _fmt(m[s]) + (_baseline_note(change) if changes else "")
-            cells.append(f"<td>{value}</td>{_cell_pass(m[f'{s}_pass'], change)}")
-        rows.append(
-            f"<tr><td class='id'>{bname}</td><td title='{html.escape(m['source'])}'>{_wrap(m['name'])}</td>{cells[0]}{cells[1]}"
-            f"<td>{_reference_cell(m)}</td><td>{'≤' if m['sense'] == 'max' else '≥'} {_fmt(m['threshold'])}</td>"
-            f"<td class='small'>{cost or '–'}</td></tr>")
-    return "\n".join(rows)
+            cells += [{"html": value}, _cell_pass(m[f"{s}_pass"], change)]
+        sense = "≤" if m["sense"] == "max" else "≥"
+        thr = f"{sense} {_fmt(m['threshold'])}" if m.get("threshold") is not None else "not scored"
+        rows.append([{"html": bname, "class": "id"},
+                     {"html": html.escape(_mlabel(m)), "title": m["source"]},
+                     *cells, {"html": _reference_cell(m)}, thr, {"html": "<br>".join(cost) or "–", "class": "small"}])
+    return rows
 
 
-SUMMARY_HEAD = ("<tr><th>benchmark</th><th>metric</th><th>SPH</th><th>pass</th><th>OpenFOAM</th>"
-                "<th>pass</th><th>reference</th><th>threshold</th><th>cost of the finest run (wall time, particles/cells)</th></tr>")
-
-
-def _versions_html(v: dict) -> str:
-    return "<table class='keep'>" + "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(str(x))}</td></tr>" for k, x in v.items()) + "</table>"
+def _versions_rows(v: dict) -> list[list]:
+    return [[k, str(x)] for k, x in v.items()]
 
 
 def lead_sentences(record: dict) -> str:
-    """Two sentences on what the page's numbers mean: the model error, then the discretisation error."""
+    """What the page's numbers mean: the model error, then the discretisation error (plain text)."""
     me = record.get("model_error") or {}
     name = me.get("name", record.get("trade_metric"))
     row = next((m for m in record["summary"] if m["name"] == name), None)
@@ -628,13 +725,13 @@ def lead_sentences(record: dict) -> str:
         vals = ", ".join(f"{SOLVER_NAME[s]} {_fmt(row[s])}" for s in ("sph", "foam") if _finite(row.get(s)))
         peers = [p for p in me.get("peers", []) if _finite(p.get("value"))]
         spread = [s for s in me.get("spread", []) if _finite(s.get("value"))]
-        first = (f"Model error: on {name} against {row['reference']} the finest runs score {vals or 'nothing yet'} "
+        first = (f"Model error: on {_mlabel(row)} against {row['reference']} the finest runs score {vals or 'nothing yet'} "
                  f"(threshold {'≤' if row['sense'] == 'max' else '≥'} {_fmt(row['threshold'])})")
         if peers:
             first += "; the published " + ", ".join(f"{p['label']} scores {_fmt(p['value'])}" for p in peers)
         if spread:
             first += (f"; the reference itself is known only to within {_fmt(max(s['value'] for s in spread), 2)} "
-                      f"on this metric ({', '.join(s['label'] for s in spread)})")
+                      f"on this check ({', '.join(s['label'] for s in spread)})")
         parts.append(first + ".")
     disc = record.get("discretisation") or {}
     bits = []
@@ -653,90 +750,203 @@ def lead_sentences(record: dict) -> str:
         q = next((d["quantity"] for d in disc.values() if d.get("quantity")), "")
         parts.append(f"Discretisation error (distance to the converged solution of the same solver, {q}): "
                      + "; ".join(bits) + "; where it is far below the model error, resolution is not what is missing.")
-    return " ".join(html.escape(p) for p in parts)
+    return " ".join(parts)
 
 
-def discretisation_table(record: dict) -> str:
+DISC_HEAD = ["solver", "resolution", "dx (m)", "particles / cells", "solver time (s)", "job wall time (s)",
+             "distance to the finest run", "discretisation error (Richardson)"]
+
+
+def discretisation_rows(record: dict) -> tuple[list, list]:
     disc = record.get("discretisation") or {}
     rows = []
     for s in ("sph", "foam"):
         d = disc.get(s) or {}
         for r in d.get("runs", []):
-            rows.append(f"<tr><td>{SOLVER_NAME[s]}</td><td>{r['res']}</td><td>{_fmt(r['dx'])}</td><td>{_fmt(r['size'])}</td>"
-                        f"<td>{_fmt(r['wall_time_s'])}</td><td>{_fmt(r['difference_to_finest'])}</td><td>{_fmt(r['error'])}</td></tr>")
-    if not rows:
-        return "<p>No finished runs.</p>"
-    notes = "".join(
-        f"<li>{SOLVER_NAME[s]}: {html.escape(str(d.get('quantity')))} ({html.escape(d.get('norm', ''))}); reference: "
-        f"{html.escape(str(d.get('reference')))}; observed order {_fmt(d.get('order'), 2)}"
-        + (f" ({html.escape(d['note'])})" if d.get("note") else "") + "</li>"
-        for s, d in disc.items() if d.get("runs"))
-    return ("<table><tr><th>solver</th><th>res</th><th>dx (m)</th><th>particles/cells</th><th>wall time (s)</th>"
-            "<th>distance to the finest run</th><th>discretisation error (Richardson)</th></tr>" + "".join(rows)
-            + f"</table><ul class='small'>{notes}</ul>")
+            rows.append([SOLVER_NAME[s], r["res"], _fmt(r["dx"]), _fmt(r["size"]),
+                         _fmt(r.get("solver_time_s")), _fmt(r["wall_time_s"]),
+                         _fmt(r["difference_to_finest"]), _fmt(r["error"])])
+    notes = [f"{SOLVER_NAME[s]}: {d.get('quantity')} ({d.get('norm', '')}); reference: {d.get('reference')}; "
+             f"observed order {_fmt(d.get('order'), 2)}" + (f" ({d['note']})" if d.get("note") else "")
+             for s, d in disc.items() if d.get("runs")]
+    return rows, notes
 
 
-def peers_table(record: dict) -> str:
-    """Every method on a metric with published peers: the runs, the peers and the reference's spread."""
+def peers_sections(record: dict) -> list[dict]:
+    """Every method on a check with published peers: the runs, the peers and the reference's spread."""
     out = []
     for m in record["summary"]:
         if not m.get("peers"):
             continue
-        rows = [f"<tr><td>{html.escape(p['label'])}</td><td>published numerical ({html.escape(p.get('source', ''))})</td>"
-                f"<td>{_fmt(p.get('value'))}</td></tr>" for p in m["peers"]]
+        rows = [[p["label"], f"published numerical ({p.get('source', '')})", _fmt(p.get("value"))] for p in m["peers"]]
         for r in record["runs"]:
-            v = r["metrics"].get(m["name"])
-            rows.append(f"<tr><td>{SOLVER_NAME[r['solver']]} {r['res']}</td><td>this project, {_fmt(r['size'])} "
-                        f"{'particles' if r['solver'] == 'sph' else 'cells'}</td><td>{_fmt(v)}</td></tr>")
-        rows += [f"<tr><td>{html.escape(s['label'])}</td><td>the reference's spread ({html.escape(s.get('source', ''))})</td>"
-                 f"<td>{_fmt(s.get('value'))}</td></tr>" for s in m.get("spread", [])]
-        out.append(f"<h3>{m['name']}: every method on one metric</h3><p class='small'>Against {html.escape(m['reference'])}; "
-                   f"threshold {'≤' if m['sense'] == 'max' else '≥'} {_fmt(m['threshold'])}: {html.escape(m['source'])}</p>"
-                   "<table><tr><th>method</th><th>what</th><th>value</th></tr>" + "".join(rows) + "</table>")
-    return "".join(out)
+            rows.append([f"{SOLVER_NAME[r['solver']]} {r['res']}",
+                         f"this project, {_fmt(r['size'])} {'particles' if r['solver'] == 'sph' else 'cells'}",
+                         _fmt(r["metrics"].get(m["name"]))])
+        rows += [[s["label"], f"the reference's spread ({s.get('source', '')})", _fmt(s.get("value"))]
+                 for s in m.get("spread", [])]
+        out.append({"title": _mlabel(m), "rows": rows,
+                    "note": f"Against {m['reference']}; threshold {'≤' if m['sense'] == 'max' else '≥'} "
+                            f"{_fmt(m['threshold'])}: {m['source']}"})
+    return out
+
+
+TRADE_HEAD = ["benchmark", "solver", "error", "slope (log error / log time)", "to the threshold", "10 %", "5 %", "2 %"]
+
+
+def _reach_cell(reach) -> dict:
+    if reach is None:
+        return {"html": "–", "class": "unreached"}
+    how, t = reach["how"], reach["time"]
+    if how == "measured":
+        return {"html": f"<span class='measured'>{_fmt(t, 2)} s</span> ({reach['res']})"}
+    if how == "extrapolated":
+        return {"html": f"<span class='extrapolated'>~{_fmt(t, 2)} s, extrapolated</span>"}
+    return {"html": "not reached", "class": "unreached"}
+
+
+def trade_rows(trade: list[dict], link=False) -> list[list]:
+    """The "cost to reach" table's rows from validation.verdict.trade."""
+    from validation.verdict import percent
+
+    rows = []
+    for t in trade:
+        b = f'<a href="{t["benchmark"]}.html">{t["benchmark"]}</a>' if link else t["benchmark"]
+        for what in ("model", "discretisation"):
+            if what == "model" and t["reference_is_this_solver"]:
+                continue
+            pts = t[what]
+            if not pts:
+                continue
+            slope = t["model_slope"] if what == "model" else t["discretisation_slope"]
+            name = (f"model error: {t['label'].removesuffix(' (–)')}" if what == "model" else
+                    f"discretisation error ({t['discretisation_kind']}"
+                    + (f", order {_fmt(t['order'], 2)})" if _finite(t.get("order")) else ")"))
+            cells = [{"html": b, "class": "id"}, SOLVER_NAME[t["solver"]], name,
+                     _fmt(slope, 2) if _finite(slope) else "– (not asymptotic)" if what == "discretisation" else "–"]
+            thr = t["reach"].get("threshold")
+            cells.append(_reach_cell(thr[what]) if thr else {"html": "–", "class": "unreached"})
+            for target in (0.10, 0.05, 0.02):
+                r = t["reach"].get(percent(target)) or (thr if thr and abs(thr["target"] - target) < 1e-12 else None)
+                cells.append(_reach_cell(r[what]) if r else {"html": "–", "class": "unreached"})
+            rows.append(cells)
+    return rows
+
+
+# figure stem -> (title, what to look for); {b} the benchmark's title
+FIGURES = {
+    "trade": ("Error against the solver's own wall time",
+              "Left: the model error of each run against the benchmark's reference, the threshold dashed and the "
+              "region that passes shaded; right: the discretisation error (distance to the solver's own converged "
+              "solution), with the fitted slope. Look for where each solver's line crosses the threshold, and for "
+              "a model error that stays flat while the discretisation error falls: then resolution is not what "
+              "is missing."),
+    "model_error": ("Model error against resolution",
+                    "The trade metric of every run against particles / cells, the reference's own spread grey, "
+                    "published methods dash-dotted, the threshold dashed. A run inside the grey band agrees with the "
+                    "reference as well as the reference agrees with itself."),
+    "profiles": ("Time-mean profiles",
+                 "Every run (lighter: coarser) against the analytic or empirical profile (black, dotted). Look for "
+                 "where the runs leave the reference: near the bed, or in the outer layer."),
+    "front": ("Surge front",
+              "Z = x_front / L against T = t sqrt(2g/L): the experiment (squares) with the envelope of the experimental "
+              "fronts (grey), the published methods, SPH and OpenFOAM with their scores. The metric stops at the "
+              "dotted line, before a front that runs ahead reaches the far wall."),
+    "open_channel": ("Depth and mass ledger",
+                     "Left: the time-mean depth along the channel (the OpenFOAM twin has a rigid lid at H); right: the "
+                     "mean mass flux in and out since the window's start against rho0 q. Look for departures beyond "
+                     "the 1 % band."),
+    "snapshots": ("Snapshots", "The finest SPH run's particles coloured by speed{vof} at the same times. Look for "
+                  "where the free surfaces part."),
+    "history": ("Time histories",
+                "Bulk velocity, first-row speed against the log law, the wall model's u* and the RMS of row 5 against "
+                "time, every SPH run and variant. Look at whether the statistics window starts after the spin-up "
+                "has died down."),
+    "particle_window": ("Statistics straight from the particles",
+                        "u+ against y+ and the RMS intensities over the window (solid) and its two halves (dashed, "
+                        "dotted). Halves that differ mean the window is too short for converged statistics."),
+    "flux_balance": ("Flux balance",
+                     "Water in and out over 5-pass windows (SPH ledgers) and their imbalance; the 1 % line is the "
+                     "steadiness criterion. The shaded span is where every window balances."),
+    "surface": ("Time-mean surface and boundary layer",
+                "The water fraction 0.5 surface along the bed normals and the boundary layer's edge, SPH and the twin."),
+    "edge_profiles": ("Velocity at the step edges",
+                      "Velocity along the pseudo-bottom, normal to it, at every step edge: SPH against the twin."),
+    "air_fraction": ("Time-mean air fraction in the cavities",
+                     "The cavity eddies' centres (crosses) and strengths, each run."),
+}
+
+
+def figure_entries(figures, figure_dir_name, start=1, vof=False) -> list[dict]:
+    out = []
+    for i, f in enumerate(figures):
+        f = Path(f)
+        title, caption = FIGURES.get(f.stem, (f.stem.replace("_", " ").capitalize(), ""))
+        caption = caption.format(vof=" over the finest VOF alpha = 0.5 interface (orange)" if vof else "")
+        out.append({"number": start + i, "src": f"{figure_dir_name}/{f.name}", "title": title, "caption": caption})
+    return out
+
+
+def _record_summary(record: dict, baseline: dict | None = None):
+    """The summary of one benchmark (validation.baseline.build) and its diff against the baseline,
+    the same reading the index makes of summary.json."""
+    from validation import baseline as B
+
+    s = B.build([record], "page", record.get("versions", {}))
+    rows = None
+    if baseline is not None:
+        mine = {k: v for k, v in baseline.get("metrics", {}).items() if v.get("benchmark") == record["benchmark"]}
+        rows = B.diff(s, dict(baseline, metrics=mine))
+    return s, rows
 
 
 def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, figure_dir_name,
-                   extra_html: str = "") -> None:
-    """One benchmark's page; ``extra_html`` (a benchmark's own tables) goes after the figures."""
-    notes = record.get("available", {}).get("notes", [])
-    note_html = "".join(f'<p class="note">{html.escape(n)}</p>' for n in notes)
-    run_rows = "".join(
-        f"<tr><td>{SOLVER_NAME[r['solver']]}</td><td>{r['res']}</td><td>{_fmt(r['dx'])}</td><td>{_fmt(r['size'])}</td>"
-        f"<td>{_fmt(r['wall_time_s'])}</td><td>{_fmt(r['max_rss_mb'])}</td><td>{html.escape(str(r['status']))}</td>"
-        + "".join(f"<td>{_fmt(r['metrics'].get(m['name']))}</td>" for m in bench["metrics"]) + "</tr>"
-        for r in record["runs"])
-    metric_heads = "".join(f"<th>{_wrap(m['name'])}</th>" for m in bench["metrics"])
-    sources = "".join(f"<li><b>{m['name']}</b> ({m['kind']}): {html.escape(m['source'])}</li>" for m in bench["metrics"])
-    figs = "".join(f'<p><img src="{figure_dir_name}/{f.name}" alt="{f.stem}"></p>' for f in figures)
-    foam_case = record.get("foam_case")
-    text = f"""<!doctype html><html><head><meta charset="utf-8"><title>{record['benchmark']}</title><style>{CSS}</style></head><body>
-<p class="nav"><a href="index.html">&larr; index</a></p>
-<h1>{html.escape(record['title'])}</h1>
-<p class="lead">{lead_sentences(record)}</p>
-<p>{html.escape(record.get('description', ''))}</p>{note_html}
-<h2>Summary (finest run of each solver)</h2>
-<table>{SUMMARY_HEAD}{summary_rows(record)}</table>
-<p class="small">The change of each metric against the stored baseline is on the <a href="index.html">index</a>.</p>
-{peers_table(record)}
-<h2>Discretisation error</h2>
-<p class="small">Each run's distance to the converged solution of the same solver: with three resolutions by
-generalised Richardson extrapolation (d_i = C (dx_i^p - dx_f^p) for the distances d_i of the coarser runs to the
-finest, error C dx_i^p), else against the finest run without an order. No order is computed from an error against
-theory or experiment.</p>
-{discretisation_table(record)}
-<h2>Runs</h2>
-<table><tr><th>solver</th><th>res</th><th>dx (m)</th><th>particles/cells</th><th>wall time (s)</th><th>max RSS (MB)</th><th>status</th>{metric_heads}</tr>{run_rows}</table>
-<h2>Figures</h2>{figs or '<p>No figures: no run produced data.</p>'}
-{extra_html}
-<h2>Thresholds and their sources</h2><ul>{sources}</ul>
-<h2>What made these results</h2>
-<p>SPH scene: <code>{html.escape(bench['sph']['scene'])}</code> (resolved scene of the finest run below).
-OpenFOAM case: <code>foam_cases/{html.escape(str(foam_case))}</code>.</p>
-<details><summary>resolved SPH scene</summary><pre>{html.escape(json.dumps(record.get('scene'), indent=1))}</pre></details>
-<details><summary>OpenFOAM run record</summary><pre>{html.escape(json.dumps(record.get('foam_info'), indent=1))}</pre></details>
-{_versions_html(record.get('versions', {}))}
-</body></html>"""
+                   extra_html: str = "", baseline: dict | None = None) -> None:
+    """One benchmark's page; ``extra_html`` (a benchmark's own tables) goes after the figures;
+    ``baseline``: the profile's stored baseline, for the lead box's regressions."""
+    from validation import verdict as V
+
+    summary, diff_rows = _record_summary(record, baseline)
+    b = record["benchmark"]
+    flags = _tagged(V.flags(summary, diff_rows, b))
+    cells = (V.matrix(summary) or [{"cells": {}}])[0]["cells"]
+    verdicts = []
+    for s in ("sph", "foam"):
+        c = cells.get(s)
+        if not c:
+            continue
+        if c["status"] == "none":
+            verdicts.append({"status": "none", "text": f"{SOLVER_NAME[s]}: not scored"})
+        else:
+            verdicts.append({"status": c["status"],
+                             "text": f"{SOLVER_NAME[s]}: {'pass' if c['status'] == 'pass' else 'FAIL'} "
+                                     f"({c['passed']} of {c['scored']} checks pass)"})
+    names = [m["name"] for m in bench["metrics"]]
+    labels = {m["name"]: _mlabel(m) for m in record["summary"]}
+    runs_rows = [[SOLVER_NAME[r["solver"]], r["res"], _fmt(r["dx"]), _fmt(r["size"]), _fmt(r.get("solver_time_s")),
+                  _fmt(r["wall_time_s"]), _fmt(r["max_rss_mb"]), str(r["status"])]
+                 + [_fmt(r["metrics"].get(n)) for n in names] for r in record["runs"]]
+    runs_head = ["solver", "resolution", "dx (m)", "particles / cells", "solver time (s)", "job wall time (s)",
+                 "max RSS (MB)", "status"] + [labels.get(n, n.replace("_", " ")) for n in names]
+    disc_rows, disc_notes = discretisation_rows(record)
+    vof = "alpha_water" in json.dumps(record.get("foam_info") or {}) or any(
+        m["kind"] in ("front_vs_experiment", "front_vs_foam", "surface_distance_vs_foam") or m["kind"].startswith("spillway")
+        for m in bench["metrics"])
+    text = render(
+        "benchmark.html", title=record["title"], benchmark=b, verdicts=verdicts, flags=flags,
+        lead=lead_sentences(record), description=record.get("description", ""),
+        notes=(record.get("available") or {}).get("notes", []),
+        summary_head=SUMMARY_HEAD, summary_rows=summary_rows(record), peers=peers_sections(record),
+        trade_head=TRADE_HEAD, trade_rows=trade_rows(V.trade(summary)),
+        disc_head=DISC_HEAD, disc_rows=disc_rows, disc_notes=disc_notes,
+        figures=figure_entries(figures, figure_dir_name, vof=vof), extra_html=extra_html,
+        runs_head=runs_head, runs_rows=runs_rows,
+        sources=[{"label": labels.get(m["name"], m["name"]), "name": m["name"], "source": m["source"]}
+                 for m in bench["metrics"]],
+        scene_name=bench["sph"]["scene"], foam_case=record.get("foam_case"),
+        scene_res=record.get("scene_res"), foam_res=record.get("foam_res"),
+        scene_json=json.dumps(record.get("scene"), indent=1), foam_json=json.dumps(record.get("foam_info"), indent=1),
+        versions=_versions_rows(record.get("versions", {})))
     Path(out_path).write_text(text)
 
 
@@ -751,20 +961,21 @@ def baseline_section(profile: str, summary: dict | None, baseline: dict | None, 
         return ""
     if baseline is None:
         return (f"<p class='note'>No baseline for profile <b>{html.escape(profile)}</b> "
-                f"(<code>validation/baselines/{html.escape(profile)}.json</code>): the change of each metric is not shown. "
+                f"(<code>validation/baselines/{html.escape(profile)}.json</code>): the change of each check is not shown. "
                 f"Create it from this run with <code>{refresh}</code> (or <code>make baseline PROFILE={html.escape(profile)}</code>) "
                 "and commit it.</p>")
     counts = {s: sum(r["status"] == s for r in rows) for s in ("regression", "fixed", "changed", "unchanged", "new", "gone")}
     listed = [r for r in rows if r["status"] in ("regression", "fixed", "changed", "new", "gone")]
-    body = "".join(
-        f"<tr class='{r['status']}'><td>{r['status']}</td><td>{_wrap(r['benchmark'])}</td><td>{_wrap(r['metric'])}</td>"
-        f"<td>{SOLVER_NAME.get(r['solver'], r['solver'])}</td><td>{_fmt(r['baseline'])}</td><td>{_fmt(r['value'])}</td>"
-        f"<td>{_percent(r['relative_change'])}</td>"
-        f"<td>{'' if r['threshold'] is None else ('≤ ' if r['sense'] == 'max' else '≥ ') + _fmt(r['threshold'])}</td></tr>"
-        for r in listed)
-    table = ("<table><tr><th>status</th><th>benchmark</th><th>metric</th><th>solver</th><th>baseline</th><th>this run</th>"
-             "<th>change</th><th>threshold</th></tr>" + body + "</table>") if listed else "<p>Every metric as in the baseline.</p>"
-    verdict = (f"<p class='regression'>{counts['regression']} metric(s) passed in the baseline and do not pass now: "
+    metrics = summary.get("metrics", {})
+    body = [{"class": r["status"], "cells": [
+        r["status"], {"html": _wrap(r["benchmark"])},
+        _mlabel(metrics.get(r["key"]) or {"metric": r["metric"], "kind": "", "name": r["metric"]}),
+        SOLVER_NAME.get(r["solver"], r["solver"]), _fmt(r["baseline"]), _fmt(r["value"]), _percent(r["relative_change"]),
+        "" if r["threshold"] is None else ("≤ " if r["sense"] == "max" else "≥ ") + _fmt(r["threshold"])]}
+        for r in listed]
+    table = (html_table(["status", "benchmark", "check", "solver", "baseline", "this run", "change", "threshold"], body)
+             if listed else "<p>Every check as in the baseline.</p>")
+    verdict = (f"<p class='regression'>{counts['regression']} check(s) passed in the baseline and do not pass now: "
                "CI's smoke run fails on this.</p>" if counts["regression"] else "")
     return (f"<h2>Change against the baseline</h2><p>Baseline <code>validation/baselines/{html.escape(profile)}.json</code>: "
             f"commit {html.escape(str(baseline.get('git_commit')))}, {html.escape(str(baseline.get('created')))}; this run: commit "
@@ -774,44 +985,82 @@ def baseline_section(profile: str, summary: dict | None, baseline: dict | None, 
             + verdict + table)
 
 
-def index_page(records: list[dict], skipped: dict, disabled: list[str], profile: str, vers: dict, out_path,
-               studies=(), summary: dict | None = None, baseline: dict | None = None, overview: str | None = None) -> None:
-    """The index; ``studies``: dicts with "title", "page" (a link beside the index) and "summary" (lines);
-    ``summary``, ``baseline``: this run's summary.json and the stored baseline (validation.baseline);
-    ``overview``: the discretisation-against-cost figure, relative to the index."""
-    from validation import baseline as B
+def _matrix_cell(row, s) -> dict:
+    c = row["cells"][s]
+    page = html.escape(row["page"])
+    if c["status"] == "none":
+        return {"html": f'<a href="{page}"><span class="cell-main">not scored</span></a>', "class": "none"}
+    main = "pass" if c["status"] == "pass" else "FAIL"
+    groups = " · ".join(f"{style.AGAINST_LABEL[g].split(' (')[0]} {v['passed']}/{v['scored']}"
+                        for g, v in c["groups"].items())
+    return {"html": f'<a href="{page}"><span class="cell-main">{main} {c["passed"]}/{c["scored"]}</span>'
+                    f'<span class="cell-groups">{html.escape(groups)}</span></a>',
+            "class": c["status"], "title": "; ".join(c["failing"])}
 
-    rows_diff = B.diff(summary, baseline) if summary is not None and baseline is not None else []
-    changes = {r["key"]: r for r in rows_diff}
-    rows = "\n".join(summary_rows(r, link=True, changes=changes) for r in records)
-    studies_html = "".join(
-        f'<li><a href="{html.escape(s["page"])}">{html.escape(s["title"])}</a>'
-        + "<ul>" + "".join(f"<li>{html.escape(line)}</li>" for line in s.get("summary", [])) + "</ul></li>"
-        for s in studies)
-    skipped_html = "".join(f"<li><b>{b}</b>: {html.escape('; '.join(n))}</li>" for b, n in skipped.items())
-    partial = "".join(
-        f"<li><b>{r['benchmark']}</b>: {html.escape('; '.join(r['available']['notes']))}</li>"
-        for r in records if r.get("available", {}).get("notes"))
-    total = sum((x["wall_time_s"] or 0.0) for r in records for x in r["runs"] if x["wall_time_s"] is not None)
-    figure = (f'<p><img src="{html.escape(overview)}" alt="discretisation error against cost"></p>' if overview else "")
-    text = f"""<!doctype html><html><head><meta charset="utf-8"><title>SPH-LES validation</title><style>{CSS}</style></head><body>
-<h1>SPH-LES validation report</h1>
-{figure}
-<p>Profile <b>{html.escape(profile)}</b>. Every benchmark is run with SPH and with its OpenFOAM twin at several
-resolutions. Two errors are kept apart: the <b>discretisation error</b> (figure above, and each page's trade plot),
-each run's distance to the converged solution of the same solver, and the <b>model error</b> (the table), the finest
-run of each solver against theory, experiment or the other solver, beside the reference's own spread and the
-published methods where there are any. Total solver wall time of this profile: {total:.0f} s.
-<span class="screen-only">Hover a metric for the source of its threshold (each benchmark's page lists them).</span>
-{'Under each value its change against the baseline.' if changes else ''}</p>
-<table>{SUMMARY_HEAD}{rows}</table>
-{baseline_section(profile, summary, baseline, rows_diff)}
-{'<h2>Studies</h2><ul>' + studies_html + '</ul>' if studies_html else ''}
-{'<h2>Run only in part</h2><ul>' + partial + '</ul>' if partial else ''}
-{'<h2>Skipped (not implemented yet)</h2><ul class="note">' + skipped_html + '</ul>' if skipped_html else ''}
-{'<h2>Disabled in this profile</h2><p>' + ', '.join(disabled) + '</p>' if disabled else ''}
-<h2>Versions</h2>{_versions_html(vers)}
-</body></html>"""
+
+def count_line(summary: dict, diff_rows) -> str:
+    from validation import verdict as V
+
+    c = V.counts(summary)
+    per = c["per_solver"]
+    line = (f"{c['pass'] + c['fail']} checks scored: {c['pass']} pass, {c['fail']} fail"
+            + "".join(f"; {SOLVER_NAME[s]} {per[s]['pass']} of {per[s]['pass'] + per[s]['fail']}"
+                      for s in ("sph", "foam") if s in per)
+            + f". {c['none']} not scored.")
+    if diff_rows is not None:
+        n = sum(r["status"] == "regression" for r in diff_rows)
+        line += f" {n} regression{'s' if n != 1 else ''} against the baseline."
+    return line
+
+
+def index_page(records: list[dict], skipped: dict, disabled: list[str], profile: str, vers: dict, out_path,
+               studies=(), summary: dict | None = None, baseline: dict | None = None, overview: str | None = None,
+               trade_figure: str | None = None) -> None:
+    """The index: the verdict (matrix, count, findings, flags), the headline figure, the cost for a
+    given error, every check, the change against the baseline. Everything in its first part reads
+    ``summary`` (summary.json) alone; without one it is built from ``records``.
+    ``overview``: the headline figure (model error against each benchmark's reference), ``trade_figure``
+    the errors against solver time, both relative to the index."""
+    from validation import baseline as B
+    from validation import verdict as V
+
+    if summary is None:
+        summary = B.build(records, profile, vers)
+    rows_diff = B.diff(summary, baseline) if baseline is not None else None
+    changes = {r["key"]: r for r in rows_diff or []}
+    matrix = V.matrix(summary)
+    matrix_rows = [[{"html": f'<a href="{html.escape(r["page"])}">{html.escape(r["title"])}</a>'},
+                    _matrix_cell(r, "sph"), _matrix_cell(r, "foam")] for r in matrix]
+    total = sum((x.get("solver_time_s") or 0.0) for b in summary.get("benchmarks", {}).values() for x in b.get("runs", []))
+    n_fig = 1
+    headline = None
+    if overview:
+        headline = {"number": n_fig, "src": overview, "title": "Model error against each benchmark's reference",
+                    "caption": "Each check's score at the finest run of each solver, divided by its threshold: left of "
+                               "1 (shaded) passes. SPH blue circles, OpenFOAM orange squares; the grey bar is the "
+                               "reference's own uncertainty on that check, where it is known. Look for the checks "
+                               "right of the line, and for a score inside the grey bar (the reference cannot tell)."}
+        n_fig += 1
+    trade_fig = None
+    if trade_figure:
+        trade_fig = {"number": n_fig, "src": trade_figure, "title": "Error against solver time, every benchmark",
+                     "caption": "The trade metric of every run (solid) and its discretisation error (dashed) against the "
+                                "solver's own wall time, SPH blue, OpenFOAM orange, the threshold black. Read across at "
+                                "a given error for what each solver costs to get there."}
+    text = render(
+        "index.html", title="SPH-LES validation report", profile=profile,
+        commit=summary.get("git_commit", vers.get("git_commit", "unknown")), n_benchmarks=len(matrix),
+        total_time=f"{total:.0f} s", count_line=count_line(summary, rows_diff),
+        matrix_head=["benchmark", "SPH", "OpenFOAM"], matrix_rows=matrix_rows,
+        findings=V.findings(summary, rows_diff), flags=_tagged(V.flags(summary, rows_diff)),
+        headline=headline, trade_head=TRADE_HEAD, trade_rows=trade_rows(V.trade(summary), link=True),
+        trade_figure=trade_fig, has_baseline=bool(changes),
+        summary_head=SUMMARY_HEAD, summary_rows=[row for r in records for row in summary_rows(r, link=True, changes=changes)],
+        baseline_html=baseline_section(profile, summary, baseline, rows_diff or []),
+        studies=list(studies), partial=[(r["benchmark"], "; ".join(r["available"]["notes"])) for r in records
+                                        if (r.get("available") or {}).get("notes")],
+        skipped=[(b, "; ".join(n)) for b, n in skipped.items()], disabled=list(disabled),
+        versions=_versions_rows(vers))
     Path(out_path).write_text(text)
 
 
@@ -823,10 +1072,14 @@ def _body(page: Path) -> str:
     return m.group(1) if m else text
 
 
+RECORDS = re.compile(r"<!--records-->(.*?)<!--/records-->", re.S)
+
+
 def pdf_html(pages) -> str:
-    """The report's own pages (index first) as one HTML document for print: each page's body in a
-    section of its own, and a link to another of the pages turned into a link inside the document.
-    The pages lie in one folder, so their figures' relative paths hold."""
+    """The report's own pages (index first) as one HTML document for print: a table of contents, each
+    page's body in a section of its own (each from a new page), the machine records (resolved scenes,
+    OpenFOAM records) moved to an appendix, and a link to another of the pages turned into a link inside
+    the document. The pages lie in one folder, so their figures' relative paths hold."""
     pages = [Path(p) for p in pages]
     names = {p.name for p in pages}
 
@@ -834,17 +1087,33 @@ def pdf_html(pages) -> str:
         target = m.group(2)
         return f'{m.group(1)}"#page-{Path(target).stem}"' if target in names else m.group(0)
 
-    sections = "".join(
-        f'<section class="report-page" id="page-{p.stem}">'
-        + re.sub(r'(href=)["\']([^"\'#]+)["\']', local, _body(p)) + "</section>"
-        for p in pages)
+    sections, appendix, toc = [], [], []
+    for p in pages:
+        body = _body(p)
+        title = re.search(r"<h1[^>]*>(.*?)</h1>", body, re.S)
+        toc.append((p.stem, re.sub(r"<[^>]+>", "", title.group(1)).strip() if title else p.stem))
+        for rec in RECORDS.findall(body):
+            # open the <details> for print, each record under its benchmark's name
+            rec = rec.replace("<details>", "<details open>")
+            appendix.append(f'<h2>{html.escape(toc[-1][1])}</h2>{rec}')
+        body = RECORDS.sub('<p class="small">The resolved SPH scene and the OpenFOAM run record are in the '
+                           '<a href="#appendix">appendix</a>.</p>', body)
+        sections.append(f'<section class="report-page" id="page-{p.stem}">'
+                        + re.sub(r'(href=)["\']([^"\'#]+)["\']', local, body) + "</section>")
+    toc_html = ('<section class="toc" id="contents"><h1>SPH-LES validation report: contents</h1><ol>'
+                + "".join(f'<li><a href="#page-{stem}">{html.escape(t)}</a></li>' for stem, t in toc)
+                + ('<li><a href="#appendix">Appendix: machine records</a></li>' if appendix else "") + "</ol></section>")
+    appendix_html = ('<section class="appendix" id="appendix"><h1>Appendix: machine records</h1>'
+                     '<p class="small">The resolved SPH scene of each benchmark\'s finest SPH run and the run record of '
+                     'its finest OpenFOAM run, as the pages\' "What made these results" names them.</p>'
+                     + "".join(appendix) + "</section>") if appendix else ""
     return (f'<!doctype html><html><head><meta charset="utf-8"><title>SPH-LES validation report</title>'
-            f"<style>{CSS}</style></head><body>{sections}</body></html>")
+            f"<style>{CSS}</style></head><body>{toc_html}{''.join(sections)}{appendix_html}</body></html>")
 
 
 def write_pdf(pages, out_path) -> int:
     """The PDF: the report's HTML pages (index, every benchmark, the studies), in that order, typeset
-    by WeasyPrint with the print stylesheet (PRINT_CSS); returns the number of PDF pages."""
+    by WeasyPrint with the print part of the stylesheet; returns the number of PDF pages."""
     import weasyprint
 
     pages = [Path(p) for p in pages]

@@ -9,6 +9,8 @@ BASELINE = f"validation/baselines/{config['profile']}.json"
 rule report_page:
     input:
         unpack(compare_inputs),
+        # the profile's stored baseline, when there is one: the lead box names a regression
+        unpack(lambda w: {"baseline": BASELINE} if Path(BASELINE).exists() else {}),
         metrics=rules.compare.output.metrics,
         code=REPORT_CODE,
     output:

@@ -29,12 +29,16 @@ summary = B.load(sm.input.summary)
 baseline = B.load(sm.input.baseline) if "baseline" in sm.input.keys() else None
 fig_dir = Path(sm.output.figures)
 fig_dir.mkdir(parents=True, exist_ok=True)
-overview = R.fig_overview(records, fig_dir / "discretisation_vs_cost.png")
-if overview is None:  # keep the directory non-empty
-    (fig_dir / "README.txt").write_text("no figure: no benchmark has two finished runs of one solver\n")
+if summary is None:  # the index reads summary.json; without one (never in the workflow) built from the records
+    summary = B.build(records, sm.params.profile, vers)
+headline = R.fig_headline(summary, fig_dir / "model_error_vs_reference.png")
+trade = R.fig_index_trade(summary, fig_dir / "error_vs_solver_time.png")
+if headline is None and trade is None:  # keep the directory non-empty
+    (fig_dir / "README.txt").write_text("no figure: no benchmark has a scored check or a finished run\n")
 Path(sm.output.index).parent.mkdir(parents=True, exist_ok=True)
 R.index_page(records, skipped, disabled, sm.params.profile, vers, sm.output.index, studies, summary=summary,
-             baseline=baseline, overview=f"{fig_dir.name}/{overview.name}" if overview else None)
+             baseline=baseline, overview=f"{fig_dir.name}/{headline.name}" if headline else None,
+             trade_figure=f"{fig_dir.name}/{trade.name}" if trade else None)
 Path(sm.output.pdf).parent.mkdir(parents=True, exist_ok=True)
 # the PDF is the HTML: the index, every benchmark's page, the studies, typeset for A4
 n_pages = R.write_pdf([sm.output.index, *sm.input.pages, *study_pages], sm.output.pdf)

@@ -80,5 +80,9 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
         log.exception("turbulent_channel particle statistics failed")
 if not figures:  # keep the directory non-empty for snakemake's report
     (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
-R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html)
+baseline = None
+if "baseline" in sm.input.keys():  # the lead box names a regression against the stored baseline
+    from validation import baseline as B
+    baseline = B.load(sm.input.baseline)
+R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline)
 log.info("page %s with %d figures", sm.output.page, len(figures))

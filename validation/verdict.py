@@ -1,0 +1,302 @@
+"""What the report says first, read from ``summary.json`` (``validation.baseline.build``) alone.
+
+- ``matrix``: benchmark x solver, each cell pass / FAIL / not scored against theory,
+  experiment, the twin (the other solver) and the balances;
+- ``counts``: how many checks pass, fail, are not scored;
+- ``flags``: what a reader must not miss: every FAIL, every regression against the
+  baseline, short or unsteady statistics windows, an error against theory or
+  experiment that grows under refinement, a reference whose own uncertainty exceeds
+  the agreement it scores;
+- ``trade``: per benchmark and solver, the model error and the discretisation error
+  against the solver's own wall time, the fitted slope, and the cost to reach
+  10 / 5 / 2 % (and the benchmark's threshold): measured where a run reaches it,
+  extrapolated along the fitted power law where none does;
+- ``findings``: three to five sentences built from the above.
+
+Nothing here is typed by hand: every number and every verdict comes from the summary
+(and the baseline's diff rows, ``validation.baseline.diff``).
+"""
+from __future__ import annotations
+
+import math
+
+from validation import style
+
+SOLVERS = ("sph", "foam")
+# a statistics window shorter than this many eddy turnovers H/u* is flagged (a turbulent channel's
+# statistics converge over O(10) H/u*; project's reading, said on the page)
+MIN_TURNOVERS = 10.0
+TARGETS = (0.10, 0.05, 0.02)
+# an error is said to grow under refinement when it rises by more than this, finest over coarsest,
+# and never falls from one resolution to the next
+GROWTH = 0.05
+
+
+def _finite(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def fmt(v, digits=3) -> str:
+    if not _finite(v):
+        return "–"
+    return f"{v:.{digits}g}"
+
+
+def percent(v) -> str:
+    return f"{100 * v:.3g} %" if _finite(v) else "–"
+
+
+def benchmarks(summary: dict) -> list[str]:
+    return list(summary.get("benchmarks", {}))
+
+
+def checks(summary: dict, benchmark: str | None = None, solver: str | None = None) -> list[dict]:
+    """The scored metrics of the summary (a threshold), each solver's row, in the summary's order;
+    discretisation rows (no threshold) are not checks."""
+    out = []
+    for m in summary.get("metrics", {}).values():
+        if m.get("kind") == "discretisation":
+            continue
+        if benchmark is not None and m["benchmark"] != benchmark:
+            continue
+        if solver is not None and m["solver"] != solver:
+            continue
+        out.append(m)
+    return out
+
+
+def status(m: dict) -> str:
+    """pass, fail or none (not scored: no threshold, no value, or this solver is the reference)."""
+    if m.get("threshold") is None or m.get("pass") is None:
+        return "none"
+    return "pass" if m["pass"] else "fail"
+
+
+def label(m: dict) -> str:
+    return m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("metric"))
+
+
+def matrix(summary: dict) -> list[dict]:
+    """One row per benchmark: {benchmark, title, page, cells: {solver: cell}}; a cell holds
+    status (pass / fail / none), counts, and per ``style.AGAINST`` group its own status."""
+    rows = []
+    for b, info in summary.get("benchmarks", {}).items():
+        cells = {}
+        for s in SOLVERS:
+            mine = checks(summary, b, s)
+            scored = [m for m in mine if status(m) != "none"]
+            n_fail = sum(status(m) == "fail" for m in scored)
+            groups = {}
+            for g in style.AGAINST:
+                gm = [m for m in scored if (m.get("against") or "theory") == g]
+                if gm:
+                    f = sum(status(m) == "fail" for m in gm)
+                    groups[g] = {"status": "fail" if f else "pass", "passed": len(gm) - f, "scored": len(gm)}
+            cells[s] = {
+                "status": "none" if not scored else ("fail" if n_fail else "pass"),
+                "passed": len(scored) - n_fail, "failed": n_fail, "scored": len(scored),
+                "unscored": len(mine) - len(scored), "groups": groups,
+                "failing": [label(m) for m in scored if status(m) == "fail"],
+            }
+        rows.append({"benchmark": b, "title": info.get("title", b), "page": info.get("page", f"{b}.html"),
+                     "cells": cells})
+    return rows
+
+
+def counts(summary: dict) -> dict:
+    """{"pass", "fail", "none", "total"} over every solver's row of every scored metric, and per solver."""
+    out = {"pass": 0, "fail": 0, "none": 0}
+    per = {s: {"pass": 0, "fail": 0, "none": 0} for s in SOLVERS}
+    for m in checks(summary):
+        st = status(m)
+        out[st] += 1
+        per.setdefault(m["solver"], {"pass": 0, "fail": 0, "none": 0})[st] += 1
+    out["total"] = sum(out[k] for k in ("pass", "fail", "none"))
+    out["per_solver"] = per
+    return out
+
+
+def _grows(m: dict) -> list | None:
+    """The values coarse -> fine where an error against theory, experiment or the twin grows under
+    refinement (never falls, finest > coarsest by GROWTH), else None."""
+    if m.get("against") not in ("theory", "experiment", "twin") or m.get("sense", "max") != "max":
+        return None
+    vals = [t["value"] for t in m.get("trend") or [] if _finite(t.get("value"))]
+    if len(vals) < 2 or vals[0] <= 0:
+        return None
+    if all(b >= a for a, b in zip(vals, vals[1:])) and vals[-1] > vals[0] * (1 + GROWTH):
+        return vals
+    return None
+
+
+def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | None = None) -> list[dict]:
+    """What a reader must not miss, most serious first: {benchmark, solver, kind, text}. kind is
+    regression, fail, window, grows, reference."""
+    out = []
+    regressed = {r["key"]: r for r in diff_rows or [] if r["status"] == "regression"}
+    for m in checks(summary, benchmark):
+        b, s, name = m["benchmark"], m["solver"], style.SOLVER_NAME.get(m["solver"], m["solver"])
+        k = f"{b}/{m['metric']}/{s}"
+        sense = "≤" if m.get("sense", "max") == "max" else "≥"
+        if k in regressed:
+            r = regressed[k]
+            out.append({"benchmark": b, "solver": s, "kind": "regression", "metric": m["metric"],
+                        "text": f"{name}: {label(m)} is {fmt(m.get('value'))} (threshold {sense} {fmt(m['threshold'])}); "
+                                f"it passed in the baseline at {fmt(r.get('baseline'))}: a regression"})
+        elif status(m) == "fail":
+            out.append({"benchmark": b, "solver": s, "kind": "fail", "metric": m["metric"],
+                        "text": f"{name} fails {label(m)}: {fmt(m.get('value'))} against {sense} {fmt(m['threshold'])}"})
+        vals = _grows(m)
+        if vals:
+            out.append({"benchmark": b, "solver": s, "kind": "grows", "metric": m["metric"],
+                        "text": f"{name}: {label(m)} grows under refinement ({' → '.join(fmt(v) for v in vals)}, "
+                                "coarsest to finest): the finest run's "
+                                f"{'pass' if status(m) == 'pass' else 'score'} is not a converging agreement"})
+        ru = m.get("reference_uncertainty") or {}
+        if _finite(ru.get("value")) and _finite(m.get("value")) and m.get("sense", "max") == "max" \
+                and ru["value"] > m["value"]:
+            out.append({"benchmark": b, "solver": s, "kind": "reference", "metric": m["metric"],
+                        "text": f"{name}: the reference is less certain than the agreement it scores on {label(m)}: "
+                                f"{ru.get('what', 'its own uncertainty')} is {fmt(ru['value'])}, the score {fmt(m['value'])}"})
+    for b, info in summary.get("benchmarks", {}).items():
+        if benchmark is not None and b != benchmark:
+            continue
+        for s, w in (info.get("windows") or {}).items():
+            if _finite(w.get("turnovers")) and w["turnovers"] < MIN_TURNOVERS:
+                out.append({"benchmark": b, "solver": s, "kind": "window", "metric": None,
+                            "text": f"{style.SOLVER_NAME.get(s, s)}: the statistics window is {fmt(w['length_s'])} s "
+                                    f"= {fmt(w['turnovers'], 2)} H/u* ({fmt(w['start'])}-{fmt(w['end'])} s; "
+                                    f"H/u* = {fmt(w['turnover_s'])} s), short of {MIN_TURNOVERS:g} H/u*: its "
+                                    "means and RMS are not converged statistics"})
+    order = {"regression": 0, "fail": 1, "window": 2, "grows": 3, "reference": 4}
+    return sorted(out, key=lambda f: order[f["kind"]])
+
+
+# ------------------------------------------------------------------ the trade
+
+def _fit(points):
+    """(slope, intercept) of log10(error) = a + slope log10(time) by least squares, or None."""
+    pts = [(math.log10(t), math.log10(e)) for t, e in points if _finite(t) and _finite(e) and t > 0 and e > 0]
+    if len(pts) < 2:
+        return None
+    n = len(pts)
+    mx, my = sum(p[0] for p in pts) / n, sum(p[1] for p in pts) / n
+    sxx = sum((p[0] - mx) ** 2 for p in pts)
+    if sxx <= 0:
+        return None
+    slope = sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx
+    return slope, my - slope * mx
+
+
+def _cost_to_reach(points, target, fit):
+    """{"time", "res", "how"}: the cheapest run at or under the target (measured), else the fitted
+    power law's time (extrapolated, only where the error falls with cost), else not reached."""
+    ok = [(t, e, r) for t, e, r in points if _finite(t) and _finite(e) and e <= target]
+    if ok:
+        t, e, r = min(ok)
+        return {"time": t, "res": r, "how": "measured"}
+    if fit is not None and fit[0] < -0.05:
+        slope, a = fit
+        return {"time": 10 ** ((math.log10(target) - a) / slope), "res": None, "how": "extrapolated"}
+    return {"time": None, "res": None, "how": "not reached"}
+
+
+def trade(summary: dict) -> list[dict]:
+    """Per benchmark and solver: the trade metric (model error) and the discretisation error of every
+    run against the solver's own wall time, their fitted slopes, and the cost to reach each target
+    (the benchmark's threshold, 10, 5, 2 %)."""
+    out = []
+    for b, info in summary.get("benchmarks", {}).items():
+        tm = info.get("trade_metric")
+        for s in SOLVERS:
+            m = summary.get("metrics", {}).get(f"{b}/{tm}/{s}") if tm else None
+            runs = sorted([r for r in info.get("runs", []) if r["solver"] == s and r.get("ok", True)],
+                          key=lambda r: -(r.get("dx") or 0.0))
+            if not runs:
+                continue
+            model = [(r.get("solver_time_s"), (r.get("metrics") or {}).get(tm), r["res"]) for r in runs]
+            model = [p for p in model if _finite(p[0]) and _finite(p[1])]
+            d = (info.get("discretisation") or {}).get(s) or {}
+            has_order = _finite(d.get("order"))
+            disc = [(x.get("solver_time_s"), x.get("error") if has_order else x.get("difference_to_finest"), x["res"])
+                    for x in d.get("runs", [])]
+            disc = [p for p in disc if _finite(p[0]) and _finite(p[1]) and p[1] > 0]
+            threshold = m.get("threshold") if m else None
+            sense = m.get("sense", "max") if m else "max"
+            targets = []
+            if _finite(threshold) and sense == "max":
+                targets.append(("threshold", float(threshold)))
+            targets += [(percent(t), t) for t in TARGETS if not (_finite(threshold) and abs(t - threshold) < 1e-12)]
+            mfit, dfit = _fit([(t, e) for t, e, _ in model]), _fit([(t, e) for t, e, _ in disc])
+            row = {"benchmark": b, "solver": s, "metric": tm, "label": label(m) if m else tm,
+                   "threshold": threshold, "model": model, "discretisation": disc,
+                   "discretisation_kind": "Richardson" if has_order else "distance to the finest run",
+                   "order": d.get("order"), "model_slope": mfit[0] if mfit else None,
+                   "discretisation_slope": dfit[0] if dfit and has_order else None,
+                   # a fit through runs that are not asymptotic (no Richardson order) is not extrapolated
+                   "asymptotic": bool(has_order),
+                   "reference_is_this_solver": bool(m) and m.get("value") is None and m.get("against") == "twin",
+                   "reach": {}}
+            for name, t in targets:
+                row["reach"][name] = {"target": t, "model": _cost_to_reach(model, t, mfit),
+                                      "discretisation": _cost_to_reach(disc, t, dfit if has_order else None)}
+            out.append(row)
+    return out
+
+
+# ------------------------------------------------------------------ findings
+
+def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
+    """Three to five plain sentences, every number from the summary."""
+    c = counts(summary)
+    lines = []
+    per = c["per_solver"]
+    bits = [f"{style.SOLVER_NAME[s]} passes {per[s]['pass']} of {per[s]['pass'] + per[s]['fail']}"
+            for s in SOLVERS if s in per and per[s]['pass'] + per[s]['fail']]
+    if bits:
+        lines.append(f"Of {c['pass'] + c['fail']} scored checks, {c['pass']} pass and {c['fail']} fail: "
+                     + "; ".join(bits) + f" ({c['none']} not scored: no threshold, no run, or the solver is the reference).")
+    fails = [m for m in checks(summary) if status(m) == "fail" and _finite(m.get("value")) and _finite(m["threshold"])
+             and m["threshold"] > 0 and m["value"] > 0]
+    if fails:
+        def miss(m):
+            r = m["value"] / m["threshold"]
+            return r if m.get("sense", "max") == "max" else 1 / r
+        worst = max(fails, key=miss)
+        lines.append(f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, {label(worst)} "
+                     f"{fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
+                     f"({fmt(miss(worst), 2)} times over).")
+    reg = [r for r in diff_rows or [] if r["status"] == "regression"]
+    if diff_rows is not None:
+        if reg:
+            lines.append(f"{len(reg)} check(s) passed in the stored baseline and do not now: "
+                         + ", ".join(f"{r['benchmark']} {style.SOLVER_NAME.get(r['solver'], r['solver'])} "
+                                     f"{label(summary['metrics'].get(r['key'], {'metric': r['metric']}))}" for r in reg)
+                         + ".")
+        else:
+            lines.append("No check that passed in the stored baseline fails now.")
+    fl = flags(summary, diff_rows)
+    caveats = {k: sorted({f["benchmark"] for f in fl if f["kind"] == k}) for k in ("window", "grows", "reference")}
+    words = {"window": "rest on statistics windows too short to converge",
+             "grows": "have an error against their reference that grows under refinement",
+             "reference": "score against a reference less certain than the agreement"}
+    parts = [f"{', '.join(v)} {words[k]}" for k, v in caveats.items() if v]
+    if parts:
+        lines.append("Read with care: " + "; ".join(parts) + ".")
+    # who is cheaper at the benchmark's threshold, measured only
+    cheaper = {}
+    for row in trade(summary):
+        reach = row["reach"].get("threshold")
+        if reach and reach["model"]["how"] == "measured":
+            cheaper.setdefault(row["benchmark"], {})[row["solver"]] = reach["model"]["time"]
+    both = {b: v for b, v in cheaper.items() if len(v) == 2}
+    if both:
+        sph_wins = sorted(b for b, v in both.items() if v["sph"] < v["foam"])
+        foam_wins = sorted(b for b, v in both.items() if v["foam"] <= v["sph"])
+        text = (f"Where both solvers reach the threshold of the trade metric, OpenFOAM gets there cheaper in "
+                f"{len(foam_wins)} of {len(both)} benchmarks and SPH in {len(sph_wins)}")
+        ratios = [v["sph"] / v["foam"] for v in both.values() if v["foam"] > 0]
+        if ratios:
+            text += f" (SPH's solver time {fmt(min(ratios), 2)} to {fmt(max(ratios), 2)} times OpenFOAM's)"
+        lines.append(text + ".")
+    return lines[:5]
