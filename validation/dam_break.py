@@ -219,7 +219,10 @@ def fig_outlines(runs: dict, foam, path, times=OUTLINE_TIMES, obstacle=False):
     cols = min(4, len(times))
     rows = math.ceil(len(times) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.3 * rows), squeeze=False)
-    colours = ["tab:blue", "tab:orange", "tab:green"]
+    from validation import style
+
+    # the wall treatments are SPH variants: the first SPH blue, the others the palette's others (never orange)
+    colours = [style.SOLVER_COLOUR["sph"], *style.OTHER]
     for k, t in enumerate(times):
         ax = axes[k // cols][k % cols]
         for c, (label, r) in zip(colours, runs.items()):
@@ -229,12 +232,12 @@ def fig_outlines(runs: dict, foam, path, times=OUTLINE_TIMES, obstacle=False):
             water = s["phase"] == 0
             ax.scatter(s["x"][water], s["y"][water], s=0.6, color=c, label=f"SPH {label}")
             if (~water).any():
-                ax.scatter(s["x"][~water], s["y"][~water], s=0.6, color="0.6", label=f"SPH air ({label})")
+                ax.scatter(s["x"][~water], s["y"][~water], s=0.6, color=style.PHASE_COLOUR["air"], label=f"SPH air ({label})")
         a = _alpha(foam, t)
         if a is not None:
             cc = surface.contour(a)
             if len(cc):
-                ax.plot(cc[:, 0], cc[:, 1], "r.", ms=0.8, label="VOF alpha = 0.5")
+                ax.plot(cc[:, 0], cc[:, 1], ".", color=style.SOLVER_COLOUR["foam"], ms=0.8, label="OpenFOAM VOF alpha = 0.5")
         if obstacle:
             ax.add_patch(plt.Rectangle((0.292, 0.0), 0.024, 0.048, color="k"))
         ax.set(xlim=(0, 0.584), ylim=(0, 0.584 if obstacle else 0.4), aspect="equal", title=f"t = {t:g} s")
@@ -282,10 +285,35 @@ def trapped_air(run: dict, foam, times=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8)) -> list[d
     return out
 
 
+# the study tables' headings in words (never the record's keys)
+HEADINGS = {
+    "treatment": "wall treatment", "max_excess_over_L": "largest distance outside the band / L",
+    "rms_excess_over_L": "RMS distance outside the band / L", "max_rel_error": "largest relative error",
+    "rms_rel_error": "RMS relative error", "T_at_Z3": "T at Z = 3", "T_at_Z3_experiment": "T at Z = 3, experiment",
+    "inside_band": "inside the band", "run": "run", "status": "status", "message": "message",
+    "particles": "particles", "steps": "steps", "wall_time_s": "wall time (s)",
+    "cost_us_per_particle_step": "cost (µs per particle step)", "mass_exact": "mass exact",
+    "t": "t (s)", "sph_trapped_air_area_m2": "SPH trapped air (m² per m)",
+    "vof_trapped_air_area_m2": "OpenFOAM VOF trapped air (m² per m)", "release": "release",
+    "clear_time_s": "gate clear of the water at (s)", "rms_error_explained": "share of the RMS error explained",
+}
+FIGURE_TITLES = {
+    "fronts_wall_treatments": "Surge fronts of the three wall treatments against the experiment",
+    "outlines_dam_break": "Outlines of the wall-layer run beside the OpenFOAM VOF contour",
+    "outlines_other_walls": "Outlines with free-slip and repulsive walls beside the OpenFOAM VOF contour",
+    "outlines_obstacle": "The obstacle case: outlines and trapped air beside the OpenFOAM VOF contour",
+    "gate_fronts": "Release by a lifted gate against the instant release",
+    "jet_outlines": "The obstacle's jet: SPH outlines against the finest OpenFOAM VOF",
+    "jet_surface_distance": "The obstacle's jet: surface distance against time",
+    "jet_tip": "The obstacle's jet: tip height and angles against time",
+}
+
+
 def _table(rows, keys):
-    head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(k)))}</td>" for k in keys) + "</tr>" for r in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
+    from validation.tables import html_table
+
+    return html_table([HEADINGS.get(k, k.replace("_", " ")) for k in keys],
+                      [[_fmt(r.get(k)) for k in keys] for r in rows])
 
 
 def _fmt(v):
@@ -294,7 +322,8 @@ def _fmt(v):
     return str(v)
 
 
-CSS = "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 6px;font-size:13px}"
+# the report's one stylesheet (validation/templates/report.css), as every other page
+CSS = (Path(__file__).resolve().parent / "templates" / "report.css").read_text()
 
 
 def write_page(record: dict, figures: list[str], path, stability: dict | None = None, air: dict | None = None):
@@ -327,8 +356,8 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                                      "rms_error_explained", "status", "wall_time_s"])]
     if stability:
         parts.append("<h2>Stability at the extremes</h2>" + stability.get("html", ""))
-    parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
     if air:
+        parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
         from validation import air_robustness as A
 
         parts += [f"<p>validation/air_robustness.py, every row to {air['t_end']:g} s: air at 1/1000 as an ideal gas "
@@ -337,9 +366,15 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                   + "; ".join(f"{html.escape(k)}: {html.escape(v)}" for k, v in air["headline"].items()) + ".</p>",
                   A.html_table(air["rows"])]
     else:
-        parts.append("<p>Not run in this profile (~3 h on one thread): <code>dam_break_study.air_robustness: true</code> "
+        parts.append("<p class='small'>Real air (1/1000) at two resolutions and two perturbed starts: not run in this "
+                     "profile (~3 h on one thread): <code>dam_break_study.air_robustness: true</code> "
                      "(the paper profile) or <code>python -m validation.air_robustness run --out DIR</code>.</p>")
-    parts += [f"<h3>{html.escape(Path(f).stem)}</h3><img src='{html.escape(f)}' style='max-width:100%'>" for f in figures]
+    if figures:
+        parts.append("<h2>Figures</h2>")
+    parts += [f"<figure><img src='{html.escape(f)}' alt='{html.escape(Path(f).stem)}'><figcaption><b>Figure {i}. "
+              f"{html.escape(FIGURE_TITLES.get(Path(f).stem, Path(f).stem.replace('_', ' ').capitalize()))}.</b> SPH blue "
+              "(other SPH variants in green, purple, ...), OpenFOAM orange, the reference black.</figcaption></figure>"
+              for i, f in enumerate(figures, 1)]
     parts.append("</body></html>")
     Path(path).write_text("\n".join(parts))
 

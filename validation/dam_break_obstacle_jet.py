@@ -344,7 +344,9 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
 
     cols = _groups([k for k in runs if k != reference], groups)
     fig, axes = plt.subplots(len(times), len(cols), figsize=(3.6 * len(cols), 2.9 * len(times)), squeeze=False)
-    colours = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown"]
+    from validation import style
+
+    sph_groups = [t for t in cols if not t.startswith("VOF")]
     for i, t in enumerate(times):
         key = round(t, 6)
         for j, (title, labels) in enumerate(cols.items()):
@@ -353,7 +355,8 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
                 if label in particles_of and key in runs[label]["particles"]:
                     p = runs[label]["particles"][key]
                     ax.scatter(p["x"], p["y"], s=0.3, color="0.7", zorder=1)
-            for c, label in zip(colours, labels):
+            for n_label, label in enumerate(labels):
+                c = style.label_colour(label, n_label, len(labels), sph_groups.index(title) if title in sph_groups else 0)
                 pts = runs[label]["contours"].get(key)
                 if pts is not None and len(pts):
                     ax.plot(pts[:, 0], pts[:, 1], ".", ms=0.9, color=c, label=label, zorder=2)
@@ -381,8 +384,11 @@ def fig_surface_distance(record, reference, path, groups):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2))
     styles = ["-", "--", ":", "-."]
     cols = _groups([k for k in record if k != reference], groups)
-    colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
-    for (title, labels), c in zip(cols.items(), colours):
+    from validation import style
+
+    sph_groups = [t for t in cols if not t.startswith("VOF")]
+    for title, labels in cols.items():
+        c = style.label_colour(title, 1, 1, sph_groups.index(title) if title in sph_groups else 0)
         for label, ls in zip(labels, styles):
             rows = [q for q in record[label]["rows"] if "surface_distance_over_L" in q]
             t = [q["t"] for q in rows]
@@ -414,8 +420,11 @@ def fig_tip(record, path, groups):
     fig, axes = plt.subplots(1, len(panels), figsize=(4.4 * len(panels), 4.0))
     styles = ["-", "--", ":", "-."]
     cols = _groups(list(record), groups)
-    colours = ["k", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"]
-    for (title, labels), c in zip(cols.items(), colours):
+    from validation import style
+
+    sph_groups = [t for t in cols if not t.startswith("VOF")]
+    for title, labels in cols.items():
+        c = style.label_colour(title, 1, 1, sph_groups.index(title) if title in sph_groups else 0)
         for label, ls in zip(labels, styles):
             rows = [q for q in record[label]["rows"] if 0.14 <= q["t"] <= 0.42]
             t = [q["t"] for q in rows]

@@ -319,12 +319,13 @@ def fig_model_error(record: dict, path) -> Path | None:
     if _finite(me.get("threshold")):
         ax.axhline(me["threshold"], color="k", ls="--", lw=0.8, label=f"threshold {_fmt(me['threshold'])}")
     ax.set_ylim(bottom=0.0)
-    ax.set_xlabel("particles / cells")
-    ax.set_ylabel(name)
+    ax.set_xlabel("particles (SPH) / cells (OpenFOAM)")
+    row = next((m for m in record.get("summary", []) if m["name"] == name), {})
+    ax.set_ylabel(_mlabel(dict(row, kind=me["kind"], name=name)) + " (–)", fontsize=8)
     _log_axes(ax, "x")  # a short range of sizes gets labelled 2 and 5 x 10^k ticks
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     against = me["reference"]
-    ax.set_title(f"{record['benchmark']}: model error against {against}" +
+    ax.set_title(f"{record['title']}: model error against {against}" +
                  ("\n(no theory or experiment: the other solver)" if me["kind"].endswith("_vs_foam") else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -355,44 +356,46 @@ def fig_profiles(record, bench, stats: dict, path) -> Path | None:
             continue
         ls = "-" if solver == "sph" else "--"
         lab = f"{SOLVER_NAME[solver]} {res}"
+        col = style.res_colour(solver, res, sum(1 for k in stats if k[0] == solver))
         y = u["y"].values
         if turbulent:
             us, nu = par["u_star"], par["nu"]
-            axes[0].semilogx(y * us / nu, u.values / us, ls, color=COLOUR[solver], alpha=0.5 + 0.15 * int(res[1:]), label=lab)
+            axes[0].semilogx(y * us / nu, u.values / us, ls, color=col, label=lab)
             for comp, mk in (("u", "o"), ("v", "s"), ("w", "^")):
                 r = _profile(ds, f"{comp}_rms", rms=True)
                 if r is not None:
-                    axes[1].plot(y / par["depth"], r.values / us, ls, marker=mk, ms=3, color=COLOUR[solver], alpha=0.4 + 0.2 * int(res[1:]))
+                    axes[1].plot(y / par["depth"], r.values / us, ls, marker=mk, ms=3, color=col)
         else:
-            axes[0].plot(u.values, y, ls, color=COLOUR[solver], alpha=0.4 + 0.2 * int(res[1:]), label=lab)
+            axes[0].plot(u.values, y, ls, color=col, label=lab)
             p = _profile(ds, "p_mean")
             if p is not None:
                 axes[1].plot(p.values / (par.get("rho0", 1000.0) * par.get("g", 9.81) * par["depth"]), y / par["depth"], ls,
-                             color=COLOUR[solver], alpha=0.4 + 0.2 * int(res[1:]), label=lab)
+                             color=col, label=lab)
     if turbulent:
         yp = np.logspace(0.5, 3.2, 50)
         axes[0].semilogx(yp, M.log_law(yp, par.get("kappa", 0.41), par.get("B", 5.2)), "k:", label="log law")
-        axes[0].set_xlabel("y+")
-        axes[0].set_ylabel("u+")
+        axes[0].set_xlabel("y+ = y u* / nu (–)")
+        axes[0].set_ylabel("u+ = u_mean / u* (–)")
         eta = np.linspace(0.1, 0.6, 20)
         ref = M.nezu_nakagawa_rms(eta)
         for comp in ("u", "v", "w"):
             axes[1].plot(eta, ref[comp], "k:", lw=1)
-        axes[1].set_xlabel("y/h")
-        axes[1].set_ylabel("u'/u*, v'/u*, w'/u* (o, s, ^); dotted: Nezu & Nakagawa")
+        axes[1].set_xlabel("y / H (–)")
+        axes[1].set_ylabel("RMS / u* (–)")
+        axes[1].set_title("u' (o), v' (s), w' (^); Nezu & Nakagawa (1993) black dotted", fontsize=9)
     else:
         H = par["depth"]
         y = np.linspace(0, H, 100)
         axes[0].plot(M.laminar_open_channel_u(y, H, par["nu"], par.get("g", 9.81), par.get("slope_deg", 15.0)), y, "k:", label="analytic")
-        axes[0].set_xlabel("u_mean (m/s)")
+        axes[0].set_xlabel("time-mean u (m/s)")
         axes[0].set_ylabel("y (m)")
         axes[1].plot(np.cos(np.radians(par.get("slope_deg", 15.0))) * (1 - y / H), y / H, "k:", label="hydrostatic")
-        axes[1].set_xlabel("p_mean / (rho0 g H)")
-        axes[1].set_ylabel("y / H")
+        axes[1].set_xlabel("time-mean p / (rho0 g H) (–)")
+        axes[1].set_ylabel("y / H (–)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"{record['benchmark']}: time-mean profiles (x-averaged)")
+    fig.suptitle(f"{record['title']}: time-mean profiles (x-averaged)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -432,7 +435,7 @@ def fig_open_channel(record, bench, runs, path) -> Path | None:
                              label=f"SPH {r.res} {key.split('_')[1]}")
     axes[0].axhline(1.0, color=COLOUR["foam"], ls="--", label="OpenFOAM (rigid lid at H)")
     axes[0].axhspan(0.99, 1.01, color="0.9", label="1 %")
-    axes[0].set_xlabel("x / L")
+    axes[0].set_xlabel("x / L (–)")
     axes[0].set_ylabel(f"time-mean depth / H (t >= {start:g} s)")
     axes[1].axhspan(0.99, 1.01, color="0.9", label="1 %")
     axes[1].set_xlabel("t (s)")
@@ -440,7 +443,7 @@ def fig_open_channel(record, bench, runs, path) -> Path | None:
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(f"{record['benchmark']}: depth along the channel and the mass ledger")
+    fig.suptitle(f"{record['title']}: depth along the channel and the mass ledger", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -495,19 +498,19 @@ def fig_front(record, bench, series: dict, reference_data, path) -> Path | None:
             continue
         score = values.get((solver, res))
         ax.plot(s["time"].values * tf, s["front_x"].values * lf, "-" if solver == "sph" else "--",
-                color=COLOUR[solver], alpha=0.4 + 0.2 * int(res[1:]),
+                color=style.res_colour(solver, res, sum(1 for k in series if k[0] == solver)),
                 label=f"{SOLVER_NAME[solver]} {res}" + (f": {_fmt(score, 3)}" if _finite(score) else ""))
     ax.axvline(T_max, color="0.4", lw=0.8, ls=":")
     ax.annotate(f"metrics stop at T = {T_max:g}", (T_max, 1.0), xytext=(-4, 4), textcoords="offset points",
                 rotation=90, ha="right", va="bottom", fontsize=7, color="0.3")
     ax.set_xlim(0.0, 3.6)
     ax.set_ylim(0.9, 4.1)
-    ax.set_xlabel("T = t sqrt(2g/L)")
-    ax.set_ylabel("Z = x_front / L")
+    ax.set_xlabel("T = t sqrt(2g/L) (–)")
+    ax.set_ylabel("Z = x_front / L (–)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
               title=f"{name or 'front'} (rel. RMS, 0 < T <= {T_max:g})" if name else None, title_fontsize=7)
-    ax.set_title(f"{record['benchmark']}: surge front", fontsize=10)
+    ax.set_title(f"{record['title']}: surge front", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -534,6 +537,24 @@ def _vof_contour(foam_fields, t):
         a = a.mean("z")
     c = S.contour(a)
     return (c, float(a["time"])) if len(c) else None
+
+
+def _obstacles(record) -> list[tuple]:
+    """(x, y, width, height) of the solid obstacles of the finest run's resolved scene (its walls of
+    kind box that stand inside the tank), to draw over the snapshots."""
+    out = []
+    walls = (record.get("scene") or {}).get("walls") or []
+    for w in walls if isinstance(walls, list) else []:
+        if not isinstance(w, dict):
+            continue
+        box = w.get("box")
+        if w.get("obstacle") or w.get("name") == "obstacle":
+            if box and len(box) >= 4:
+                out.append((box[0], box[2], box[1] - box[0], box[3] - box[2]))
+    if not out and record.get("benchmark") == "dam_break_obstacle":
+        from validation.dam_break_obstacle_jet import OBSTACLE  # (x0, x1, height) of the published case
+        out.append((OBSTACLE[0], 0.0, OBSTACLE[1] - OBSTACLE[0], OBSTACLE[2]))
+    return out
 
 
 def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
@@ -575,15 +596,20 @@ def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
             phase = snap["phase"].values if "phase" in snap else np.zeros(snap.sizes["particle"])
             speed = np.hypot(snap["u"].values, snap["v"].values)
             water = phase == 0
-            sc = ax.scatter(snap["x"].values[water], snap["y"].values[water], c=speed[water], s=dot, cmap="viridis",
+            sc = ax.scatter(snap["x"].values[water], snap["y"].values[water], c=speed[water], s=dot, cmap=style.SPEED_CMAP,
                             vmin=0.0, vmax=vmax, rasterized=True)
             if (~water).any():
-                ax.scatter(snap["x"].values[~water], snap["y"].values[~water], c="0.7", s=dot / 2, rasterized=True)
+                ax.scatter(snap["x"].values[~water], snap["y"].values[~water], c=style.PHASE_COLOUR["air"], s=dot / 2,
+                           rasterized=True, label="SPH air")
             what.append(f"SPH {float(snap.attrs.get('time', np.nan)):.3g} s")
         if vof is not None:
-            ax.plot(vof[0][:, 0], vof[0][:, 1], "r.", ms=1.5, label="VOF alpha = 0.5")
-            ax.legend(fontsize=7, loc="upper right")
+            ax.plot(vof[0][:, 0], vof[0][:, 1], ".", color=COLOUR["foam"], ms=1.5, label="OpenFOAM VOF alpha = 0.5")
             what.append(f"VOF {vof[1]:.3g} s")
+        for rect in _obstacles(record):
+            ax.add_patch(plt.Rectangle(rect[:2], rect[2], rect[3], color=style.GEOMETRY_COLOUR, zorder=3,
+                                       label="obstacle"))
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper right", markerscale=4)
         ax.set_aspect("equal")
         ax.set_title(f"t = {t:g} s ({', '.join(what)})", fontsize=9)
     for ax in axes.flat[n:]:
@@ -594,7 +620,11 @@ def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
         ax.set_ylabel("y (m)")
     if sc is not None:
         fig.colorbar(sc, ax=axes, label="|u| (m/s), SPH water", shrink=0.8, aspect=30)
-    fig.suptitle(f"{record['benchmark']}: the finest SPH run's particles and the finest VOF interface", fontsize=10)
+    have_sph = any(snap is not None for _, snap, _ in panels)
+    have_vof = any(vof is not None for _, _, vof in panels)
+    what = " and ".join(w for w, ok in (("the finest SPH run's particles", have_sph),
+                                        ("the finest OpenFOAM run's VOF interface", have_vof)) if ok)
+    fig.suptitle(f"{record.get('title', record['benchmark'])}: {what}", fontsize=10)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)

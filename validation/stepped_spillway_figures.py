@@ -20,9 +20,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 from validation import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
-COLOUR = {"sph": "tab:blue", "foam": "tab:red", "variant": "tab:green"}
-NAME = {"sph": "SPH", "foam": "OpenFOAM"}
-WATER, AIR = "#1f77b4", "#ff9f40"
+from validation import style  # noqa: E402
+
+# the report's palette (validation/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
+COLOUR = {**style.SOLVER_COLOUR, "variant": style.OTHER[0]}
+NAME = style.SOLVER_NAME
+WATER, AIR = style.PHASE_COLOUR["water"], style.PHASE_COLOUR["air"]
 
 
 def _ok(runs, solver):
@@ -194,9 +197,9 @@ def fig_air(runs, bench, start, path, variants=()) -> Path | None:
         _steps(ax, s["geometry"])
         for c in s["cavities"]:
             if np.isfinite(c["psi"]):
-                ax.plot(*c["centre"], "x", color="tab:red", ms=7)
+                ax.plot(*c["centre"], "x", color="k", ms=7)
                 ax.annotate(f"psi {c['psi'] * 1000:.1f} l/(s m)\nair {100 * c['air_fraction']:.0f} %",
-                            c["centre"], xytext=(6, -4), textcoords="offset points", fontsize=7, color="tab:red",
+                            c["centre"], xytext=(6, -4), textcoords="offset points", fontsize=7, color="k",
                             va="top", bbox=dict(fc="white", alpha=0.75, lw=0, pad=1))
         ax.set_aspect("equal")
         ax.set_xlim(-0.01, s["geometry"]["outlet_x"])
@@ -237,12 +240,29 @@ def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
         ax.set_xlim(-0.04, geom["outlet_x"] + 0.01)
         ax.set_ylim(-0.005, 0.26)
         ax.set_axis_off()
-        ax.set_title(f"stepped_spillway SPH: water (blue), air (orange), t = {t:.2f} s", fontsize=9)
+        ax.set_title(f"stepped spillway, SPH particles: water (blue), air (grey), t = {t:.2f} s", fontsize=9)
         fig.tight_layout()
         fig.canvas.draw()
         images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).convert("P", palette=Image.ADAPTIVE, colors=16))
     plt.close(fig)
     images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0, optimize=True)
+    strip(images, Path(path).with_name("animation_strip.png"))
+    return Path(path)
+
+
+def strip(images, path, n: int = 6, columns: int = 2) -> Path | None:
+    """The animation for print: ``n`` frames evenly picked, in a grid ``columns`` wide (PDF)."""
+    from PIL import Image
+
+    if not images:
+        return None
+    pick = [images[i] for i in sorted(set(np.linspace(0, len(images) - 1, min(n, len(images))).astype(int)))]
+    w, h = pick[0].size
+    rows = -(-len(pick) // columns)
+    sheet = Image.new("RGB", (w * min(columns, len(pick)), h * rows), "white")
+    for k, im in enumerate(pick):
+        sheet.paste(im.convert("RGB"), ((k % columns) * w, (k // columns) * h))
+    sheet.save(path)
     return Path(path)
 
 
@@ -299,10 +319,15 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
                          "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
     cav_table = html_table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
                         "air held (cm2 per m)"], cav_rows)
-    anim = (f'<h2>Animation</h2><p><img src="{animation_name}" alt="animation"></p>'
-            '<p class="small">The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second.</p>'
+    strip_name = animation_name.rsplit("/", 1)[0] + "/animation_strip.png" if animation_name else None
+    anim = (f'<h2>Animation</h2><figure class="screen-only"><img src="{animation_name}" alt="animation of the particles">'
+            '<figcaption>The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second: water blue, air '
+            'grey.</figcaption></figure>'
+            f'<figure class="print-only"><img src="{strip_name}" alt="frames of the animation">'
+            '<figcaption>The finest SPH run: six frames of the animation, evenly spaced in time (left to right, '
+            'top to bottom); water blue, air grey.</figcaption></figure>'
             if animation_name else "")
-    return f"""<h2>Flow regime (validation/stepped_spillway.regime)</h2>{regime}
+    return f"""<h2>Flow regime</h2>{regime}
 <h2>SPH against the twin's RANS and LES runs</h2>{vs_table}
 <p class="small">Every SPH resolution against the finest RANS twin and the twin's variants (the metrics above
 use the RANS twin); the last row compares the twin's two models with each other.</p>

@@ -106,3 +106,13 @@ def metric_label(kind: str, options: dict | None = None, name: str | None = None
 def short_label(kind: str, options: dict | None = None, name: str | None = None) -> str:
     """The label without its norm: 'u'/u* against Nezu & Nakagawa (1993)'."""
     return metric_label(kind, options, name, unit=False).split(", ")[0]
+
+
+def label_colour(label: str, i: int = 0, n: int = 1, variant: int = 0) -> tuple:
+    """A curve's colour from its label: OpenFOAM / VOF orange, SPH blue (shade i of n), a variant of
+    the SPH scene (``variant`` > 0: the second, third ... SPH group) one of OTHER."""
+    if label.startswith(("VOF", "OpenFOAM", "foam")):
+        return shade("foam", i, n)
+    if variant > 0:
+        return mcolors.to_rgb(OTHER[(variant - 1) % len(OTHER)])
+    return shade("sph", i, n)

@@ -393,17 +393,22 @@ def fig_history(records: list[dict], path, u_star=U_STAR) -> Path | None:
     records = [r for r in records if r["history"]]
     if not records:
         return None
+    from validation import style
+
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    # the resolutions in shades of SPH blue (finest darkest), the scene's variants in the palette's others
+    plain = [r for r in records if not r.get("label")]
     for k, r in enumerate(records):
-        c = f"C{k}"
+        c = (style.shade("sph", plain.index(r), len(plain)) if r in plain
+             else style.OTHER[[x for x in records if x.get("label")].index(r) % len(style.OTHER)])
         t = np.array([s["time"] for s in r["history"]])
-        axes[0, 0].plot(t, [s["bulk"] for s in r["history"]], c, label=_label(r))
-        axes[0, 1].plot(t, [s["first_row"] for s in r["history"]], c)
-        axes[0, 1].plot(t, [s["first_row_log_law"] for s in r["history"]], c, ls=":")
-        axes[1, 0].plot(t, np.array([s["u_star_wall"] for s in r["history"]]) / u_star, c)
+        axes[0, 0].plot(t, [s["bulk"] for s in r["history"]], color=c, label=_label(r))
+        axes[0, 1].plot(t, [s["first_row"] for s in r["history"]], color=c)
+        axes[0, 1].plot(t, [s["first_row_log_law"] for s in r["history"]], color=c, ls=":")
+        axes[1, 0].plot(t, np.array([s["u_star_wall"] for s in r["history"]]) / u_star, color=c)
         rms = np.array([s["row_rms"][min(4, len(s["row_rms"]) - 1)] for s in r["history"]])
         for j, ls in enumerate(("-", "--", ":")):
-            axes[1, 1].plot(t, rms[:, j], c, ls=ls)
+            axes[1, 1].plot(t, rms[:, j], color=c, ls=ls)
     axes[0, 0].set_ylabel("bulk velocity U_b (m/s)")
     axes[0, 0].legend(fontsize=8)
     axes[0, 1].set_ylabel("first row u (m/s)")
@@ -438,18 +443,22 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
     nn = metrics.nezu_nakagawa_rms(eta)
     for comp, ls in zip("uvw", ("-", "--", ":")):
         b.plot(nn[comp], eta, "k", ls=ls, lw=1, label=f"Nezu & Nakagawa {comp}'" if comp == "u" else None)
+    from validation import style
+
+    plain = [r for r in records if not r.get("label")]
     for k, r in enumerate(records):
-        c = f"C{k}"
-        for part, ls in (("whole", "-o"), ("first_half", "--"), ("second_half", ":")):
+        c = (style.shade("sph", plain.index(r), len(plain)) if r in plain
+             else style.OTHER[[x for x in records if x.get("label")].index(r) % len(style.OTHER)])
+        for part, ls, mk in (("whole", "-", "o"), ("first_half", "--", ""), ("second_half", ":", "")):
             w = r["window"][part]
             y = np.array(w["row_y"])
-            a.semilogx(y * u_star / nu, w["u_plus"], c + ls, ms=3,
+            a.semilogx(y * u_star / nu, w["u_plus"], color=c, ls=ls, marker=mk or None, ms=3,
                        label=f"{_label(r)}" if part == "whole" else None)
         w = r["window"]["whole"]
         rms = np.array(w["rms"])
         y = np.array(w["row_y"]) / depth
-        for j, ls in enumerate(("-o", "--o", ":o")):
-            b.plot(rms[:, j], y, c + ls, ms=3)
+        for j, ls in enumerate(("-", "--", ":")):
+            b.plot(rms[:, j], y, color=c, ls=ls, marker="o", ms=3)
     a.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     a.set_xlabel("y+")
     a.set_ylabel("u+ (particle rows)")
