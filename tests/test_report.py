@@ -102,3 +102,112 @@ def test_snapshot_figure_draws_no_empty_axes(tmp_path):
     vof = xr.Dataset({"alpha_water": (("time", "x", "y"), alpha)}, coords={"time": [1.0], "x": x, "y": y})
     out = R.fig_snapshots(record, {"snapshot_times": [1.0]}, None, vof, tmp_path / "s.png")
     assert out is not None and out.exists()
+
+
+def _stats(u_scale):
+    y = np.linspace(0.001, 0.019, 10)
+    u = u_scale * (0.02 * y - y ** 2 / 2) * 9.81 * np.sin(np.radians(15.0)) / 1e-6
+    return xr.Dataset({"u_mean": (("x", "y"), np.tile(u, (3, 1))),
+                       "p_mean": (("x", "y"), np.tile(1000 * 9.81 * (0.02 - y), (3, 1)))},
+                      coords={"x": [0.0, 0.01, 0.02], "y": y})
+
+
+@pytest.fixture
+def full_report(tmp_path, monkeypatch):
+    """A synthetic report as the workflow writes it, figures included; every axis label drawn is kept."""
+    import matplotlib.figure
+
+    from validation import baseline as B
+
+    labels = []
+    save = matplotlib.figure.Figure.savefig
+
+    def keep(fig, *a, **k):
+        for ax in fig.axes:
+            labels.extend([ax.get_xlabel(), ax.get_ylabel(), ax.get_title()])
+        labels.append(fig._suptitle.get_text() if fig._suptitle else "")
+        return save(fig, *a, **k)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
+    record = _record()
+    bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
+             "sph": {"scene": "laminar_channel"}, "parameters": {"depth": 0.02, "nu": 1e-6, "slope_deg": 15.0}}
+    figs = tmp_path / "laminar_channel_figures"
+    figs.mkdir()
+    stats = {("sph", "r0"): _stats(0.9), ("sph", "r1"): _stats(0.97), ("foam", "r0"): _stats(0.99), ("foam", "r1"): _stats(1.0)}
+    made = [R.fig_trade(record, figs / "trade.png"), R.fig_model_error(record, figs / "model_error.png"),
+            R.fig_profiles(record, bench, stats, figs / "profiles.png")]
+    assert all(f is not None for f in made)
+    R.benchmark_page(record, bench, made, tmp_path / "laminar_channel.html", figs.name)
+    summary = B.build([record], "smoke", {"git_commit": "abc"})
+    idx = tmp_path / "index_figures"
+    idx.mkdir()
+    head, trade = R.fig_headline(summary, idx / "headline.png"), R.fig_index_trade(summary, idx / "trade.png")
+    assert head is not None and trade is not None
+    R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html", summary=summary,
+                 overview=f"{idx.name}/{head.name}", trade_figure=f"{idx.name}/{trade.name}")
+    return tmp_path, labels, record
+
+
+def test_every_figure_exists_every_table_has_a_header_no_heading_or_axis_is_a_metric_id(full_report):
+    from tests.report_checks import problems, read
+
+    folder, labels, record = full_report
+    ids = [m["name"] for m in record["summary"]] + ["u_profile_rel_l2"]
+    assert problems(folder, ids) == []
+    assert len(read(folder / "index.html").images) == 2 and len(read(folder / "laminar_channel.html").images) == 3
+    drawn = [text for text in labels if text]
+    assert drawn and not [t for t in drawn if any(i in t for i in ids)], drawn
+
+
+def test_index_leads_with_the_verdict_read_from_the_summary(full_report):
+    folder, _, _ = full_report
+    text = (folder / "index.html").read_text()
+    verdict = text.index("<h2>Verdict</h2>")
+    assert verdict < text.index("Key findings") < text.index("<img") < text.index("Every check")
+    assert "2 checks scored: 2 pass, 0 fail" in text  # SPH 0.0123 and OpenFOAM 0.0045 against 0.05
+    assert 'href="laminar_channel.html"' in text[verdict:text.index("Key findings")]  # each cell links its page
+    page = (folder / "laminar_channel.html").read_text()
+    assert "Figure 1." in page and "Figure 3." in page  # numbered captions
+    assert "SPH: pass (1 of 1 checks pass)" in page
+
+
+def test_a_fail_is_in_the_lead_box_and_on_the_index(tmp_path):
+    record = _record()
+    record["summary"][0].update(sph=0.08, sph_pass=False)
+    bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
+             "sph": {"scene": "laminar_channel"}}
+    R.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
+    R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
+    page = (tmp_path / "laminar_channel.html").read_text()
+    lead = page[page.index('class="lead"'):page.index("</div>")]
+    assert "SPH fails" in lead and "0.08" in lead
+    index = (tmp_path / "index.html").read_text()
+    assert "SPH fails" in index[:index.index("Every check")]
+
+
+def test_the_pdf_has_contents_a_section_per_page_and_the_records_in_an_appendix(report_dir):
+    text = R.pdf_html([report_dir / "index.html", report_dir / "laminar_channel.html"])
+    assert text.index('id="contents"') < text.index('id="page-index"') < text.index('id="appendix"')
+    appendix = text[text.index('id="appendix"'):]
+    assert "Resolved SPH scene" in appendix and "Resolved SPH scene" not in text[:text.index('id="appendix"')]
+    assert "thead{display:table-header-group}" in text.replace(" ", "")
+
+
+@pytest.mark.full
+def test_the_smoke_report_reads(tmp_path):
+    """The smoke profile's report (made by `snakemake validate --configfile config/smoke.yaml` when absent):
+    every figure a page references exists, every table has a header, no heading is a metric id."""
+    import json
+    from pathlib import Path
+
+    from tests.report_checks import problems
+
+    root = Path(__file__).resolve().parents[1]
+    report = root / "reports" / "html" / "smoke"
+    if not (report / "index.html").exists():
+        subprocess.run([str(root / ".venv" / "bin" / "snakemake"), "validate", "--cores", "2", "--configfile",
+                        "config/smoke.yaml"], cwd=root, check=True, timeout=3600)
+    summary = json.loads((root / "results" / "smoke" / "summary.json").read_text())
+    ids = {m["metric"] for m in summary["metrics"].values()}
+    assert problems(report, ids) == []

@@ -27,6 +27,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from validation import style
+
 ROOT = Path(__file__).resolve().parents[1]
 BASELINES = ROOT / "validation" / "baselines"
 SOLVERS = ("sph", "foam")
@@ -66,7 +68,8 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
                           "value": _finite((r.get("metrics") or {}).get(m["name"]))} for r in mine]
                 metrics[key(b, m["name"], s)] = {
                     "benchmark": b, "metric": m["name"], "solver": s, "kind": m["kind"],
-                    "label": m.get("label"), "against": m.get("against"),
+                    "label": m.get("label") or style.metric_label(m["kind"], None, m["name"]),
+                    "against": m.get("against") or style.against(m["kind"]),
                     "value": _finite(m.get(s)), "threshold": m.get("threshold"), "sense": m.get("sense", "max"),
                     "pass": m.get(f"{s}_pass"), "reference": m.get("reference"),
                     "cost_s": _finite(m.get(f"{s}_cost_s")), "size": _finite(m.get(f"{s}_size")),
@@ -128,7 +131,7 @@ def _reference_uncertainty(m: dict, solver: str, spread: list, disc: dict) -> di
     out = None
     if spread:
         out = {"value": max(spread), "what": "the reference's own spread (other data scored on this metric)"}
-    if m.get("against") == "twin" and solver == "sph":
+    if (m.get("against") or style.against(m.get("kind", ""))) == "twin" and solver == "sph":
         d = disc.get("foam") or {}
         if d.get("runs") and m.get("solution") and d.get("quantity") == m.get("solution"):
             rows = d["runs"]

@@ -1,0 +1,113 @@
+"""The verdict the index leads with (validation.verdict), read from a small synthetic summary: every
+number and every flag comes from the summary, none is typed."""
+import copy
+
+import pytest
+
+from validation import baseline as B
+from validation import verdict as V
+
+
+def _runs(solver, values, times, metric, dxs=(0.02, 0.014, 0.01)):
+    return [{"solver": solver, "res": f"r{i}", "dx": dx, "size": 100.0 * (i + 1), "wall_time_s": t + 5.0,
+             "solver_time_s": t, "status": "finished", "ok": True, "metrics": {metric: v}}
+            for i, (dx, v, t) in enumerate(zip(dxs, values, times))]
+
+
+def _record(benchmark="dam_break", sph=(0.099, 0.122, 0.133), foam=(0.2, 0.12, 0.08), threshold=0.16,
+            kind="front_vs_experiment", name="front_vs_experiment_rel_rms", spread=(), statistics=None):
+    runs = _runs("sph", sph, (1.0, 4.0, 16.0), name) + _runs("foam", foam, (0.5, 2.0, 8.0), name)
+    row = {"name": name, "kind": kind, "reference": "experiment", "label": "surge front against the experiment, "
+           "relative RMS (–)", "against": "twin" if kind.endswith("_vs_foam") else "experiment",
+           "solution": "surge front x(t), 0 < T <= 2.7", "threshold": threshold, "sense": "max", "source": "MPS",
+           "sph": sph[-1], "foam": None if kind.endswith("_vs_foam") else foam[-1],
+           "spread": [{"label": "b", "value": v} for v in spread], "peers": []}
+    for s in ("sph", "foam"):
+        row[f"{s}_pass"] = None if row[s] is None else row[s] <= threshold
+        row[f"{s}_cost_s"], row[f"{s}_size"] = 20.0, 300.0
+    disc = {s: {"quantity": "surge front x(t), 0 < T <= 2.7", "norm": "relative RMS", "reference": "Richardson",
+                "finest": "r2", "order": 1.0, "error_finest": e[-1], "note": "",
+                "runs": [{"res": f"r{i}", "dx": dx, "size": 100.0 * (i + 1), "wall_time_s": t + 5, "solver_time_s": t,
+                          "difference_to_finest": d, "error": err}
+                         for i, (dx, t, d, err) in enumerate(zip((0.02, 0.014, 0.01), times, (0.05, 0.02, 0.0), e))]}
+            for s, times, e in (("sph", (1.0, 4.0, 16.0), (0.06, 0.03, 0.012)), ("foam", (0.5, 2.0, 8.0), (0.1, 0.05, 0.025)))}
+    rec = {"benchmark": benchmark, "title": benchmark.replace("_", " "), "summary": [row], "runs": runs,
+           "discretisation": disc, "trade_metric": name}
+    if statistics:
+        rec["windows"] = statistics
+    return rec
+
+
+def _summary(*records):
+    return B.build(list(records), "smoke", {"git_commit": "abc1234"})
+
+
+def test_matrix_and_count_read_the_summary():
+    s = _summary(_record(), _record("turbulent_channel", sph=(0.5, 0.45, 0.41), foam=(0.3, 0.28, 0.26),
+                                    threshold=0.25, kind="rms_intensity", name="u_rms_rel_l2"))
+    cells = {r["benchmark"]: r["cells"] for r in V.matrix(s)}
+    assert cells["dam_break"]["sph"]["status"] == "pass" and cells["dam_break"]["sph"]["groups"]["experiment"]["passed"] == 1
+    assert cells["turbulent_channel"]["sph"]["status"] == "fail" and cells["turbulent_channel"]["foam"]["failed"] == 1
+    c = V.counts(s)
+    assert (c["pass"], c["fail"], c["none"]) == (2, 2, 0)
+    # a value moved in the summary moves the verdict: nothing is typed
+    moved = copy.deepcopy(s)
+    moved["metrics"]["turbulent_channel/u_rms_rel_l2/sph"].update(value=0.2, **{"pass": True})
+    assert V.counts(moved)["pass"] == 3
+    assert V.findings(s)[0] != V.findings(moved)[0]
+
+
+def test_the_twin_is_not_scored_against_itself():
+    s = _summary(_record("dam_break_obstacle", kind="surface_distance_vs_foam", name="surface_distance_vs_openfoam_over_L",
+                         sph=(0.06, 0.055, 0.054), threshold=0.1))
+    cell = V.matrix(s)[0]["cells"]
+    assert cell["sph"]["status"] == "pass" and cell["foam"]["status"] == "none"
+
+
+def test_flags_name_fail_regression_window_growth_and_an_uncertain_reference():
+    window = {"sph": {"start": 5.0, "end": 10.0, "length_s": 5.0, "turnover_s": 12.5, "turnovers": 0.4}}
+    tc = _record("turbulent_channel", sph=(0.5, 0.45, 0.41), foam=(0.3, 0.28, 0.26), threshold=0.25,
+                 kind="rms_intensity", name="u_rms_rel_l2", statistics=window)
+    ob = _record("dam_break_obstacle", kind="surface_distance_vs_foam", name="surface_distance_vs_openfoam_over_L",
+                 sph=(0.06, 0.055, 0.054), threshold=0.1)
+    # the twin's own discretisation error (0.075) exceeds the agreement it scores (0.054)
+    ob["discretisation"]["foam"].update(quantity="free surface alpha = 0.5", error_finest=0.075)
+    ob["summary"][0]["solution"] = "free surface alpha = 0.5"
+    s = _summary(_record(), tc, ob)
+    baseline = copy.deepcopy(s)
+    baseline["metrics"]["turbulent_channel/u_rms_rel_l2/foam"].update(value=0.24, **{"pass": True})
+    rows = B.diff(s, baseline)
+    kinds = {(f["benchmark"], f["solver"], f["kind"]) for f in V.flags(s, rows)}
+    assert ("turbulent_channel", "sph", "fail") in kinds
+    assert ("turbulent_channel", "foam", "regression") in kinds and ("turbulent_channel", "foam", "fail") not in kinds
+    assert ("turbulent_channel", "sph", "window") in kinds
+    assert ("dam_break", "sph", "grows") in kinds  # 0.099 -> 0.122 -> 0.133 passes, and grows
+    assert ("dam_break", "foam", "grows") not in kinds
+    assert ("dam_break_obstacle", "sph", "reference") in kinds
+    text = " ".join(f["text"] for f in V.flags(s, rows))
+    assert "0.4 H/u*" in text and "0.099 → 0.122 → 0.133" in text and "0.075" in text
+    # the most serious first
+    assert V.flags(s, rows)[0]["kind"] == "regression"
+    assert any("passed in the stored baseline" in line for line in V.findings(s, rows))
+
+
+def test_cost_to_reach_is_measured_where_a_run_reaches_it_and_extrapolated_where_not():
+    s = _summary(_record(foam=(0.2, 0.12, 0.08)))
+    rows = {r["solver"]: r for r in V.trade(s)}
+    foam = rows["foam"]["reach"]
+    assert foam["threshold"]["model"] == {"time": 2.0, "res": "r1", "how": "measured"}  # 0.12 <= 0.16 at 2 s
+    assert foam["10 %"]["model"]["how"] == "measured" and foam["10 %"]["model"]["time"] == 8.0
+    five = foam["5 %"]["model"]
+    assert five["how"] == "extrapolated" and five["time"] > 8.0  # the fitted power law, beyond the finest run
+    # SPH's error grows with cost: no falling law, not extrapolated
+    assert rows["sph"]["reach"]["5 %"]["model"]["how"] == "not reached"
+    assert rows["sph"]["model_slope"] > 0
+    # discretisation errors fall with order 1: measured at 2 % by r2 (0.012), and a fitted slope
+    assert rows["sph"]["reach"]["2 %"]["discretisation"]["how"] == "measured"
+    assert rows["sph"]["discretisation_slope"] == pytest.approx(-0.58, abs=0.01)
+
+
+def test_a_short_window_is_named_only_under_ten_turnovers():
+    long = {"sph": {"start": 5.0, "end": 200.0, "length_s": 195.0, "turnover_s": 12.5, "turnovers": 15.6}}
+    s = _summary(_record("turbulent_channel", statistics=long))
+    assert not [f for f in V.flags(s) if f["kind"] == "window"]
