@@ -73,7 +73,8 @@ def status(m: dict) -> str:
 
 
 def label(m: dict) -> str:
-    return m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("metric"))
+    """A check's words without the '(–)' of a dimensionless norm."""
+    return (m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("metric"))).removesuffix(" (–)")
 
 
 def matrix(summary: dict) -> list[dict]:
@@ -250,12 +251,20 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
     """Three to five plain sentences, every number from the summary."""
     c = counts(summary)
     lines = []
-    per = c["per_solver"]
-    bits = [f"{style.SOLVER_NAME[s]} passes {per[s]['pass']} of {per[s]['pass'] + per[s]['fail']}"
-            for s in SOLVERS if s in per and per[s]['pass'] + per[s]['fail']]
-    if bits:
-        lines.append(f"Of {c['pass'] + c['fail']} scored checks, {c['pass']} pass and {c['fail']} fail: "
-                     + "; ".join(bits) + f" ({c['none']} not scored: no threshold, no run, or the solver is the reference).")
+    # what the checks were scored against, each solver's share passing
+    groups = []
+    for g in style.AGAINST:
+        per = {}
+        for m in checks(summary):
+            if (m.get("against") or "theory") == g and status(m) != "none":
+                n = per.setdefault(m["solver"], [0, 0])
+                n[0] += status(m) == "pass"
+                n[1] += 1
+        if per:
+            groups.append(f"against {style.AGAINST_LABEL[g]} " + ", ".join(
+                f"{style.SOLVER_NAME[s]} {per[s][0]} of {per[s][1]}" for s in SOLVERS if s in per))
+    if groups:
+        lines.append("Checks passing " + "; ".join(groups) + ".")
     fails = [m for m in checks(summary) if status(m) == "fail" and _finite(m.get("value")) and _finite(m["threshold"])
              and m["threshold"] > 0 and m["value"] > 0]
     if fails:
@@ -263,15 +272,19 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
             r = m["value"] / m["threshold"]
             return r if m.get("sense", "max") == "max" else 1 / r
         worst = max(fails, key=miss)
-        lines.append(f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, {label(worst)} "
+        lines.append(f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
+                     f"{label(worst).removesuffix(' (–)')} "
                      f"{fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
                      f"({fmt(miss(worst), 2)} times over).")
+    elif c["pass"] + c["fail"]:
+        lines.append(f"Every one of the {c['pass']} scored checks passes.")
     reg = [r for r in diff_rows or [] if r["status"] == "regression"]
     if diff_rows is not None:
         if reg:
             lines.append(f"{len(reg)} check(s) passed in the stored baseline and do not now: "
                          + ", ".join(f"{r['benchmark']} {style.SOLVER_NAME.get(r['solver'], r['solver'])} "
-                                     f"{label(summary['metrics'].get(r['key'], {'metric': r['metric']}))}" for r in reg)
+                                     f"{label(summary['metrics'].get(r['key'], {'metric': r['metric']})).removesuffix(' (–)')}"
+                                     for r in reg)
                          + ".")
         else:
             lines.append("No check that passed in the stored baseline fails now.")
