@@ -355,7 +355,11 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                   _table(g["rows"], ["release", "clear_time_s", "rms_rel_error", "max_excess_over_L", "T_at_Z3",
                                      "rms_error_explained", "status", "wall_time_s"])]
     if stability:
-        parts.append("<h2>Stability at the extremes</h2>" + stability.get("html", ""))
+        from validation import dam_break_stability as DS
+
+        # rendered again from the rows (the stored "html" may predate the report's table macro)
+        parts.append("<h2>Stability at the extremes</h2>"
+                     + (DS.table_html(stability) if stability.get("rows") else stability.get("html", "")))
     if air:
         parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
         from validation import air_robustness as A

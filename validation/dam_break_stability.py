@@ -158,15 +158,16 @@ COLUMNS = ("setting", "value", "result", "t reached (s)", "front max excess / L"
 
 
 def table_html(result: dict) -> str:
-    head = "<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS) + "</tr>"
+    from validation.tables import html_table
+
     body = []
     for r in result["rows"]:
         fe = r.get("front", {})
         cost = 1e6 * r["wall_time_s"] / max(r["steps"] * r["particles"], 1)
-        body.append("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in (
+        body.append([str(v) for v in (
             r["setting"], r["value"], r["message"], _f(r["t_reached"]), _f(fe.get("max_excess_over_L")),
             _f(fe.get("rms_rel_error")), _f(fe.get("T_at_Z3")), r["particles"], r["steps"], _f(r["wall_time_s"]),
-            _f(cost))) + "</tr>")
+            _f(cost))])
     s = result["summary"]
     summary = "".join(f"<li>{html.escape(k)}: {html.escape(str(v))}</li>" for k, v in s.items())
     costs = "".join(f"<li>{html.escape(k)}: {v['step_time_s'] * 1e3:.2f} ms/step ({v['relative_to_base']:.2f} x base)</li>"
@@ -175,7 +176,7 @@ def table_html(result: dict) -> str:
             f"otherwise; to {result['t_end']:g} s; each row capped at {result.get('max_wall', MAX_WALL):g} s of wall time "
             "(a capped row reads 'too slow' with the time it reached). Wall times are from a shared machine: compare "
             "steps, and us per particle step only within one table.</p>"
-            f"<table>{head}{''.join(body)}</table><ul>{summary}</ul>"
+            f"{html_table(COLUMNS, body)}<ul>{summary}</ul>"
             f"<p>Cost of each option on the bench block (2D periodic lattice, {result.get('bench_particles', '')} particles):</p><ul>{costs}</ul>")
 
 
