@@ -77,7 +77,7 @@ def test_flags_name_fail_regression_window_growth_and_an_uncertain_reference():
     baseline = copy.deepcopy(s)
     baseline["metrics"]["turbulent_channel/u_rms_rel_l2/foam"].update(value=0.24, **{"pass": True})
     rows = B.diff(s, baseline)
-    kinds = {(f["benchmark"], f["solver"], f["kind"]) for f in V.flags(s, rows)}
+    kinds = {(f["benchmark"], x, f["kind"]) for f in V.flags(s, rows) for x in f.get("solvers", [f["solver"]])}
     assert ("turbulent_channel", "sph", "fail") in kinds
     assert ("turbulent_channel", "foam", "regression") in kinds and ("turbulent_channel", "foam", "fail") not in kinds
     assert ("turbulent_channel", "sph", "window") in kinds
@@ -111,3 +111,19 @@ def test_a_short_window_is_named_only_under_ten_turnovers():
     long = {"sph": {"start": 5.0, "end": 200.0, "length_s": 195.0, "turnover_s": 12.5, "turnovers": 15.6}}
     s = _summary(_record("turbulent_channel", statistics=long))
     assert not [f for f in V.flags(s) if f["kind"] == "window"]
+
+
+def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_loop_is_left_out():
+    tc = _record("turbulent_channel", sph=(0.5, 0.45, 0.41), foam=(0.3, 0.28, 0.26), threshold=0.25,
+                 kind="rms_intensity", name="u_rms_rel_l2")
+    for r in tc["runs"]:
+        r["steps"] = 100.0
+    tc["runs"][1]["solver_time_s"] = 85.0  # SPH r1 compiled the kernels inside its loop (4 s expected)
+    s = _summary(tc)
+    fails = [f for f in V.flags(s) if f["kind"] == "fail"]
+    assert len(fails) == 1 and fails[0]["solvers"] == ["sph", "foam"]
+    assert "SPH 0.41, OpenFOAM 0.26 against ≤ 0.25" in fails[0]["text"]
+    timing = [f for f in V.flags(s) if f["kind"] == "timing"]
+    assert [(f["solver"], "r1" in f["text"]) for f in timing] == [("sph", True)]
+    sph = next(r for r in V.trade(s) if r["solver"] == "sph")
+    assert [p[2] for p in sph["model"]] == ["r0", "r2"] and sph["left_out"] == ["r1"]

@@ -102,6 +102,7 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
             "runs": [{"solver": r["solver"], "res": r["res"], "dx": r["dx"], "size": _finite(r["size"]),
                       "wall_time_s": _finite(r["wall_time_s"]),
                       "solver_time_s": _finite(r.get("solver_time_s", r["wall_time_s"])), "status": r["status"],
+                      "steps": _finite(r.get("steps")),
                       "ok": r.get("ok", r["status"] == "finished"),
                       "metrics": {k: _finite(v) for k, v in (r.get("metrics") or {}).items() if not k.startswith("_")}}
                      for r in rec["runs"]],

@@ -679,6 +679,7 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
             "wall_time_s": run.wall_time, "max_rss_mb": run.cost.get("max_rss", float("nan")),
             "solver_wall_time_s": float(run.info.get("wall_time_s", float("nan"))),
             "solver_time_s": run.solver_time,
+            "steps": run.info.get("steps", run.info.get("time_steps")),
             "status": run.info.get("status", "finished" if run.ok else "failed"), "ok": run.ok,
             "metrics": values,
         })

@@ -293,6 +293,8 @@ def fig_model_error(record: dict, path) -> Path | None:
     fig, ax = plt.subplots(figsize=(8, 4.4))
     any_point = False
     for solver in ("sph", "foam"):
+        if solver == "foam" and style.against(me["kind"]) == "twin":
+            continue  # the twin's runs against its own finest run are its discretisation error (fig_trade), not a model error
         rs = [r for r in record["runs"] if r["solver"] == solver and _finite(r["metrics"].get(name)) and _finite(r["size"])]
         if not rs:
             continue
@@ -662,7 +664,7 @@ def _mlabel(m: dict) -> str:
 
 
 FLAG_TAG = {"regression": "regression", "fail": "fail", "window": "short window", "grows": "grows",
-            "reference": "reference"}
+            "reference": "reference", "timing": "timing"}
 
 
 def _tagged(flags):

@@ -133,7 +133,7 @@ def _grows(m: dict) -> list | None:
 def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | None = None) -> list[dict]:
     """What a reader must not miss, most serious first: {benchmark, solver, kind, text}. kind is
     regression, fail, window, grows, reference."""
-    out = []
+    out, fails = [], {}
     regressed = {r["key"]: r for r in diff_rows or [] if r["status"] == "regression"}
     for m in checks(summary, benchmark):
         b, s, name = m["benchmark"], m["solver"], style.SOLVER_NAME.get(m["solver"], m["solver"])
@@ -144,9 +144,14 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
             out.append({"benchmark": b, "solver": s, "kind": "regression", "metric": m["metric"],
                         "text": f"{name}: {label(m)} is {fmt(m.get('value'))} (threshold {sense} {fmt(m['threshold'])}); "
                                 f"it passed in the baseline at {fmt(r.get('baseline'))}: a regression"})
-        elif status(m) == "fail":
-            out.append({"benchmark": b, "solver": s, "kind": "fail", "metric": m["metric"],
-                        "text": f"{name} fails {label(m)}: {fmt(m.get('value'))} against {sense} {fmt(m['threshold'])}"})
+        elif status(m) == "fail":  # one line per check: both solvers' fails together
+            f = fails.get((b, m["metric"]))
+            if f is None:
+                f = fails[(b, m["metric"])] = {"benchmark": b, "solver": s, "solvers": [], "kind": "fail",
+                                               "metric": m["metric"], "values": [], "sense": sense, "m": m}
+                out.append(f)
+            f["solvers"].append(s)
+            f["values"].append(f"{name} {fmt(m.get('value'))}")
         vals = _grows(m)
         if vals:
             out.append({"benchmark": b, "solver": s, "kind": "grows", "metric": m["metric"],
@@ -169,11 +174,45 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
                                     f"= {fmt(w['turnovers'], 2)} H/u* ({fmt(w['start'])}-{fmt(w['end'])} s; "
                                     f"H/u* = {fmt(w['turnover_s'])} s), short of {MIN_TURNOVERS:g} H/u*: its "
                                     "means and RMS are not converged statistics"})
-    order = {"regression": 0, "fail": 1, "window": 2, "grows": 3, "reference": 4}
+        for (s, res), ratio in timing_outliers(summary, b).items():
+            out.append({"benchmark": b, "solver": s, "kind": "timing", "metric": None,
+                        "text": f"{style.SOLVER_NAME.get(s, s)} {res}: its solver time per particle step is "
+                                f"{fmt(ratio, 2)} times that of the other runs (a one-off start-up, e.g. Numba "
+                                "compiling, inside the timed loop): left out of the cost table and the trade figures"})
+    for f in fails.values():
+        m = f.pop("m")
+        who = " and ".join(style.SOLVER_NAME.get(x, x) for x in f["solvers"])
+        f["text"] = (f"{who} {'fail' if len(f['solvers']) > 1 else 'fails'} {label(m)}: "
+                     f"{', '.join(f.pop('values'))} against {f.pop('sense')} {fmt(m['threshold'])}")
+    order = {"regression": 0, "fail": 1, "window": 2, "grows": 3, "reference": 4, "timing": 5}
     return sorted(out, key=lambda f: order[f["kind"]])
 
 
 # ------------------------------------------------------------------ the trade
+
+# a run whose solver time per particle (cell) step is this many times the median of its solver's
+# other runs on the benchmark paid a one-off start-up inside the timed loop (Numba compiles the
+# kernels on the first step when its cache is cold: the first run of a profile)
+TIMING_OUTLIER = 5.0
+
+
+def timing_outliers(summary: dict, benchmark: str) -> dict:
+    """{(solver, res): cost per particle step / the median of the others} for the runs whose timing
+    is out of line (TIMING_OUTLIER); they are left out of the trade and named in the flags."""
+    out = {}
+    runs = [r for r in summary.get("benchmarks", {}).get(benchmark, {}).get("runs", []) if r.get("ok", True)]
+    for s in SOLVERS:
+        mine = [(r["res"], r["solver_time_s"] / (r["size"] * r["steps"])) for r in runs if r["solver"] == s
+                and _finite(r.get("solver_time_s")) and _finite(r.get("size")) and _finite(r.get("steps"))
+                and r["size"] > 0 and r["steps"] > 0]
+        if len(mine) < 2:
+            continue
+        for res, c in mine:
+            others = sorted(o for q, o in mine if q != res)
+            median = others[len(others) // 2] if len(others) % 2 else 0.5 * (others[len(others) // 2 - 1] + others[len(others) // 2])
+            if median > 0 and c > TIMING_OUTLIER * median:
+                out[(s, res)] = c / median
+    return out
 
 def _fit(points):
     """(slope, intercept) of log10(error) = a + slope log10(time) by least squares, or None."""
@@ -196,7 +235,9 @@ def _cost_to_reach(points, target, fit):
     if ok:
         t, e, r = min(ok)
         return {"time": t, "res": r, "how": "measured"}
-    if fit is not None and fit[0] < -0.05:
+    errs = [e for t, e, _ in sorted(points) if _finite(t) and _finite(e)]
+    falling = len(errs) >= 2 and all(b < a for a, b in zip(errs, errs[1:]))
+    if fit is not None and fit[0] < -0.05 and falling:  # only along a law the runs follow: each dearer run better
         slope, a = fit
         return {"time": 10 ** ((math.log10(target) - a) / slope), "res": None, "how": "extrapolated"}
     return {"time": None, "res": None, "how": "not reached"}
@@ -211,8 +252,9 @@ def trade(summary: dict) -> list[dict]:
         tm = info.get("trade_metric")
         for s in SOLVERS:
             m = summary.get("metrics", {}).get(f"{b}/{tm}/{s}") if tm else None
-            runs = sorted([r for r in info.get("runs", []) if r["solver"] == s and r.get("ok", True)],
-                          key=lambda r: -(r.get("dx") or 0.0))
+            slow = timing_outliers(summary, b)
+            runs = sorted([r for r in info.get("runs", []) if r["solver"] == s and r.get("ok", True)
+                           and (s, r["res"]) not in slow], key=lambda r: -(r.get("dx") or 0.0))
             if not runs:
                 continue
             model = [(r.get("solver_time_s"), (r.get("metrics") or {}).get(tm), r["res"]) for r in runs]
@@ -221,7 +263,7 @@ def trade(summary: dict) -> list[dict]:
             has_order = _finite(d.get("order"))
             disc = [(x.get("solver_time_s"), x.get("error") if has_order else x.get("difference_to_finest"), x["res"])
                     for x in d.get("runs", [])]
-            disc = [p for p in disc if _finite(p[0]) and _finite(p[1]) and p[1] > 0]
+            disc = [p for p in disc if _finite(p[0]) and _finite(p[1]) and p[1] > 0 and (s, p[2]) not in slow]
             threshold = m.get("threshold") if m else None
             sense = m.get("sense", "max") if m else "max"
             targets = []
@@ -237,7 +279,7 @@ def trade(summary: dict) -> list[dict]:
                    # a fit through runs that are not asymptotic (no Richardson order) is not extrapolated
                    "asymptotic": bool(has_order),
                    "reference_is_this_solver": bool(m) and m.get("value") is None and m.get("against") == "twin",
-                   "reach": {}}
+                   "left_out": sorted(r for q, r in slow if q == s), "reach": {}}
             for name, t in targets:
                 row["reach"][name] = {"target": t, "model": _cost_to_reach(model, t, mfit),
                                       "discretisation": _cost_to_reach(disc, t, dfit if has_order else None)}
