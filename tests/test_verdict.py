@@ -113,7 +113,7 @@ def test_a_short_window_is_named_only_under_ten_turnovers():
     assert not [f for f in V.flags(s) if f["kind"] == "window"]
 
 
-def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_loop_is_left_out():
+def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_loop_is_estimated():
     tc = _record("turbulent_channel", sph=(0.5, 0.45, 0.41), foam=(0.3, 0.28, 0.26), threshold=0.25,
                  kind="rms_intensity", name="u_rms_rel_l2")
     for r in tc["runs"]:
@@ -126,4 +126,6 @@ def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_
     timing = [f for f in V.flags(s) if f["kind"] == "timing"]
     assert [(f["solver"], "r1" in f["text"]) for f in timing] == [("sph", True)]
     sph = next(r for r in V.trade(s) if r["solver"] == "sph")
-    assert [p[2] for p in sph["model"]] == ["r0", "r2"] and sph["left_out"] == ["r1"]
+    assert sph["estimated"] == ["r1"]
+    # r1: 200 particles x 100 steps x the median of r0 and r2 per particle step
+    assert [p[0] for p in sph["model"]] == pytest.approx([1.0, 200 * 100 * (1.0 / 1e4 + 16.0 / 3e4) / 2, 16.0])

@@ -130,6 +130,7 @@ def _trade_axes(ax_model, ax_disc, row, show_threshold=True):
         slope = f", slope {_fmt(row['model_slope'], 2)}" if _finite(row.get("model_slope")) else ""
         ax_model.loglog(t, e, "o-", color=col, label=f"{SOLVER_NAME[s]}{slope}")
         for ti, ei, ri in row["model"]:
+            ri = ri + ("*" if ri in row.get("estimated", ()) else "")
             ax_model.annotate(ri, (ti, ei), textcoords="offset points", xytext=(4, 4), fontsize=7, color=col)
     if ax_disc is not None and row["discretisation"]:
         t, e, res = zip(*row["discretisation"])
@@ -137,6 +138,7 @@ def _trade_axes(ax_model, ax_disc, row, show_threshold=True):
                 if row["asymptotic"] and _finite(row.get("discretisation_slope")) else "distance to the finest run, no order")
         ax_disc.loglog(t, e, "s--", color=col, mfc="white", label=f"{SOLVER_NAME[s]}: {what}")
         for ti, ei, ri in row["discretisation"]:
+            ri = ri + ("*" if ri in row.get("estimated", ()) else "")
             ax_disc.annotate(ri, (ti, ei), textcoords="offset points", xytext=(4, 4), fontsize=7, color=col)
 
 
@@ -203,28 +205,32 @@ def fig_headline(summary: dict, path) -> Path | None:
     rows = {k: v for k, v in rows.items() if any(_finite(m.get("value")) for m in v.values())}
     if not rows:
         return None
+    import textwrap
+
     keys = list(rows)
-    fig, ax = plt.subplots(figsize=(11, 0.34 * len(keys) + 1.4))
+    fig, ax = plt.subplots(figsize=(11, 0.42 * len(keys) + 1.4))
     ax.axvspan(1e-4, 1.0, color=style.PASS_BAND, zorder=0)
     ax.axvline(1.0, color=style.REFERENCE_COLOUR, lw=1.0, ls="--")
     lo, hi = 1.0, 1.0
     for i, k in enumerate(keys):
         y = len(keys) - 1 - i
-        for s, mk, dy in (("sph", "o", 0.12), ("foam", "s", -0.12)):
+        for s, mk, dy in (("sph", "o", 0.13), ("foam", "s", -0.13)):
             m = rows[k].get(s)
             if m is None or not _finite(m.get("value")) or m["value"] <= 0:
                 continue
             r = m["value"] / m["threshold"]
             lo, hi = min(lo, r), max(hi, r)
-            ax.plot(r, y + dy, mk, color=COLOUR[s], ms=7, label=SOLVER_NAME[s])
-            ru = m.get("reference_uncertainty") or {}
-            if _finite(ru.get("value")) and ru["value"] > 0:
-                u = ru["value"] / m["threshold"]
-                lo, hi = min(lo, u), max(hi, u)
-                # the bar runs from the axis' left edge: a score inside it is as close as the reference is to itself
-                ax.plot([1e-4, u], [y + dy] * 2, "-", color="0.6", lw=4, alpha=0.5, zorder=1, solid_capstyle="butt")
+            ax.plot(r, y + dy, mk, color=COLOUR[s], ms=7, label=SOLVER_NAME[s], zorder=3)
+        # the reference's own uncertainty on the check (its spread; the twin's own discretisation error), once
+        unc = [(m.get("reference_uncertainty") or {}).get("value") for m in rows[k].values()]
+        unc = [u for u in unc if _finite(u) and u > 0]
+        if unc:
+            u = max(unc) / next(iter(rows[k].values()))["threshold"]
+            lo, hi = min(lo, u), max(hi, u)
+            # the bar runs from the axis' left edge: a score inside it is as close as the reference is to itself
+            ax.plot([1e-4, u], [y, y], "-", color="0.55", lw=5, alpha=0.45, zorder=1, solid_capstyle="butt")
     ax.set_yticks(range(len(keys)))
-    ax.set_yticklabels([f"{b}: {V.label(next(iter(rows[(b, n)].values()))).removesuffix(' (–)')}"
+    ax.set_yticklabels([textwrap.fill(f"{b}: {V.label(next(iter(rows[(b, n)].values())))}", 58)
                         for b, n in reversed(keys)], fontsize=7.5)
     ax.set_xscale("log")
     ax.set_xlim(max(lo / 2, 1e-3), hi * 2)
@@ -234,8 +240,8 @@ def fig_headline(summary: dict, path) -> Path | None:
     seen = {}
     for h, l in zip(handles, labels):
         seen.setdefault(l, h)
-    seen["reference's own uncertainty"] = plt.Line2D([], [], color="0.6", lw=4, alpha=0.5)
-    ax.legend(seen.values(), seen.keys(), fontsize=7.5, loc="lower right")
+    seen["the reference's own uncertainty"] = plt.Line2D([], [], color="0.55", lw=5, alpha=0.45)
+    ax.legend(seen.values(), seen.keys(), fontsize=7.5, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, frameon=False)
     ax.grid(True, axis="x", which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -667,8 +673,16 @@ FLAG_TAG = {"regression": "regression", "fail": "fail", "window": "short window"
             "reference": "reference", "timing": "timing"}
 
 
-def _tagged(flags):
-    return [dict(f, tag=FLAG_TAG[f["kind"]]) for f in flags]
+def _tagged(flags, link=False):
+    """The flags with their tags; on the index (``link``) the timing notes of every benchmark in one line."""
+    out = [dict(f, tag=FLAG_TAG[f["kind"]]) for f in flags if not (link and f["kind"] == "timing")]
+    timing = [f for f in flags if f["kind"] == "timing"]
+    if link and timing:
+        out.append({"kind": "timing", "tag": FLAG_TAG["timing"], "benchmark": None,
+                    "text": "solver times estimated from their siblings' cost per particle step (marked * in the "
+                            "cost table), their own 5 or more times it (Numba compiling inside the timed loop): " + ", ".join(
+                                f"{f['benchmark']} {SOLVER_NAME[f['solver']]} {f['res']} ({f['ratio']:.0f}x)" for f in timing)})
+    return out
 
 
 def _cell_pass(p, change=None) -> dict:
@@ -826,12 +840,13 @@ def peers_sections(record: dict) -> list[dict]:
 TRADE_HEAD = ["benchmark", "solver", "error", "slope (log error / log time)", "to the threshold", "10 %", "5 %", "2 %"]
 
 
-def _reach_cell(reach) -> dict:
+def _reach_cell(reach, estimated=()) -> dict:
     if reach is None:
         return {"html": "–", "class": "unreached"}
     how, t = reach["how"], reach["time"]
     if how == "measured":
-        return {"html": f"<span class='measured'>{_fmt(t, 2)} s</span> ({reach['res']})"}
+        star = "*" if reach["res"] in estimated else ""
+        return {"html": f"<span class='measured'>{_fmt(t, 2)} s</span> ({reach['res']}{star})"}
     if how == "extrapolated":
         return {"html": f"<span class='extrapolated'>~{_fmt(t, 2)} s, extrapolated</span>"}
     return {"html": "not reached", "class": "unreached"}
@@ -857,10 +872,11 @@ def trade_rows(trade: list[dict], link=False) -> list[list]:
             cells = [{"html": b, "class": "id"}, SOLVER_NAME[t["solver"]], name,
                      _fmt(slope, 2) if _finite(slope) else "– (not asymptotic)" if what == "discretisation" else "–"]
             thr = t["reach"].get("threshold")
-            cells.append(_reach_cell(thr[what]) if thr else {"html": "–", "class": "unreached"})
+            est = t.get("estimated", ())
+            cells.append(_reach_cell(thr[what], est) if thr else {"html": "–", "class": "unreached"})
             for target in (0.10, 0.05, 0.02):
                 r = t["reach"].get(percent(target)) or (thr if thr and abs(thr["target"] - target) < 1e-12 else None)
-                cells.append(_reach_cell(r[what]) if r else {"html": "–", "class": "unreached"})
+                cells.append(_reach_cell(r[what], est) if r else {"html": "–", "class": "unreached"})
             rows.append(cells)
     return rows
 
@@ -1084,7 +1100,7 @@ def index_page(records: list[dict], skipped: dict, disabled: list[str], profile:
         commit=summary.get("git_commit", vers.get("git_commit", "unknown")), n_benchmarks=len(matrix),
         total_time=f"{total:.0f} s", count_line=count_line(summary, rows_diff),
         matrix_head=["benchmark", "SPH", "OpenFOAM"], matrix_rows=matrix_rows,
-        findings=V.findings(summary, rows_diff), flags=_tagged(V.flags(summary, rows_diff)),
+        findings=V.findings(summary, rows_diff), flags=_tagged(V.flags(summary, rows_diff), link=True),
         headline=headline, trade_head=TRADE_HEAD, trade_rows=trade_rows(V.trade(summary), link=True),
         trade_figure=trade_fig, has_baseline=bool(changes),
         summary_head=SUMMARY_HEAD, summary_rows=[row for r in records for row in summary_rows(r, link=True, changes=changes)],

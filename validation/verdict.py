@@ -174,11 +174,12 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
                                     f"= {fmt(w['turnovers'], 2)} H/u* ({fmt(w['start'])}-{fmt(w['end'])} s; "
                                     f"H/u* = {fmt(w['turnover_s'])} s), short of {MIN_TURNOVERS:g} H/u*: its "
                                     "means and RMS are not converged statistics"})
-        for (s, res), ratio in timing_outliers(summary, b).items():
-            out.append({"benchmark": b, "solver": s, "kind": "timing", "metric": None,
+        for (s, res), (ratio, _) in timing_outliers(summary, b).items():
+            out.append({"benchmark": b, "solver": s, "kind": "timing", "metric": None, "res": res, "ratio": ratio,
                         "text": f"{style.SOLVER_NAME.get(s, s)} {res}: its solver time per particle step is "
-                                f"{fmt(ratio, 2)} times that of the other runs (a one-off start-up, e.g. Numba "
-                                "compiling, inside the timed loop): left out of the cost table and the trade figures"})
+                                f"{fmt(ratio, 2)} times that of its other runs (Numba compiling the kernels inside "
+                                "the timed loop, the first run of a profile): the cost table and the trade figures "
+                                "use its time estimated from its siblings' cost per particle step (marked *)"})
     for f in fails.values():
         m = f.pop("m")
         who = " and ".join(style.SOLVER_NAME.get(x, x) for x in f["solvers"])
@@ -197,11 +198,14 @@ TIMING_OUTLIER = 5.0
 
 
 def timing_outliers(summary: dict, benchmark: str) -> dict:
-    """{(solver, res): cost per particle step / the median of the others} for the runs whose timing
-    is out of line (TIMING_OUTLIER); they are left out of the trade and named in the flags."""
+    """{(solver, res): (cost per particle step / the median of the others, that median)} for the runs
+    whose timing is out of line (TIMING_OUTLIER); the trade uses their time estimated from the median
+    (particles x steps x the siblings' cost per particle step), and the flags name them."""
     out = {}
     runs = [r for r in summary.get("benchmarks", {}).get(benchmark, {}).get("runs", []) if r.get("ok", True)]
-    for s in SOLVERS:
+    # SPH only: OpenFOAM's ClockTime starts after its mesh is built, and a coarse mesh's cost per cell-step is
+    # its fixed cost per step, not a start-up
+    for s in ("sph",):
         mine = [(r["res"], r["solver_time_s"] / (r["size"] * r["steps"])) for r in runs if r["solver"] == s
                 and _finite(r.get("solver_time_s")) and _finite(r.get("size")) and _finite(r.get("steps"))
                 and r["size"] > 0 and r["steps"] > 0]
@@ -211,7 +215,7 @@ def timing_outliers(summary: dict, benchmark: str) -> dict:
             others = sorted(o for q, o in mine if q != res)
             median = others[len(others) // 2] if len(others) % 2 else 0.5 * (others[len(others) // 2 - 1] + others[len(others) // 2])
             if median > 0 and c > TIMING_OUTLIER * median:
-                out[(s, res)] = c / median
+                out[(s, res)] = (c / median, median)
     return out
 
 def _fit(points):
@@ -253,17 +257,20 @@ def trade(summary: dict) -> list[dict]:
         for s in SOLVERS:
             m = summary.get("metrics", {}).get(f"{b}/{tm}/{s}") if tm else None
             slow = timing_outliers(summary, b)
-            runs = sorted([r for r in info.get("runs", []) if r["solver"] == s and r.get("ok", True)
-                           and (s, r["res"]) not in slow], key=lambda r: -(r.get("dx") or 0.0))
+            runs = sorted([r for r in info.get("runs", []) if r["solver"] == s and r.get("ok", True)],
+                          key=lambda r: -(r.get("dx") or 0.0))
+            # a run that compiled inside its timed loop: its time estimated from its siblings' cost per particle step
+            est = {r["res"]: r["size"] * r["steps"] * slow[(s, r["res"])][1] for r in runs if (s, r["res"]) in slow}
+            runs = [dict(r, solver_time_s=est.get(r["res"], r.get("solver_time_s"))) for r in runs]
             if not runs:
                 continue
             model = [(r.get("solver_time_s"), (r.get("metrics") or {}).get(tm), r["res"]) for r in runs]
             model = [p for p in model if _finite(p[0]) and _finite(p[1])]
             d = (info.get("discretisation") or {}).get(s) or {}
             has_order = _finite(d.get("order"))
-            disc = [(x.get("solver_time_s"), x.get("error") if has_order else x.get("difference_to_finest"), x["res"])
-                    for x in d.get("runs", [])]
-            disc = [p for p in disc if _finite(p[0]) and _finite(p[1]) and p[1] > 0 and (s, p[2]) not in slow]
+            disc = [(est.get(x["res"], x.get("solver_time_s")), x.get("error") if has_order else x.get("difference_to_finest"),
+                     x["res"]) for x in d.get("runs", [])]
+            disc = [p for p in disc if _finite(p[0]) and _finite(p[1]) and p[1] > 0]
             threshold = m.get("threshold") if m else None
             sense = m.get("sense", "max") if m else "max"
             targets = []
@@ -279,7 +286,7 @@ def trade(summary: dict) -> list[dict]:
                    # a fit through runs that are not asymptotic (no Richardson order) is not extrapolated
                    "asymptotic": bool(has_order),
                    "reference_is_this_solver": bool(m) and m.get("value") is None and m.get("against") == "twin",
-                   "left_out": sorted(r for q, r in slow if q == s), "reach": {}}
+                   "estimated": sorted(est), "reach": {}}
             for name, t in targets:
                 row["reach"][name] = {"target": t, "model": _cost_to_reach(model, t, mfit),
                                       "discretisation": _cost_to_reach(disc, t, dfit if has_order else None)}
@@ -314,10 +321,13 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
             r = m["value"] / m["threshold"]
             return r if m.get("sense", "max") == "max" else 1 / r
         worst = max(fails, key=miss)
+        times = miss(worst)
         lines.append(f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
-                     f"{label(worst).removesuffix(' (–)')} "
-                     f"{fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
-                     f"({fmt(miss(worst), 2)} times over).")
+                     f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
+                     f"({times:.0f} times over)." if times >= 10 else
+                     f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
+                     f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
+                     f"({fmt(times, 2)} times over).")
     elif c["pass"] + c["fail"]:
         lines.append(f"Every one of the {c['pass']} scored checks passes.")
     reg = [r for r in diff_rows or [] if r["status"] == "regression"]
@@ -332,10 +342,11 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
             lines.append("No check that passed in the stored baseline fails now.")
     fl = flags(summary, diff_rows)
     caveats = {k: sorted({f["benchmark"] for f in fl if f["kind"] == k}) for k in ("window", "grows", "reference")}
-    words = {"window": "rest on statistics windows too short to converge",
+    words = {"window": "rests on statistics windows too short to converge",
              "grows": "have an error against their reference that grows under refinement",
              "reference": "score against a reference less certain than the agreement"}
-    parts = [f"{', '.join(v)} {words[k]}" for k, v in caveats.items() if v]
+    parts = [f"{' and '.join(v)} {words[k]}" if len(v) < 3 else f"{', '.join(v[:-1])} and {v[-1]} {words[k]}"
+             for k, v in caveats.items() if v]
     if parts:
         lines.append("Read with care: " + "; ".join(parts) + ".")
     # who is cheaper at the benchmark's threshold, measured only
