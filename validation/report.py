@@ -669,6 +669,25 @@ def _mlabel(m: dict) -> str:
     return (m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("name") or m.get("metric"))).removesuffix(" (–)")
 
 
+def flat_record(obj, prefix="") -> str:
+    """A machine record (resolved scene, OpenFOAM run record) one setting a line, "a.b.c: value", lists
+    of plain values and small objects kept on their line: complete, and a third of the lines of indented JSON."""
+    lines = []
+
+    def walk(o, key):
+        if isinstance(o, dict) and o and (len(json.dumps(o)) > 90 or any(isinstance(v, (dict, list)) for v in o.values())):
+            for k, v in o.items():
+                walk(v, f"{key}.{k}" if key else str(k))
+        elif isinstance(o, list) and o and any(isinstance(v, dict) for v in o):
+            for i, v in enumerate(o):
+                walk(v, f"{key}[{i}]")
+        else:
+            lines.append(f"{key}: {json.dumps(o)}")
+
+    walk(obj, prefix)
+    return "\n".join(lines)
+
+
 FLAG_TAG = {"regression": "regression", "fail": "fail", "window": "short window", "grows": "grows",
             "reference": "reference", "timing": "timing"}
 
@@ -904,8 +923,7 @@ FIGURES = {
                      "Left: the time-mean depth along the channel (the OpenFOAM twin has a rigid lid at H); right: the "
                      "mean mass flux in and out since the window's start against rho0 q. Look for departures beyond "
                      "the 1 % band."),
-    "snapshots": ("Snapshots", "The finest SPH run's particles coloured by speed{vof} at the same times. Look for "
-                  "where the free surfaces part."),
+    "snapshots": ("Snapshots", "{vof}"),
     "history": ("Time histories",
                 "Bulk velocity, first-row speed against the log law, the wall model's u* and the RMS of row 5 against "
                 "time, every SPH run and variant. Look at whether the statistics window starts after the spin-up "
@@ -930,7 +948,11 @@ def figure_entries(figures, figure_dir_name, start=1, vof=False) -> list[dict]:
     for i, f in enumerate(figures):
         f = Path(f)
         title, caption = FIGURES.get(f.stem, (f.stem.replace("_", " ").capitalize(), ""))
-        caption = caption.format(vof=" over the finest VOF alpha = 0.5 interface (orange)" if vof else "")
+        caption = caption.format(vof=(
+            "The finest SPH run's particles coloured by speed (air grey) over the finest OpenFOAM run's VOF alpha = 0.5 "
+            "interface (orange) at the same times. Look for where the free surfaces part." if vof else
+            "The finest SPH run's particles coloured by speed at the snapshot times (a single-phase case: OpenFOAM "
+            "has no interface to draw). Look for how evenly the particles fill the domain and where the flow is fastest."))
         out.append({"number": start + i, "src": f"{figure_dir_name}/{f.name}", "title": title, "caption": caption})
     return out
 
@@ -993,7 +1015,7 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
                  for m in bench["metrics"]],
         scene_name=bench["sph"]["scene"], foam_case=record.get("foam_case"),
         scene_res=record.get("scene_res"), foam_res=record.get("foam_res"),
-        scene_json=json.dumps(record.get("scene"), indent=1), foam_json=json.dumps(record.get("foam_info"), indent=1),
+        scene_json=flat_record(record.get("scene")), foam_json=flat_record(record.get("foam_info")),
         versions=_versions_rows(record.get("versions", {})))
     Path(out_path).write_text(text)
 
@@ -1144,8 +1166,8 @@ def pdf_html(pages) -> str:
             # open the <details> for print, each record under its benchmark's name
             rec = rec.replace("<details>", "<details open>")
             appendix.append(f'<h2>{html.escape(toc[-1][1])}</h2>{rec}')
-        body = RECORDS.sub('<p class="small">The resolved SPH scene and the OpenFOAM run record are in the '
-                           '<a href="#appendix">appendix</a>.</p>', body)
+        body = RECORDS.sub('<p class="small">The resolved SPH scene, the OpenFOAM run record and the versions are in '
+                           'the <a href="#appendix">appendix</a>.</p>', body)
         sections.append(f'<section class="report-page" id="page-{p.stem}">'
                         + re.sub(r'(href=)["\']([^"\'#]+)["\']', local, body) + "</section>")
     toc_html = ('<section class="toc" id="contents"><h1>SPH-LES validation report: contents</h1><ol>'

@@ -206,7 +206,9 @@ def fig_air(runs, bench, start, path, variants=()) -> Path | None:
         ax.set_ylim(0, 0.25)
         ax.set_title(f"{_label(r)}: time-mean air fraction, t in [{m['window'][0]:.2f}, {m['window'][1]:.2f}] s "
                      f"({m['samples']} samples); x: cavity vortex centres", fontsize=9)
-        fig.colorbar(im, ax=ax, fraction=0.02, pad=0.01, label="air fraction")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        fig.colorbar(im, ax=ax, fraction=0.02, pad=0.01, label="time-mean air fraction (–)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
