@@ -1,6 +1,7 @@
 """The verdict the index leads with (validation.verdict), read from a small synthetic summary: every
 number and every flag comes from the summary, none is typed."""
 import copy
+import math
 
 import pytest
 
@@ -127,5 +128,6 @@ def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_
     assert [(f["solver"], "r1" in f["text"]) for f in timing] == [("sph", True)]
     sph = next(r for r in V.trade(s) if r["solver"] == "sph")
     assert sph["estimated"] == ["r1"]
-    # r1: 200 particles x 100 steps x the median of r0 and r2 per particle step
-    assert [p[0] for p in sph["model"]] == pytest.approx([1.0, 200 * 100 * (1.0 / 1e4 + 16.0 / 3e4) / 2, 16.0])
+    # r1: on the power law of time against particle steps through r0 (1 s for 1e4) and r2 (16 s for 3e4)
+    slope = math.log10(16.0) / math.log10(3.0)
+    assert [p[0] for p in sph["model"]] == pytest.approx([1.0, 2.0 ** slope, 16.0])

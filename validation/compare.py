@@ -91,14 +91,17 @@ class Run:
 
     @property
     def solver_time(self) -> float:
-        """The solver's own wall time, start-up apart: SPH, run.json's time-stepping loop (no
-        import, Numba compile or scene set-up); OpenFOAM, the solver log's last ClockTime (no
-        blockMesh, setFields, decomposition). Else the job's wall time."""
-        key = "solver_clock_time_s" if self.solver == "foam" else "wall_time_s"
-        value = self.info.get(key)
-        if value is None and self.solver == "foam":
-            value = self.info.get("wall_time_s")
-        return float(value) if isinstance(value, (int, float)) and value > 0 else self.wall_time
+        """The solver's own time, start-up apart: SPH, run.json's time-stepping loop (no import or
+        scene set-up; Numba compiles inside it when its cache is cold, see validation.verdict);
+        OpenFOAM, the solver log's last ExecutionTime (no blockMesh, setFields, decomposition; its
+        ClockTime counts whole seconds, 0 for the smallest cases), else its ClockTime, else the
+        Allrun's wall time. Else the job's wall time."""
+        keys = ("solver_execution_time_s", "solver_clock_time_s", "wall_time_s") if self.solver == "foam" else ("wall_time_s",)
+        for key in keys:
+            value = self.info.get(key)
+            if isinstance(value, (int, float)) and value > 0:
+                return float(value)
+        return self.wall_time
 
 
 def _open(path) -> xr.Dataset:

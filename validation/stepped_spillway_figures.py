@@ -72,12 +72,14 @@ def fig_flux(runs, bench, path) -> Path | None:
         return None
     passes = SS.pass_time()
     window = 5 * passes
+    books = [(r, SS.ledger(r.run_dir)) for r in sph]
+    fluxes = [(r, b, SS.window_fluxes(b["time"], b["water"]["mass_in"], b["water"]["mass_out"], window)) for r, b in books]
+    if not any(np.isfinite(np.asarray(f["in"], float)).any() for _, _, f in fluxes):
+        return None  # no run as long as one 5-pass window: nothing to draw (the runs table says so)
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    for r in sph:
-        book = SS.ledger(r.run_dir)
+    for r, book, f in fluxes:
         t, w = book["time"], book["water"]
         a = _shade(runs, r)
-        f = SS.window_fluxes(t, w["mass_in"], w["mass_out"], window)
         axes[0].plot(t, f["in"], "-", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} in")
         axes[0].plot(t, f["out"], "--", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} out")
         axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
@@ -94,7 +96,7 @@ def fig_flux(runs, bench, path) -> Path | None:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    fig.suptitle(f"stepped_spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
+    fig.suptitle(f"Stepped spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
                  "window ends from which every window balances within 1 %", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -141,7 +143,7 @@ def fig_surface(runs, bench, start, path, variants=()) -> Path | None:
         ax.set_xlabel("distance along the pseudo-bottom, then the floor (m)")
         ax.grid(True, alpha=0.3)
     axes[1].legend(fontsize=7)
-    fig.suptitle(f"stepped_spillway: time-mean surface and boundary layer, t >= {start:g} s", fontsize=10)
+    fig.suptitle(f"Stepped spillway: time-mean surface and boundary layer, t >= {start:g} s", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -172,7 +174,7 @@ def fig_edge_profiles(runs, bench, start, path, variants=()) -> Path | None:
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel("distance normal to the pseudo-bottom (mm)")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=7)
-    fig.suptitle(f"stepped_spillway: time-mean velocity profiles at the step edges, t >= {start:g} s "
+    fig.suptitle(f"Stepped spillway: time-mean velocity profiles at the step edges, t >= {start:g} s "
                  "(dotted: each run's surface)", fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(path, dpi=110)

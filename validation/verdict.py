@@ -179,7 +179,7 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
                         "text": f"{style.SOLVER_NAME.get(s, s)} {res}: its solver time per particle step is "
                                 f"{fmt(ratio, 2)} times that of its other runs (Numba compiling the kernels inside "
                                 "the timed loop, the first run of a profile): the cost table and the trade figures "
-                                "use its time estimated from its siblings' cost per particle step (marked *)"})
+                                "use its time estimated from its siblings' (along their time against particle steps, marked *)"})
     for f in fails.values():
         m = f.pop("m")
         who = " and ".join(style.SOLVER_NAME.get(x, x) for x in f["solvers"])
@@ -217,6 +217,18 @@ def timing_outliers(summary: dict, benchmark: str) -> dict:
             if median > 0 and c > TIMING_OUTLIER * median:
                 out[(s, res)] = (c / median, median)
     return out
+
+def _estimate(run, runs, median):
+    """The time a run that compiled inside its timed loop would have taken: along the power law of time
+    against particle steps through its siblings (two or more), else their median cost per particle step."""
+    work = lambda r: r["size"] * r["steps"]  # noqa: E731
+    others = [(work(r), r["solver_time_s"]) for r in runs if r["res"] != run["res"] and _finite(r.get("solver_time_s"))
+              and _finite(r.get("size")) and _finite(r.get("steps"))]
+    fit = _fit(others) if len({w for w, _ in others}) >= 2 else None
+    if fit is not None:
+        return 10 ** (fit[1] + fit[0] * math.log10(work(run)))
+    return work(run) * median
+
 
 def _fit(points):
     """(slope, intercept) of log10(error) = a + slope log10(time) by least squares, or None."""
@@ -259,8 +271,7 @@ def trade(summary: dict) -> list[dict]:
             slow = timing_outliers(summary, b)
             runs = sorted([r for r in info.get("runs", []) if r["solver"] == s and r.get("ok", True)],
                           key=lambda r: -(r.get("dx") or 0.0))
-            # a run that compiled inside its timed loop: its time estimated from its siblings' cost per particle step
-            est = {r["res"]: r["size"] * r["steps"] * slow[(s, r["res"])][1] for r in runs if (s, r["res"]) in slow}
+            est = {r["res"]: _estimate(r, runs, slow[(s, r["res"])][1]) for r in runs if (s, r["res"]) in slow}
             runs = [dict(r, solver_time_s=est.get(r["res"], r.get("solver_time_s"))) for r in runs]
             if not runs:
                 continue
