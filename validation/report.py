@@ -1000,7 +1000,7 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
                   _fmt(r["wall_time_s"]), _fmt(r["max_rss_mb"]), str(r["status"])]
                  + [_fmt(r["metrics"].get(n)) for n in names] for r in record["runs"]]
     runs_head = ["solver", "resolution", "dx (m)", "particles / cells", "solver time (s)", "job wall time (s)",
-                 "max RSS (MB)", "status"] + [labels.get(n, n.replace("_", " ")) for n in names]
+                 "max RSS (MB)", "status"] + [labels.get(n, n.replace("_", " ")).split(", ")[0] for n in names]
     disc_rows, disc_notes = discretisation_rows(record)
     vof = "alpha_water" in json.dumps(record.get("foam_info") or {}) or any(
         m["kind"] in ("front_vs_experiment", "front_vs_foam", "surface_distance_vs_foam") or m["kind"].startswith("spillway")
