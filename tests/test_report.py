@@ -211,3 +211,41 @@ def test_the_smoke_report_reads(tmp_path):
     summary = json.loads((root / "results" / "smoke" / "summary.json").read_text())
     ids = {m["metric"] for m in summary["metrics"].values()}
     assert problems(report, ids) == []
+
+
+def test_no_figure_runs_past_its_pdf_page(tmp_path):
+    """A figure taller than A4 (the spillway's air fraction of five runs) is scaled to its page, caption and
+    all, and a table split across pages repeats its header."""
+    weasyprint = pytest.importorskip("weasyprint")
+    import matplotlib.pyplot as plt
+
+    record = _record()
+    record["runs"] = record["runs"] * 30  # a long runs table: it spans pages
+    figs = tmp_path / "laminar_channel_figures"
+    figs.mkdir()
+    fig = plt.figure(figsize=(8, 30))
+    fig.savefig(figs / "profiles.png", dpi=40)
+    plt.close(fig)
+    bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
+             "sph": {"scene": "laminar_channel"}}
+    R.benchmark_page(record, bench, [figs / "profiles.png"], tmp_path / "laminar_channel.html", figs.name)
+    document = weasyprint.HTML(string=R.pdf_html([tmp_path / "laminar_channel.html"]), base_url=str(tmp_path)).render()
+
+    def boxes(box, *names):
+        if type(box).__name__ in names:
+            yield box
+        for child in getattr(box, "children", []):
+            yield from boxes(child, *names)
+
+    images = 0
+    for page in document.pages:
+        area = page._page_box  # its content box is the page's text area
+        top, bottom = area.content_box_y(), area.content_box_y() + area.height
+        for img in boxes(area, "InlineReplacedBox", "BlockReplacedBox"):
+            images += 1
+            assert img.position_y >= top - 0.5 and img.position_y + img.margin_height() <= bottom + 0.5
+    assert images
+    # the runs table over several pages: each page that holds a part of it starts with its header
+    headed = [p for p in document.pages if any("RSS" in getattr(t, "text", "")
+                                               for t in boxes(p._page_box, "TextBox"))]
+    assert len(headed) >= 2
