@@ -167,6 +167,21 @@ def _alpha(foam, t):
     return a.mean("z") if "z" in a.dims else a
 
 
+def treatment_colour(label: str, i: int = 0):
+    """One colour per wall treatment in every study figure: wall_layer (the scene's default) SPH blue, the
+    others SPH variants in the palette's others after the published methods' two (never OpenFOAM orange)."""
+    from validation import style
+
+    order = ("wall_layer", "free_slip", "repulsive")
+    k = next((i for i, name in enumerate(order) if label.startswith(name)), None)
+    if k == 0:
+        return style.SOLVER_COLOUR["sph"]
+    others = style.OTHER[2:]
+    if k is not None:
+        return others[(k - 1) % len(others)]
+    return style.SOLVER_COLOUR["sph"] if i == 0 else others[(i - 1) % len(others)]  # other runs: the i-th of its figure
+
+
 def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
     import matplotlib
     matplotlib.use("Agg")
@@ -178,19 +193,24 @@ def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     ax.fill_between(Te, lo, hi, color="0.75", label="Koshizuka et al. (1995), two digitisations")
     ax.plot(Te, 0.5 * (lo + hi), "ks", ms=4)
-    for (label, name), colour in zip(PEERS.items(), ("tab:green", "tab:purple")):  # published numerical fronts
+    from validation import style
+
+    for (label, name), colour in zip(PEERS.items(), style.OTHER[:2]):  # published numerical fronts
         curve = Path(reference) / name
         if curve.exists():
             data = _read(curve)
             ax.plot(data[:, 0], data[:, 1], "-.", color=colour, lw=1.2, label=label)
-    for label, r in runs.items():
-        ax.plot(r["t"] * tf, r["front_x"] * lf, label=f"SPH {label}" + ("" if r["status"] == "stable" else " (blew up)"))
-        bx.plot(r["t"] * tf, r["column_height"] / L, label=f"SPH {label}")
+    for i, (label, r) in enumerate(runs.items()):
+        c = treatment_colour(label, i)
+        ax.plot(r["t"] * tf, r["front_x"] * lf, color=c,
+                label=f"SPH {label}" + ("" if r["status"] == "stable" else " (blew up)"))
+        bx.plot(r["t"] * tf, r["column_height"] / L, color=c, label=f"SPH {label}")
     if foam is not None:
         a = foam["alpha_water"]
         fx = surface.front_position(a)
-        ax.plot(foam["time"].values * tf, fx.values * lf, "k--", label="interFoam")
-        bx.plot(foam["time"].values * tf, surface.column_height(a).values / L, "k--", label="interFoam")
+        ax.plot(foam["time"].values * tf, fx.values * lf, "--", color=style.SOLVER_COLOUR["foam"], label="OpenFOAM interFoam")
+        bx.plot(foam["time"].values * tf, surface.column_height(a).values / L, "--", color=style.SOLVER_COLOUR["foam"],
+                label="OpenFOAM interFoam")
     ax.axvline(T_MAX, color="0.5", lw=0.8, ls=":")
     ax.set(xlabel="T = t sqrt(2g/L)", ylabel="Z = x_front / L", xlim=(0, 3.5), ylim=(0.9, 4.1),
            title="surge front: three wall treatments")
@@ -221,11 +241,11 @@ def fig_outlines(runs: dict, foam, path, times=OUTLINE_TIMES, obstacle=False):
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.3 * rows), squeeze=False)
     from validation import style
 
-    # the wall treatments are SPH variants: the first SPH blue, the others the palette's others (never orange)
-    colours = [style.SOLVER_COLOUR["sph"], *style.OTHER]
+    # the wall treatments are SPH variants, each its colour of fig_fronts (wall_layer SPH blue, never orange)
     for k, t in enumerate(times):
         ax = axes[k // cols][k % cols]
-        for c, (label, r) in zip(colours, runs.items()):
+        for i, (label, r) in enumerate(runs.items()):
+            c = treatment_colour(label, i)
             s = r["snapshots"].get(round(t, 10))
             if s is None:
                 continue
@@ -377,7 +397,8 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
         parts.append("<h2>Figures</h2>")
     parts += [f"<figure><img src='{html.escape(f)}' alt='{html.escape(Path(f).stem)}'><figcaption><b>Figure {i}. "
               f"{html.escape(FIGURE_TITLES.get(Path(f).stem, Path(f).stem.replace('_', ' ').capitalize()))}.</b> SPH blue "
-              "(other SPH variants in green, purple, ...), OpenFOAM orange, the reference black.</figcaption></figure>"
+              "(other SPH variants in brown, pink, ...; published methods green and purple), OpenFOAM orange, the "
+              "experiment black.</figcaption></figure>"
               for i, f in enumerate(figures, 1)]
     parts.append("</body></html>")
     Path(path).write_text("\n".join(parts))
