@@ -1,9 +1,13 @@
 """The validation report: figures, a page per benchmark, the index and the PDF.
 
-Reads what ``validation.compare`` wrote (``metrics.json``) plus the gridded
-data, and writes plain HTML (no template engine: the pages are small); the PDF
-is those pages typeset by WeasyPrint with the print stylesheet, so it says
-what the HTML says, laid out the same way.
+Reads what ``validation.compare`` wrote (``metrics.json``) and the run's
+``summary.json`` (``validation.baseline``), plus the gridded data. The pages are
+Jinja2 templates (``validation/templates/``) with one stylesheet and one table
+macro; the index's verdict, findings, flags and cost table are read from the
+summary alone (``validation.verdict``); colours and metric words come from
+``validation.style``. The PDF is those pages typeset by WeasyPrint with the
+stylesheet's print rules: contents, each page from a new page, the machine
+records in an appendix.
 """
 from __future__ import annotations
 
@@ -84,23 +88,6 @@ def _fmt(v, digits=3):
 
 def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
-
-
-def discretisation_points(d: dict):
-    """(runs, errors, what) for a solver's discretisation record: the Richardson errors of
-    every run where an order was found, else the coarser runs' distance to the finest."""
-    rows = d.get("runs", [])
-    if _finite(d.get("order")):
-        pts = [r for r in rows if _finite(r.get("error")) and r["error"] > 0]
-        return pts, [r["error"] for r in pts], "Richardson"
-    pts = [r for r in rows[:-1] if _finite(r.get("difference_to_finest")) and r["difference_to_finest"] > 0]
-    return pts, [r["difference_to_finest"] for r in pts], f"distance to the finest run {d.get('finest')}"
-
-
-def _disc_label(solver, d):
-    if _finite(d.get("order")):
-        return f"{SOLVER_NAME[solver]}: observed order {_fmt(d['order'], 2)} (Richardson, {', '.join(r['res'] for r in d['runs'])})"
-    return f"{SOLVER_NAME[solver]}: distance to its finest run {d.get('finest')} (no order, see the table)"
 
 
 def _tick_label(v, _pos=None) -> str:
