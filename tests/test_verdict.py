@@ -119,7 +119,7 @@ def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_
                  kind="rms_intensity", name="u_rms_rel_l2")
     for r in tc["runs"]:
         r["steps"] = 100.0
-    tc["runs"][1]["solver_time_s"] = 85.0  # SPH r1 compiled the kernels inside its loop (4 s expected)
+    tc["runs"][1]["solver_time_s"] = 85.0  # SPH r1 compiled the kernels inside its loop (~4 s expected, 13x)
     s = _summary(tc)
     fails = [f for f in V.flags(s) if f["kind"] == "fail"]
     assert len(fails) == 1 and fails[0]["solvers"] == ["sph", "foam"]

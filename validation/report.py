@@ -689,7 +689,7 @@ def _tagged(flags, link=False):
     if link and timing:
         out.append({"kind": "timing", "tag": FLAG_TAG["timing"], "benchmark": None,
                     "text": "solver times estimated from their siblings' cost per particle step (marked * in the "
-                            "cost table), their own 5 or more times it (Numba compiling inside the timed loop): " + ", ".join(
+                            "cost table), their own 10 or more times it (Numba compiling inside the timed loop): " + ", ".join(
                                 f"{f['benchmark']} {SOLVER_NAME[f['solver']]} {f['res']} ({f['ratio']:.0f}x)" for f in timing)})
     return out
 

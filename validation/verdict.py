@@ -191,10 +191,10 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
 
 # ------------------------------------------------------------------ the trade
 
-# a run whose solver time per particle (cell) step is this many times the median of its solver's
+# a run whose solver time per particle step is this many times the median of its solver's
 # other runs on the benchmark paid a one-off start-up inside the timed loop (Numba compiles the
 # kernels on the first step when its cache is cold: the first run of a profile)
-TIMING_OUTLIER = 5.0
+TIMING_OUTLIER = 10.0
 
 
 def timing_outliers(summary: dict, benchmark: str) -> dict:
