@@ -812,14 +812,19 @@ DISC_HEAD = ["solver", "resolution", "dx (m)", "particles / cells", "solver time
              "distance to the finest run", "discretisation error (Richardson)"]
 
 
-def discretisation_rows(record: dict) -> tuple[list, list]:
+def discretisation_rows(record: dict, estimated: dict | None = None) -> tuple[list, list]:
+    """The discretisation table; ``estimated``: {(solver, res): time} of runs whose solver time the trade
+    estimates (validation.verdict: Numba compiling inside the timed loop), shown beside the record's."""
     disc = record.get("discretisation") or {}
+    estimated = estimated or {}
     rows = []
     for s in ("sph", "foam"):
         d = disc.get(s) or {}
         for r in d.get("runs", []):
-            rows.append([SOLVER_NAME[s], r["res"], _fmt(r["dx"]), _fmt(r["size"]),
-                         _fmt(r.get("solver_time_s")), _fmt(r["wall_time_s"]),
+            t = _fmt(r.get("solver_time_s"))
+            if (s, r["res"]) in estimated:
+                t += f" (estimated {_fmt(estimated[(s, r['res'])], 2)}*)"
+            rows.append([SOLVER_NAME[s], r["res"], _fmt(r["dx"]), _fmt(r["size"]), t, _fmt(r["wall_time_s"]),
                          _fmt(r["difference_to_finest"]), _fmt(r["error"])])
     notes = [f"{SOLVER_NAME[s]}: {d.get('quantity')} ({d.get('norm', '')}); reference: {d.get('reference')}; "
              f"observed order {_fmt(d.get('order'), 2)}" + (f" ({d['note']})" if d.get("note") else "")
@@ -988,7 +993,10 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
                  + [_fmt(r["metrics"].get(n)) for n in names] for r in record["runs"]]
     runs_head = ["solver", "resolution", "dx (m)", "particles / cells", "solver time (s)", "job wall time (s)",
                  "max RSS (MB)", "status"] + [labels.get(n, n.replace("_", " ")).split(", ")[0] for n in names]
-    disc_rows, disc_notes = discretisation_rows(record)
+    trade = V.trade(summary)
+    estimated = {(t["solver"], res): time for t in trade for time, _, res in t["model"] + t["discretisation"]
+                 if res in t.get("estimated", ())}
+    disc_rows, disc_notes = discretisation_rows(record, estimated)
     vof = "alpha_water" in json.dumps(record.get("foam_info") or {}) or any(
         m["kind"] in ("front_vs_experiment", "front_vs_foam", "surface_distance_vs_foam") or m["kind"].startswith("spillway")
         for m in bench["metrics"])
@@ -997,7 +1005,7 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
         lead=lead_sentences(record), description=record.get("description", ""),
         notes=(record.get("available") or {}).get("notes", []),
         summary_head=SUMMARY_HEAD, summary_rows=summary_rows(record), peers=peers_sections(record),
-        trade_head=TRADE_HEAD, trade_rows=trade_rows(V.trade(summary)),
+        trade_head=TRADE_HEAD, trade_rows=trade_rows(trade),
         disc_head=DISC_HEAD, disc_rows=disc_rows, disc_notes=disc_notes,
         figures=figure_entries(figures, figure_dir_name, vof=vof), extra_html=extra_html,
         runs_head=runs_head, runs_rows=runs_rows,
