@@ -343,6 +343,10 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
     import matplotlib.pyplot as plt
 
     cols = _groups([k for k in runs if k != reference], groups)
+    # a time no run reached (the smoke profile ends at 0.3 s) is left out, not drawn as an empty row
+    times = [t for t in times if any(len(r["contours"].get(round(t, 6), ())) for r in runs.values())]
+    if not times or not cols:
+        return None
     fig, axes = plt.subplots(len(times), len(cols), figsize=(3.6 * len(cols), 2.9 * len(times)), squeeze=False)
     from validation import style
 
@@ -475,6 +479,7 @@ def write(out, runs, reference, groups, particles_of=()) -> dict:
     figures = [fig_outlines(runs, reference, out / "figures" / "jet_outlines.png", groups, particles_of=particles_of),
                fig_surface_distance(record, reference, out / "figures" / "jet_surface_distance.png", groups),
                fig_tip(record, out / "figures" / "jet_tip.png", groups)]
+    figures = [f for f in figures if f is not None]
     result = {"reference": reference, "x_jet": X_JET, "corner": CORNER, "L": L, "runs": record,
               "summary": summary(record), "figures": [str(Path("figures") / f.name) for f in figures]}
     (out / "jet.json").write_text(json.dumps(result, indent=1, default=float))
