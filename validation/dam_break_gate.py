@@ -79,9 +79,13 @@ def figure(result: dict, path) -> Path:
     Te, lo, hi = experiment_band()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.fill_between(Te, lo, hi, color="0.75", label="Koshizuka et al. (1995), two digitisations")
+    from validation import style as palette
+
+    gates = iter(palette.OTHER[2:])  # the instant release SPH blue; each gate speed an SPH variant (never orange)
     for label, s in result["series"].items():
-        style = "k-" if label == "instant" else "-"
-        ax.plot(np.array(s["t"]) * tf, np.array(s["front_x"]) * lf, style, label=f"SPH, {label} release")
+        colour = palette.SOLVER_COLOUR["sph"] if label == "instant" else next(gates, "0.4")
+        ax.plot(np.array(s["t"]) * tf, np.array(s["front_x"]) * lf, "-" if label == "instant" else "--",
+                color=colour, label=f"SPH, {label} release")
     ax.axvline(T_MAX, color="0.5", lw=0.8, ls=":")
     ax.set(xlabel="T = t sqrt(2g/L)", ylabel="Z = x_front / L", xlim=(0, 3.2), ylim=(0.9, 4.1),
            title=f"surge front with a lifted gate (SPH, r0 = {result['spacing']:g} m)")
