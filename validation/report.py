@@ -966,9 +966,10 @@ def _record_summary(record: dict, baseline: dict | None = None):
 
 
 def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, figure_dir_name,
-                   extra_html: str = "", baseline: dict | None = None) -> None:
-    """One benchmark's page; ``extra_html`` (a benchmark's own tables) goes after the figures;
-    ``baseline``: the profile's stored baseline, for the lead box's regressions."""
+                   extra_html: str = "", baseline: dict | None = None, extra_figures=()) -> None:
+    """One benchmark's page; ``extra_html`` (a benchmark's own tables) goes after the figures, and
+    ``extra_figures`` (that section's figures) after it, numbered on; ``baseline``: the profile's stored
+    baseline, for the lead box's regressions."""
     from validation import verdict as V
 
     summary, diff_rows = _record_summary(record, baseline)
@@ -1008,6 +1009,7 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
         trade_head=TRADE_HEAD, trade_rows=trade_rows(trade),
         disc_head=DISC_HEAD, disc_rows=disc_rows, disc_notes=disc_notes,
         figures=figure_entries(figures, figure_dir_name, vof=vof), extra_html=extra_html,
+        extra_figures=figure_entries(extra_figures, figure_dir_name, start=len(figures) + 1, vof=vof),
         runs_head=runs_head, runs_rows=runs_rows,
         sources=[{"label": labels.get(m["name"], m["name"]), "name": m["name"], "source": m["source"]}
                  for m in bench["metrics"]],

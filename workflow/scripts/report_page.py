@@ -42,7 +42,7 @@ for make in (
         f = None
     if f is not None:
         figures.append(f)
-extra_html = ""
+extra_html, extra_figures = "", []
 if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation and tables
     from validation import stepped_spillway_figures as SF
     try:
@@ -74,15 +74,16 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
                  for r in runs if r.solver == "foam" and r.ok]
         more, html_tc = TC.page(dirs, start, end, fig_dir, float(bench["parameters"]["u_star"]),
                                 float(bench["parameters"]["nu"]), labels=labels, foam=twins)
-        figures += more
+        extra_figures += more  # drawn in their own section, after its heading and tables
         extra_html += html_tc
     except Exception:
         log.exception("turbulent_channel particle statistics failed")
-if not figures:  # keep the directory non-empty for snakemake's report
+if not figures and not extra_figures:  # keep the directory non-empty for snakemake's report
     (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
 baseline = None
 if "baseline" in sm.input.keys():  # the lead box names a regression against the stored baseline
     from validation import baseline as B
     baseline = B.load(sm.input.baseline)
-R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline)
+R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline,
+                 extra_figures=extra_figures)
 log.info("page %s with %d figures", sm.output.page, len(figures))
