@@ -55,6 +55,7 @@ import xarray as xr
 from validation import metrics as M
 from validation import open_channel as OC
 from validation import stepped_spillway as SS
+from validation import style
 from validation import surface as S
 
 SPACE = ("x", "y", "z")
@@ -87,6 +88,20 @@ class Run:
     @property
     def wall_time(self) -> float:
         return float(self.cost.get("s", self.info.get("wall_time_s", float("nan"))))
+
+    @property
+    def solver_time(self) -> float:
+        """The solver's own time, start-up apart: SPH, run.json's time-stepping loop (no import or
+        scene set-up; Numba compiles inside it when its cache is cold, see validation.verdict);
+        OpenFOAM, the solver log's last ExecutionTime (no blockMesh, setFields, decomposition; its
+        ClockTime counts whole seconds, 0 for the smallest cases), else its ClockTime, else the
+        Allrun's wall time. Else the job's wall time."""
+        keys = ("solver_execution_time_s", "solver_clock_time_s", "wall_time_s") if self.solver == "foam" else ("wall_time_s",)
+        for key in keys:
+            value = self.info.get(key)
+            if isinstance(value, (int, float)) and value > 0:
+                return float(value)
+        return self.wall_time
 
 
 def _open(path) -> xr.Dataset:
@@ -460,6 +475,20 @@ def finest_ok(runs, solver):
     return (good or mine or [None])[0]
 
 
+def provenance(runs) -> dict:
+    """What made the finest runs, for the page's "What made these results": the resolved SPH
+    scene of the finest finished SPH run and the run record of the finest finished OpenFOAM
+    run, each with the resolution it is from (the page says "the finest run's"; the first run
+    found is the coarsest, r0)."""
+    sph, foam = finest_ok(runs, "sph"), finest_ok(runs, "foam")
+    return {
+        "scene": (sph.info or {}).get("scene") if sph is not None else None,
+        "scene_res": sph.res if sph is not None else None,
+        "foam_info": dict(foam.info or {}) if foam is not None else {},
+        "foam_res": foam.res if foam is not None else None,
+    }
+
+
 # ------------------------------------------------------------------ discretisation error
 #
 # The discretisation error of a run is its distance to the converged solution of the
@@ -549,7 +578,8 @@ def discretisation(bench: dict, runs: list[Run]) -> dict:
         finest = mine[-1]
         rows = []
         for r in mine:
-            row = {"res": r.res, "dx": r.dx, "size": r.size, "wall_time_s": r.wall_time, "error": float("nan")}
+            row = {"res": r.res, "dx": r.dx, "size": r.size, "wall_time_s": r.wall_time,
+                   "solver_time_s": r.solver_time, "error": float("nan")}
             try:
                 row["difference_to_finest"] = 0.0 if r is finest else float(diff(r, finest, par, opt))
             except Exception as err:  # reported, not fatal
@@ -651,12 +681,18 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
             "solver": run.solver, "res": run.res, "dx": run.dx, "size": run.size,
             "wall_time_s": run.wall_time, "max_rss_mb": run.cost.get("max_rss", float("nan")),
             "solver_wall_time_s": float(run.info.get("wall_time_s", float("nan"))),
+            "solver_time_s": run.solver_time,
+            "steps": run.info.get("steps", run.info.get("time_steps")),
             "status": run.info.get("status", "finished" if run.ok else "failed"), "ok": run.ok,
             "metrics": values,
         })
     summary = []
     for m in bench["metrics"]:
         row = {"name": m["name"], "kind": m["kind"], "reference": KINDS[m["kind"]][1],
+               "label": style.metric_label(m["kind"], m.get("options"), m["name"]),
+               # what a solver's discretisation error is measured on, where this metric's kind has one
+               "solution": SOLUTIONS[m["kind"]][0] if m["kind"] in SOLUTIONS else None,
+               "against": style.against(m["kind"], m.get("options")),
                "threshold": m.get("threshold"), "sense": m.get("sense", "max"), "source": m["source"]}
         for solver in ("sph", "foam"):
             fin = finest_ok(runs, solver)
@@ -674,8 +710,32 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
     if trade is not None:  # the model error: the trade metric against its reference, with its spread and peers
         model_error = {k: trade[k] for k in ("name", "kind", "reference", "threshold", "sense", "source", "spread", "peers")}
     return {"runs": records, "summary": summary, "discretisation": disc, "model_error": model_error,
+            "windows": windows(bench),
             # the observed order of the discretisation error only (never of an error against theory or experiment)
             "observed_order": {s: disc[s]["order"] for s in disc}, "trade_metric": bench["trade_metric"]}
+
+
+def windows(bench: dict) -> dict:
+    """The statistics window of each solver: start, end, length (s) and, where the benchmark has a
+    wall unit (parameters depth and u_star), its length in eddy turnovers H/u*. A benchmark whose
+    metrics read no time statistics (statistics.start 0, interval 0) has none."""
+    st = bench.get("statistics") or {}
+    start, interval = float(st.get("start", 0.0)), float(st.get("interval", 0.0))
+    if start <= 0.0 and interval <= 0.0:
+        return {}
+    par = bench.get("parameters", {})
+    unit = (float(par["depth"]) / float(par["u_star"])) if par.get("depth") and par.get("u_star") else None
+    out = {}
+    for solver, end_key, start_key in (("sph", "time.end", None), ("foam", "endTime", "averageStart")):
+        side = bench.get(solver) or {}
+        given = side.get("set", {})
+        if end_key not in given:
+            continue
+        t0 = float(given.get(start_key, start)) if start_key else start
+        t1 = float(given[end_key])
+        out[solver] = {"start": t0, "end": t1, "length_s": max(t1 - t0, 0.0),
+                       "turnover_s": unit, "turnovers": (max(t1 - t0, 0.0) / unit) if unit else None}
+    return out
 
 
 def _clean(obj):

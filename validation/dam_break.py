@@ -167,6 +167,21 @@ def _alpha(foam, t):
     return a.mean("z") if "z" in a.dims else a
 
 
+def treatment_colour(label: str, i: int = 0):
+    """One colour per wall treatment in every study figure: wall_layer (the scene's default) SPH blue, the
+    others SPH variants in the palette's others after the published methods' two (never OpenFOAM orange)."""
+    from validation import style
+
+    order = ("wall_layer", "free_slip", "repulsive")
+    k = next((i for i, name in enumerate(order) if label.startswith(name)), None)
+    if k == 0:
+        return style.SOLVER_COLOUR["sph"]
+    others = style.OTHER[2:]
+    if k is not None:
+        return others[(k - 1) % len(others)]
+    return style.SOLVER_COLOUR["sph"] if i == 0 else others[(i - 1) % len(others)]  # other runs: the i-th of its figure
+
+
 def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
     import matplotlib
     matplotlib.use("Agg")
@@ -178,19 +193,24 @@ def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     ax.fill_between(Te, lo, hi, color="0.75", label="Koshizuka et al. (1995), two digitisations")
     ax.plot(Te, 0.5 * (lo + hi), "ks", ms=4)
-    for (label, name), colour in zip(PEERS.items(), ("tab:green", "tab:purple")):  # published numerical fronts
+    from validation import style
+
+    for (label, name), colour in zip(PEERS.items(), style.OTHER[:2]):  # published numerical fronts
         curve = Path(reference) / name
         if curve.exists():
             data = _read(curve)
             ax.plot(data[:, 0], data[:, 1], "-.", color=colour, lw=1.2, label=label)
-    for label, r in runs.items():
-        ax.plot(r["t"] * tf, r["front_x"] * lf, label=f"SPH {label}" + ("" if r["status"] == "stable" else " (blew up)"))
-        bx.plot(r["t"] * tf, r["column_height"] / L, label=f"SPH {label}")
+    for i, (label, r) in enumerate(runs.items()):
+        c = treatment_colour(label, i)
+        ax.plot(r["t"] * tf, r["front_x"] * lf, color=c,
+                label=f"SPH {label}" + ("" if r["status"] == "stable" else " (blew up)"))
+        bx.plot(r["t"] * tf, r["column_height"] / L, color=c, label=f"SPH {label}")
     if foam is not None:
         a = foam["alpha_water"]
         fx = surface.front_position(a)
-        ax.plot(foam["time"].values * tf, fx.values * lf, "k--", label="interFoam")
-        bx.plot(foam["time"].values * tf, surface.column_height(a).values / L, "k--", label="interFoam")
+        ax.plot(foam["time"].values * tf, fx.values * lf, "--", color=style.SOLVER_COLOUR["foam"], label="OpenFOAM interFoam")
+        bx.plot(foam["time"].values * tf, surface.column_height(a).values / L, "--", color=style.SOLVER_COLOUR["foam"],
+                label="OpenFOAM interFoam")
     ax.axvline(T_MAX, color="0.5", lw=0.8, ls=":")
     ax.set(xlabel="T = t sqrt(2g/L)", ylabel="Z = x_front / L", xlim=(0, 3.5), ylim=(0.9, 4.1),
            title="surge front: three wall treatments")
@@ -219,22 +239,25 @@ def fig_outlines(runs: dict, foam, path, times=OUTLINE_TIMES, obstacle=False):
     cols = min(4, len(times))
     rows = math.ceil(len(times) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.3 * rows), squeeze=False)
-    colours = ["tab:blue", "tab:orange", "tab:green"]
+    from validation import style
+
+    # the wall treatments are SPH variants, each its colour of fig_fronts (wall_layer SPH blue, never orange)
     for k, t in enumerate(times):
         ax = axes[k // cols][k % cols]
-        for c, (label, r) in zip(colours, runs.items()):
+        for i, (label, r) in enumerate(runs.items()):
+            c = treatment_colour(label, i)
             s = r["snapshots"].get(round(t, 10))
             if s is None:
                 continue
             water = s["phase"] == 0
             ax.scatter(s["x"][water], s["y"][water], s=0.6, color=c, label=f"SPH {label}")
             if (~water).any():
-                ax.scatter(s["x"][~water], s["y"][~water], s=0.6, color="0.6", label=f"SPH air ({label})")
+                ax.scatter(s["x"][~water], s["y"][~water], s=0.6, color=style.PHASE_COLOUR["air"], label=f"SPH air ({label})")
         a = _alpha(foam, t)
         if a is not None:
             cc = surface.contour(a)
             if len(cc):
-                ax.plot(cc[:, 0], cc[:, 1], "r.", ms=0.8, label="VOF alpha = 0.5")
+                ax.plot(cc[:, 0], cc[:, 1], ".", color=style.SOLVER_COLOUR["foam"], ms=0.8, label="OpenFOAM VOF alpha = 0.5")
         if obstacle:
             ax.add_patch(plt.Rectangle((0.292, 0.0), 0.024, 0.048, color="k"))
         ax.set(xlim=(0, 0.584), ylim=(0, 0.584 if obstacle else 0.4), aspect="equal", title=f"t = {t:g} s")
@@ -282,10 +305,35 @@ def trapped_air(run: dict, foam, times=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8)) -> list[d
     return out
 
 
+# the study tables' headings in words (never the record's keys)
+HEADINGS = {
+    "treatment": "wall treatment", "max_excess_over_L": "largest distance outside the band / L",
+    "rms_excess_over_L": "RMS distance outside the band / L", "max_rel_error": "largest relative error",
+    "rms_rel_error": "RMS relative error", "T_at_Z3": "T at Z = 3", "T_at_Z3_experiment": "T at Z = 3, experiment",
+    "inside_band": "inside the band", "run": "run", "status": "status", "message": "message",
+    "particles": "particles", "steps": "steps", "wall_time_s": "wall time (s)",
+    "cost_us_per_particle_step": "cost (µs per particle step)", "mass_exact": "mass exact",
+    "t": "t (s)", "sph_trapped_air_area_m2": "SPH trapped air (m² per m)",
+    "vof_trapped_air_area_m2": "OpenFOAM VOF trapped air (m² per m)", "release": "release",
+    "clear_time_s": "gate clear of the water at (s)", "rms_error_explained": "share of the RMS error explained",
+}
+FIGURE_TITLES = {
+    "fronts_wall_treatments": "Surge fronts of the three wall treatments against the experiment",
+    "outlines_dam_break": "Outlines of the wall-layer run beside the OpenFOAM VOF contour",
+    "outlines_other_walls": "Outlines with free-slip and repulsive walls beside the OpenFOAM VOF contour",
+    "outlines_obstacle": "The obstacle case: outlines and trapped air beside the OpenFOAM VOF contour",
+    "gate_fronts": "Release by a lifted gate against the instant release",
+    "jet_outlines": "The obstacle's jet: SPH outlines against the finest OpenFOAM VOF",
+    "jet_surface_distance": "The obstacle's jet: surface distance against time",
+    "jet_tip": "The obstacle's jet: tip height and angles against time",
+}
+
+
 def _table(rows, keys):
-    head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(k)))}</td>" for k in keys) + "</tr>" for r in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
+    from validation.tables import html_table
+
+    return html_table([HEADINGS.get(k, k.replace("_", " ")) for k in keys],
+                      [[_fmt(r.get(k)) for k in keys] for r in rows])
 
 
 def _fmt(v):
@@ -294,7 +342,8 @@ def _fmt(v):
     return str(v)
 
 
-CSS = "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 6px;font-size:13px}"
+# the report's one stylesheet (validation/templates/report.css), as every other page
+CSS = (Path(__file__).resolve().parent / "templates" / "report.css").read_text()
 
 
 def write_page(record: dict, figures: list[str], path, stability: dict | None = None, air: dict | None = None):
@@ -326,9 +375,13 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                   _table(g["rows"], ["release", "clear_time_s", "rms_rel_error", "max_excess_over_L", "T_at_Z3",
                                      "rms_error_explained", "status", "wall_time_s"])]
     if stability:
-        parts.append("<h2>Stability at the extremes</h2>" + stability.get("html", ""))
-    parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
+        from validation import dam_break_stability as DS
+
+        # rendered again from the rows (the stored "html" may predate the report's table macro)
+        parts.append("<h2>Stability at the extremes</h2>"
+                     + (DS.table_html(stability) if stability.get("rows") else stability.get("html", "")))
     if air:
+        parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
         from validation import air_robustness as A
 
         parts += [f"<p>validation/air_robustness.py, every row to {air['t_end']:g} s: air at 1/1000 as an ideal gas "
@@ -337,9 +390,16 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                   + "; ".join(f"{html.escape(k)}: {html.escape(v)}" for k, v in air["headline"].items()) + ".</p>",
                   A.html_table(air["rows"])]
     else:
-        parts.append("<p>Not run in this profile (~3 h on one thread): <code>dam_break_study.air_robustness: true</code> "
+        parts.append("<p class='small'>Real air (1/1000) at two resolutions and two perturbed starts: not run in this "
+                     "profile (~3 h on one thread): <code>dam_break_study.air_robustness: true</code> "
                      "(the paper profile) or <code>python -m validation.air_robustness run --out DIR</code>.</p>")
-    parts += [f"<h3>{html.escape(Path(f).stem)}</h3><img src='{html.escape(f)}' style='max-width:100%'>" for f in figures]
+    if figures:
+        parts.append("<h2>Figures</h2>")
+    parts += [f"<figure><img src='{html.escape(f)}' alt='{html.escape(Path(f).stem)}'><figcaption><b>Figure {i}. "
+              f"{html.escape(FIGURE_TITLES.get(Path(f).stem, Path(f).stem.replace('_', ' ').capitalize()))}.</b> SPH blue "
+              "(other SPH variants in brown, pink, ...; published methods green and purple), OpenFOAM orange, the "
+              "experiment black.</figcaption></figure>"
+              for i, f in enumerate(figures, 1)]
     parts.append("</body></html>")
     Path(path).write_text("\n".join(parts))
 

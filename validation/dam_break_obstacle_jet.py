@@ -289,8 +289,14 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
     import matplotlib.pyplot as plt
 
     cols = _groups([k for k in runs if k != reference], groups)
+    # a time no run reached (the smoke profile ends at 0.3 s) is left out, not drawn as an empty row
+    times = [t for t in times if any(len(r["contours"].get(round(t, 6), ())) for r in runs.values())]
+    if not times or not cols:
+        return None
     fig, axes = plt.subplots(len(times), len(cols), figsize=(3.6 * len(cols), 2.9 * len(times)), squeeze=False)
-    colours = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown"]
+    from validation import style
+
+    sph_groups = [t for t in cols if not t.startswith("VOF")]
     for i, t in enumerate(times):
         key = round(t, 6)
         for j, (title, labels) in enumerate(cols.items()):
@@ -299,7 +305,8 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
                 if label in particles_of and key in runs[label]["particles"]:
                     p = runs[label]["particles"][key]
                     ax.scatter(p["x"], p["y"], s=0.3, color="0.7", zorder=1)
-            for c, label in zip(colours, labels):
+            for n_label, label in enumerate(labels):
+                c = style.label_colour(label, n_label, len(labels), sph_groups.index(title) if title in sph_groups else 0)
                 pts = runs[label]["contours"].get(key)
                 if pts is not None and len(pts):
                     ax.plot(pts[:, 0], pts[:, 1], ".", ms=0.9, color=c, label=label, zorder=2)
@@ -327,8 +334,11 @@ def fig_surface_distance(record, reference, path, groups):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2))
     styles = ["-", "--", ":", "-."]
     cols = _groups([k for k in record if k != reference], groups)
-    colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
-    for (title, labels), c in zip(cols.items(), colours):
+    from validation import style
+
+    sph_groups = [t for t in cols if not t.startswith("VOF")]
+    for title, labels in cols.items():
+        c = style.label_colour(title, 1, 1, sph_groups.index(title) if title in sph_groups else 0)
         for label, ls in zip(labels, styles):
             rows = [q for q in record[label]["rows"] if "surface_distance_over_L" in q]
             t = [q["t"] for q in rows]
@@ -360,8 +370,11 @@ def fig_tip(record, path, groups):
     fig, axes = plt.subplots(1, len(panels), figsize=(4.4 * len(panels), 4.0))
     styles = ["-", "--", ":", "-."]
     cols = _groups(list(record), groups)
-    colours = ["k", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"]
-    for (title, labels), c in zip(cols.items(), colours):
+    from validation import style
+
+    sph_groups = [t for t in cols if not t.startswith("VOF")]
+    for title, labels in cols.items():
+        c = style.label_colour(title, 1, 1, sph_groups.index(title) if title in sph_groups else 0)
         for label, ls in zip(labels, styles):
             rows = [q for q in record[label]["rows"] if 0.14 <= q["t"] <= 0.42]
             t = [q["t"] for q in rows]
@@ -413,6 +426,7 @@ def write(out, runs, reference, groups, particles_of=()) -> dict:
     figures = [fig_outlines(runs, reference, out / "figures" / "jet_outlines.png", groups, particles_of=particles_of),
                fig_surface_distance(record, reference, out / "figures" / "jet_surface_distance.png", groups),
                fig_tip(record, out / "figures" / "jet_tip.png", groups)]
+    figures = [f for f in figures if f is not None]
     result = {"reference": reference, "x_jet": X_JET, "corner": CORNER, "L": L, "runs": record,
               "summary": summary(record), "figures": [str(Path("figures") / f.name) for f in figures]}
     (out / "jet.json").write_text(json.dumps(result, indent=1, default=float))

@@ -21,9 +21,12 @@ from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
-COLOUR = {"sph": "tab:blue", "foam": "tab:red", "variant": "tab:green"}
-NAME = {"sph": "SPH", "foam": "OpenFOAM"}
-WATER, AIR = "#1f77b4", "#ff9f40"
+from validation import style  # noqa: E402
+
+# the report's palette (validation/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
+COLOUR = {**style.SOLVER_COLOUR, "variant": style.OTHER[0]}
+NAME = style.SOLVER_NAME
+WATER, AIR = style.PHASE_COLOUR["water"], style.PHASE_COLOUR["air"]
 
 
 def _ok(runs, solver):
@@ -70,12 +73,14 @@ def fig_flux(runs, bench, path) -> Path | None:
         return None
     passes = SS.pass_time()
     window = 5 * passes
+    books = [(r, SS.ledger(r.run_dir)) for r in sph]
+    fluxes = [(r, b, SS.window_fluxes(b["time"], b["water"]["mass_in"], b["water"]["mass_out"], window)) for r, b in books]
+    if not any(np.isfinite(np.asarray(f["in"], float)).any() for _, _, f in fluxes):
+        return None  # no run as long as one 5-pass window: nothing to draw (the runs table says so)
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    for r in sph:
-        book = SS.ledger(r.run_dir)
+    for r, book, f in fluxes:
         t, w = book["time"], book["water"]
         a = _shade(runs, r)
-        f = SS.window_fluxes(t, w["mass_in"], w["mass_out"], window)
         axes[0].plot(t, f["in"], "-", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} in")
         axes[0].plot(t, f["out"], "--", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} out")
         axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
@@ -92,7 +97,7 @@ def fig_flux(runs, bench, path) -> Path | None:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    fig.suptitle(f"stepped_spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
+    fig.suptitle(f"Stepped spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
                  "window ends from which every window balances within 1 %", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -139,7 +144,7 @@ def fig_surface(runs, bench, start, path, variants=()) -> Path | None:
         ax.set_xlabel("distance along the pseudo-bottom, then the floor (m)")
         ax.grid(True, alpha=0.3)
     axes[1].legend(fontsize=7)
-    fig.suptitle(f"stepped_spillway: time-mean surface and boundary layer, t >= {start:g} s", fontsize=10)
+    fig.suptitle(f"Stepped spillway: time-mean surface and boundary layer, t >= {start:g} s", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -170,7 +175,7 @@ def fig_edge_profiles(runs, bench, start, path, variants=()) -> Path | None:
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel("distance normal to the pseudo-bottom (mm)")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=7)
-    fig.suptitle(f"stepped_spillway: time-mean velocity profiles at the step edges, t >= {start:g} s "
+    fig.suptitle(f"Stepped spillway: time-mean velocity profiles at the step edges, t >= {start:g} s "
                  "(dotted: each run's surface)", fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(path, dpi=110)
@@ -195,16 +200,18 @@ def fig_air(runs, bench, start, path, variants=()) -> Path | None:
         _steps(ax, s["geometry"])
         for c in s["cavities"]:
             if np.isfinite(c["psi"]):
-                ax.plot(*c["centre"], "x", color="tab:red", ms=7)
+                ax.plot(*c["centre"], "x", color="k", ms=7)
                 ax.annotate(f"psi {c['psi'] * 1000:.1f} l/(s m)\nair {100 * c['air_fraction']:.0f} %",
-                            c["centre"], xytext=(6, -4), textcoords="offset points", fontsize=7, color="tab:red",
+                            c["centre"], xytext=(6, -4), textcoords="offset points", fontsize=7, color="k",
                             va="top", bbox=dict(fc="white", alpha=0.75, lw=0, pad=1))
         ax.set_aspect("equal")
         ax.set_xlim(-0.01, s["geometry"]["outlet_x"])
         ax.set_ylim(0, 0.25)
         ax.set_title(f"{_label(r)}: time-mean air fraction, t in [{m['window'][0]:.2f}, {m['window'][1]:.2f}] s "
                      f"({m['samples']} samples); x: cavity vortex centres", fontsize=9)
-        fig.colorbar(im, ax=ax, fraction=0.02, pad=0.01, label="air fraction")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        fig.colorbar(im, ax=ax, fraction=0.02, pad=0.01, label="time-mean air fraction (–)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -238,12 +245,29 @@ def animation(run_dir, path, frames: int = 80, fps: int = 10) -> Path | None:
         ax.set_xlim(-0.04, geom["outlet_x"] + 0.01)
         ax.set_ylim(-0.005, 0.26)
         ax.set_axis_off()
-        ax.set_title(f"stepped_spillway SPH: water (blue), air (orange), t = {t:.2f} s", fontsize=9)
+        ax.set_title(f"stepped spillway, SPH particles: water (blue), air (grey), t = {t:.2f} s", fontsize=9)
         fig.tight_layout()
         fig.canvas.draw()
         images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).convert("P", palette=Image.ADAPTIVE, colors=16))
     plt.close(fig)
     images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0, optimize=True)
+    strip(images, Path(path).with_name("animation_strip.png"))
+    return Path(path)
+
+
+def strip(images, path, n: int = 6, columns: int = 2) -> Path | None:
+    """The animation for print: ``n`` frames evenly picked, in a grid ``columns`` wide (PDF)."""
+    from PIL import Image
+
+    if not images:
+        return None
+    pick = [images[i] for i in sorted(set(np.linspace(0, len(images) - 1, min(n, len(images))).astype(int)))]
+    w, h = pick[0].size
+    rows = -(-len(pick) // columns)
+    sheet = Image.new("RGB", (w * min(columns, len(pick)), h * rows), "white")
+    for k, im in enumerate(pick):
+        sheet.paste(im.convert("RGB"), ((k % columns) * w, (k // columns) * h))
+    sheet.save(path)
     return Path(path)
 
 
@@ -300,10 +324,15 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
                          "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
     cav_table = html_table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
                         "air held (cm2 per m)"], cav_rows)
-    anim = (f'<h2>Animation</h2><p><img src="{animation_name}" alt="animation"></p>'
-            '<p class="small">The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second.</p>'
+    strip_name = animation_name.rsplit("/", 1)[0] + "/animation_strip.png" if animation_name else None
+    anim = (f'<h2>Animation</h2><figure class="screen-only"><img src="{animation_name}" alt="animation of the particles">'
+            '<figcaption>The finest SPH run, every snapshot (0.05 s apart), at 10 frames per second: water blue, air '
+            'grey.</figcaption></figure>'
+            f'<figure class="print-only"><img src="{strip_name}" alt="frames of the animation">'
+            '<figcaption>The finest SPH run: six frames of the animation, evenly spaced in time (left to right, '
+            'top to bottom); water blue, air grey.</figcaption></figure>'
             if animation_name else "")
-    return f"""<h2>Flow regime (validation/stepped_spillway.regime)</h2>{regime}
+    return f"""<h2>Flow regime</h2>{regime}
 <h2>SPH against the twin's RANS and LES runs</h2>{vs_table}
 <p class="small">Every SPH resolution against the finest RANS twin and the twin's variants (the metrics above
 use the RANS twin); the last row compares the twin's two models with each other.</p>
