@@ -1,13 +1,13 @@
 # Two entry points do all the set-up on a fresh Debian machine:
 #   make validate   -> installs what is missing, then runs `snakemake validate`
-#   make test       -> installs what is missing, then runs the test suite
+#   make test       -> installs what is missing, then runs the fast test tier (make test-full: the long one)
 PY      := .venv/bin/python
 SETUP   := .setup-stamp
 CORES   ?= 2
 
 PROFILE ?= smoke
 
-.PHONY: setup validate test smoke baseline clean
+.PHONY: setup validate test test-full smoke baseline clean
 
 $(SETUP): pyproject.toml scripts/setup.sh
 	./scripts/setup.sh
@@ -25,8 +25,15 @@ smoke: $(SETUP)
 baseline: $(SETUP)
 	$(PY) -m validation.baseline refresh $(PROFILE)
 
+# the fast tier (every module, every built-in scene stepped) on all cores; tests that share
+# compiled kernels are kept on one worker (xdist_group); the long physics runs are marked full
+PYTEST  := .venv/bin/python -m pytest -q -n auto --dist loadgroup
+
 test: $(SETUP)
-	.venv/bin/python -m pytest -q
+	$(PYTEST) -m "not full"
+
+test-full: $(SETUP)
+	$(PYTEST) -m full
 
 clean:
 	rm -rf results .snakemake

@@ -22,6 +22,12 @@ if [ ! -x .venv/bin/python ]; then
     echo "setup: creating .venv"
     python3 -m venv .venv
 fi
-.venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q -e ".[test]"
+# uv (from PyPI) resolves and installs the dependencies in seconds where pip takes about a
+# minute, most of the test command's set-up on a fresh clone; pip stays the fallback.
+if .venv/bin/python -m pip install -q --disable-pip-version-check uv; then
+    .venv/bin/python -m uv pip install -q --python .venv/bin/python -e ".[test]"
+else
+    .venv/bin/python -m pip install -q --upgrade pip
+    .venv/bin/python -m pip install -q -e ".[test]"
+fi
 echo "setup: done"

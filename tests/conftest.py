@@ -5,13 +5,20 @@ tier that ``make test`` runs; ``@pytest.mark.full`` marks the long physics
 runs that ``make test-full`` (and CI) adds.
 
 ``SPH_COMPILE_LOG=FILE`` appends one line per Numba compilation of a
-top-level solver kernel (which test paid for it, the function, seconds), so
+top-level solver kernel (seconds, the function, a hash of its argument types,
+which test paid for it), so
 a slow test can be traced to the specialisation it compiles.
 """
 import os
 import time
+import zlib
 
 import pytest
+
+# One Numba thread per xdist worker: the workers fill the cores, and parallel kernels with more
+# threads than cores wait on descheduled threads (the run loop then shrinks its chunks by wall time).
+if "PYTEST_XDIST_WORKER" in os.environ:
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 _LOG = os.environ.get("SPH_COMPILE_LOG")
 
@@ -27,13 +34,14 @@ if _LOG:
 
         def on_start(self, e):
             disp = e.data.get("dispatcher")
-            self.stack.append((getattr(disp, "py_func", disp).__qualname__, time.perf_counter()))
+            key = zlib.crc32(str(e.data.get("args")).encode())    # the specialisation
+            self.stack.append((getattr(disp, "py_func", disp).__qualname__, key, time.perf_counter()))
 
         def on_end(self, e):
-            name, t0 = self.stack.pop()
+            name, key, t0 = self.stack.pop()
             if not self.stack:
                 with open(_LOG, "a") as f:
-                    f.write(f"{time.perf_counter() - t0:8.2f}\t{name}\t{self.test}\n")
+                    f.write(f"{time.perf_counter() - t0:8.2f}\t{name}\t{key:08x}\t{self.test}\n")
 
     _listener = _CompileLog()
     event.register("numba:compile", _listener)

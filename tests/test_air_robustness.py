@@ -75,6 +75,7 @@ def test_the_headline_and_table_count_the_rows_that_reached_the_end(tmp_path):
     assert table.count("<tr>") == 5 and "blown_up: density outside the band" in table and "not run" in table
 
 
+@pytest.mark.full
 def test_run_keeps_an_ended_row_and_resumes_an_interrupted_one(tmp_path):
     """validation.air_robustness.run to a short end: the row runs; run again it is kept (same
     scene, ended); marked interrupted it is resumed from its last snapshot to the same end."""

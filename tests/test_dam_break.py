@@ -19,14 +19,6 @@ def _run(sim, t_stop):
             return status, bad
 
 
-@pytest.mark.parametrize("name", ["dam_break", "dam_break_obstacle", "dam_break_obstacle_air"])
-def test_scene_loads_and_steps(name):
-    sim = simulation.Simulation(scene.load(name, [COARSE]))
-    status, bad, steps = sim.advance(1.0, 5)
-    assert status == integrators.RUNNING and steps == 5, sim.failure_message(status, bad)
-    assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
-
-
 @pytest.mark.parametrize("spacing", [COARSE, MEDIUM])
 def test_obstacle_air_layer_is_where_air_gets_trapped(spacing):
     s = scene.load("dam_break_obstacle_air", [spacing])
@@ -44,6 +36,7 @@ def test_obstacle_air_layer_is_where_air_gets_trapped(spacing):
     assert sim.interface_form  # and the Colagrossi-Landrini pressure term
 
 
+@pytest.mark.full
 def test_air_case_runs_past_the_old_blow_up():
     """The scene as it was (the pressure term of (8), c0_air = c0_water, no floor) blows up within a few ms at L/20."""
     sim = simulation.Simulation(scene.load("dam_break_obstacle_air", [MEDIUM]))
@@ -67,6 +60,7 @@ def _two_phase_box(pressure_gradient, n=16, r0=0.01):
     return simulation.Simulation(scene.resolve(raw))
 
 
+@pytest.mark.full
 def test_interface_pressure_term_conserves_momentum_and_keeps_a_uniform_pressure_at_rest():
     """(p_a + p_b)/(rho_a rho_b) is antisymmetric per pair; with one pressure in both phases it exerts no force,
     where (8)'s p_a/rho_a^2 + p_b/rho_b^2 weighted by the masses accelerates the interface rows."""
@@ -93,7 +87,11 @@ def test_interface_pressure_term_conserves_momentum_and_keeps_a_uniform_pressure
     assert np.abs(after - before).max() < 1e-12 * scale
 
 
-@pytest.mark.parametrize("treatment", ["wall_layer", "free_slip", "repulsive"])
+# the scene's own treatment in the fast tier, on the worker that steps the scene (the same kernels);
+# the other two compile their own
+@pytest.mark.xdist_group("dam_break")
+@pytest.mark.parametrize("treatment", ["wall_layer", pytest.param("free_slip", marks=pytest.mark.full),
+                                       pytest.param("repulsive", marks=pytest.mark.full)])
 def test_mass_conserved_and_no_particle_in_a_wall(treatment):
     """Through the impact on the right wall (t ~ 0.29 s): same particles, same mass, none in a wall."""
     extra = ["physics.artificial_viscosity={alpha: 0.1}"] if treatment == "free_slip" else []
@@ -127,6 +125,7 @@ def _first_step_drho(extra):
     return sim.rho - back[sim.pid], sim
 
 
+@pytest.mark.full
 def test_delta_sph_with_hydrostatic_correction_leaves_a_column_at_rest():
     """Fourtakas et al. (2019): the diffusion of a hydrostatic column vanishes; without the correction it does not."""
     base, _ = _first_step_drho([])
@@ -147,6 +146,7 @@ def test_delta_sph_with_hydrostatic_correction_leaves_a_column_at_rest():
     assert speeds["delta"] <= 1.5 * speeds["none"] + 1e-3
 
 
+@pytest.mark.full
 def test_density_diffusion_smooths_density_noise():
     """Random density noise on a column decays faster with delta-SPH."""
     spread = {}
@@ -161,6 +161,7 @@ def test_density_diffusion_smooths_density_noise():
     assert spread["delta"] < 0.8 * spread["none"]
 
 
+@pytest.mark.full
 def test_density_floor_keeps_pressure_non_negative():
     sim = simulation.Simulation(scene.load("dam_break", [COARSE, "physics.density_floor=true"]))
     status, bad = _run(sim, 0.3)

@@ -37,6 +37,7 @@ def closed_tank(background):
     return simulation.Simulation(scene.resolve(raw))
 
 
+@pytest.mark.full
 def test_background_pressure_reaches_the_momentum_pass_and_not_the_snapshots():
     """A small p_b (100 Pa) keeps the tank at rest as without it, the snapshots carry the gauge
     pressure.  (p_b is not free: in this tank after 0.02 s the largest water speed is 0.017 m/s

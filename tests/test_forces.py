@@ -66,6 +66,7 @@ def strain_norm(G):
     return math.sqrt(2.0 * np.sum(S * S))
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("dim", [2, 3])
 def test_velocity_gradient_of_a_linear_field_is_exact_in_the_interior(dim):
     """(16) returns A M for v = A r, where M, the lattice's discrete first moment, is the
@@ -89,6 +90,7 @@ def test_rigid_rotation_has_no_strain():
     assert np.abs(sim.nu_t[inside]).max() < 1e-9 * sim.h**2
 
 
+@pytest.mark.full
 def test_continuity_of_a_linear_field():
     """(9): drho/dt = -rho tr(A M) for v = A r in the interior."""
     A = np.array([[0.3, 0.2], [-0.1, 0.5]])
@@ -106,6 +108,7 @@ def shear(r):
     return v
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("dim, raw_ratio", [(2, 0.962), (3, 0.954)])
 def test_viscous_operator_on_a_quadratic_field(dim, raw_ratio):
     """With the continuum C_mu the lattice sums give ~96 % (2D) / 95 % (3D) of nu lap v at
@@ -146,6 +149,7 @@ def test_continuum_constants():
     assert viscosity.continuum_constant(3) == pytest.approx(525 / 62)
 
 
+@pytest.mark.full
 def test_total_momentum_is_conserved_without_walls_and_gravity():
     sim = block(2, 30, periodic=True, les={"model": "smagorinsky", "C_S": 0.02},
                 artificial_viscosity={"alpha": 0.1})

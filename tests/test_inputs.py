@@ -92,6 +92,7 @@ def test_the_bench_refuses_what_it_cannot_run_in_one_line(capsys, argv, words):
         assert word in err, (word, err)
 
 
+@pytest.mark.full
 def test_every_bench_variant_runs_past_where_two_phase_blew_up():
     # with the pressure term of (8) and c0_air = c0_water the air left its band at step 26
     result = bench.run_bench(2, 3938, 40)

@@ -29,6 +29,7 @@ def front(sim):
     return sim.x[water].max()
 
 
+@pytest.mark.full
 def test_a_closed_gate_holds_the_column_and_the_lifted_gate_releases_it():
     """Gate lifted from t = 0.1 s: until then the column stands (front at L, speeds of the
     acoustic start-up only); 0.2 s after the lift the front has left the gate."""

@@ -20,6 +20,9 @@ import pytest
 from sph import callbacks, output, scene, simulation
 from sph.particles import FLUID, INFLOW, OUTFLOW, PERSISTENT
 
+# the open channel's kernels, compiled once: these tests and the scene's own step on one xdist worker
+pytestmark = pytest.mark.xdist_group("open_channel")
+
 R0 = 0.002
 G, H, NU, SLOPE = 9.81, 0.02, 5e-3, math.radians(15.0)
 L = 0.1                    # the outflow line
@@ -38,15 +41,14 @@ def by_id(sim):
     return {name: sim.state[name][order].copy() for name in sim.state.names(PERSISTENT)}
 
 
-def cap_chunks(monkeypatch, steps, interrupt_after=None):
-    """At most ``steps`` steps per ``Simulation.advance`` call; with ``interrupt_after``, a
-    KeyboardInterrupt on the call after that many (as tests/test_simulation.py's interrupt_after)."""
+def cap_chunks(monkeypatch, steps, interrupt_at=None):
+    """At most ``steps`` steps per ``Simulation.advance`` call; with ``interrupt_at``, a
+    KeyboardInterrupt on the first call at or past that time (s).  By time, not by a count of
+    calls: the run loop sizes its chunks by wall time (fewer steps a call on a busy machine)."""
     original = simulation.Simulation.advance
-    count = {"n": 0}
 
     def advance(self, t_stop, max_steps):
-        count["n"] += 1
-        if interrupt_after is not None and count["n"] > interrupt_after:
+        if interrupt_at is not None and self.t >= interrupt_at:
             raise KeyboardInterrupt
         return original(self, t_stop, min(max_steps, steps))
     monkeypatch.setattr(simulation.Simulation, "advance", advance)
@@ -62,6 +64,7 @@ def still_channel():
     return scene.resolve(raw)
 
 
+@pytest.mark.full
 def test_at_zero_inflow_velocity_nothing_is_created_and_nothing_crosses():
     sim = simulation.Simulation(still_channel())
     kinds = np.bincount(sim.kind, minlength=3)
@@ -171,7 +174,7 @@ def test_mass_balance_is_exact_and_the_ledger_grows(tmp_path):
 
 # ------------------------------------------------------------------ resume
 def resume_case(tmp_path, monkeypatch, cap_everywhere):
-    """Straight run to 0.1 s; a run interrupted at t ~ 0.03 s (after 30 calls of 7 steps) and
+    """Straight run to 0.1 s; a run interrupted at t ~ 0.03 s (the first chunk boundary past it) and
     resumed.  ``cap_everywhere``: the straight and resumed runs take the same 7-step chunks too."""
     s = channel("time.end=0.1", "time.output_interval=0.05")
     with monkeypatch.context() as m:
@@ -179,7 +182,7 @@ def resume_case(tmp_path, monkeypatch, cap_everywhere):
             cap_chunks(m, 7)
         straight = simulation.run(s, tmp_path / "a", progress=False)
     with monkeypatch.context() as m:
-        cap_chunks(m, 7, interrupt_after=30)
+        cap_chunks(m, 7, interrupt_at=0.03)
         broken = simulation.run(s, tmp_path / "b", progress=False)
     assert broken["status"] == "interrupted"
     cut = output.read_snapshot(output.snapshots(tmp_path / "b")[-1])
@@ -256,6 +259,7 @@ def record_time(path):
         return None
 
 
+@pytest.mark.full
 def test_sigterm_writes_a_resumable_snapshot_and_run_json_follows_the_run(tmp_path):
     """``sph run`` of open_channel to 1.5 s (about 3 s of wall time here, a snapshot every
     0.1 s), killed by SIGTERM just after run.json was rewritten with a later time than at
@@ -314,6 +318,7 @@ sys.exit(cli.main(sys.argv[1:]))
 """
 
 
+@pytest.mark.full
 def test_sigterm_during_a_snapshot_write_still_ends_interrupted_with_a_snapshot(tmp_path):
     """SIGTERM delivered while the snapshot at t = 0.05 s is being written: the run must still
     end within seconds with exit 130, an "interrupt" snapshot and status "interrupted".
@@ -340,6 +345,7 @@ def test_sigterm_during_a_snapshot_write_still_ends_interrupted_with_a_snapshot(
     assert output.read_snapshot(output.snapshots(out)[-1]).attrs["kind"] == "interrupt"
 
 
+@pytest.mark.full
 def test_an_interrupt_during_a_scheduled_snapshot_loses_no_snapshot(tmp_path, monkeypatch):
     """Ctrl-C (or SIGTERM) while snapshot 1 (t = 0.05 s) is being written, then --resume:
     the run's snapshots are 0, 1, 2, 3, 4 at 0, 0.05, ... 0.2 s, none missing."""
@@ -360,6 +366,7 @@ def test_an_interrupt_during_a_scheduled_snapshot_loses_no_snapshot(tmp_path, mo
 
 
 # ------------------------------------------------------------------ steady state
+@pytest.mark.full
 def test_open_channel_carries_the_half_poiseuille_profile_depth_and_flux():
     """open_channel at r0 = 2 mm (H/10) to t = 0.5 s (~4000 steps, ~1 s of wall time here).
 
@@ -476,6 +483,7 @@ def test_the_outflow_density_option_is_checked_per_type():
     assert channel()["open_boundaries"][1]["density"] == "frozen"
 
 
+@pytest.mark.full
 def test_the_open_channel_with_a_zero_gradient_outflow_keeps_its_buffer_at_the_fluid_density(tmp_path):
     """The option reaches the step: to t = 0.05 s with ``density: zero_gradient`` every outflow
     buffer particle well inside the fluid's support (volume sum > 0.2) holds the Shepard density of

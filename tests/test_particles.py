@@ -133,6 +133,7 @@ def test_the_link_cell_sort_keeps_every_persistent_field_with_its_particle(dim):
     assert set(tags) | {"x", "y", "z", "id"} >= set(sim.state.names(PERSISTENT))
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("dim", ["2d", "3d"])
 def test_a_step_after_a_scramble_keeps_mass_phase_kind_and_buffer_values_with_their_particle(dim):
     """A real step (sort, forces, buffers): masses set to a function of id, the buffer
@@ -225,7 +226,8 @@ def test_removing_nobody_or_everybody():
 
 
 # ------------------------------------------------------------------ snapshot and resume
-@pytest.mark.parametrize("dim", ["2d", "3d"])
+# 3D compiles kernels of its own (every optional term on): in the full tier
+@pytest.mark.parametrize("dim", ["2d", pytest.param("3d", marks=pytest.mark.full)])
 def test_a_snapshot_holds_every_persistent_field_with_units_and_long_name_and_load_restores_it(tmp_path, dim):
     sim = simulation.Simulation(SCENES[dim]())
     sim.advance(1.0, 3)

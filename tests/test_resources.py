@@ -56,6 +56,7 @@ def jobs(text):
     return found
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("config", CONFIGS)
 def test_every_job_declares_threads_memory_and_runtime(config, dry_run):
     listed = jobs(dry_run("local", config))
@@ -77,6 +78,7 @@ def test_the_default_profile_runs_one_core_jobs_side_by_side(dry_run):
     assert [(rule, w, t) for rule, w, t, _ in listed if t != 1] == []
 
 
+@pytest.mark.full
 def test_the_slurm_profile_plans_with_the_paper_counts(dry_run):
     """`snakemake --profile workflow/profiles/slurm -n validate` plans; the paper's finest
     OpenFOAM meshes get more than one MPI rank and every job a partition and a time limit."""
@@ -89,5 +91,6 @@ def test_the_slurm_profile_plans_with_the_paper_counts(dry_run):
     assert max(ranks.values()) > 1 and min(ranks.values()) == 1, ranks
 
 
+@pytest.mark.full
 def test_the_slurm_profile_plans_validate(dry_run):
     assert "This was a dry-run" in dry_run("slurm", "default")

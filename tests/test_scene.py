@@ -96,7 +96,14 @@ def test_every_builtin_scene_loads():
         assert s["name"] == name
 
 
-@pytest.mark.parametrize("name", scene.builtin_names())
+def _one_worker_per_kernel_set(name):
+    """The three single-phase dam breaks compile the same kernels: one xdist worker runs them,
+    so the second and third load what the first compiled instead of compiling it beside it."""
+    group = "dam_break" if name in ("dam_break", "dam_break_obstacle", "dam_break_gate") else name
+    return pytest.param(name, marks=pytest.mark.xdist_group(group), id=name)
+
+
+@pytest.mark.parametrize("name", [_one_worker_per_kernel_set(n) for n in scene.builtin_names()])
 def test_every_builtin_scene_steps(name):
     """Each built-in scene, as shipped, takes three steps and stays finite (so none rots)."""
     from sph import integrators, simulation

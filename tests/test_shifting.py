@@ -71,6 +71,7 @@ def _gradient_rms(sim):
     return float(np.sqrt(np.mean(sim.gcx ** 2 + sim.gcy ** 2)))
 
 
+@pytest.mark.full
 def test_shifting_relaxes_a_disordered_lattice_faster_than_the_pressure_alone():
     """A periodic lattice jittered by 0.15 r0, moving at 0.2 m/s: after 100 steps the
     concentration gradient of the shifted run is well below the unshifted one's."""
@@ -92,6 +93,7 @@ def test_shifting_relaxes_a_disordered_lattice_faster_than_the_pressure_alone():
     assert e_on < 0.5 * e_off
 
 
+@pytest.mark.full
 def test_next_to_a_wall_the_lattice_stays_and_a_particle_too_close_is_moved_away():
     """Water over a bed (wall support S included in grad C): the lattice's first row (r0/2) hardly
     moves in the wall's normal direction, a particle put at r0/10 from the bed is pushed off it.
@@ -117,6 +119,7 @@ def test_next_to_a_wall_the_lattice_stays_and_a_particle_too_close_is_moved_away
     assert dy[mover] > 3.0 * np.abs(dy[row]).max()
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("h_over_spacing", [1.3, 1.8])
 def test_the_mirror_images_balance_the_lattice_row_and_push_a_lowered_particle_back_up(h_over_spacing):
     """The fluid's normal grad C plus its images' (forces.continuity_gradient, gmn) vanishes on the
@@ -165,6 +168,7 @@ def test_the_wall_layer_region_lifts_a_particle_off_the_bed_where_the_layer_alon
     assert moved["layer"][1] > 20.0 * abs(moved["off"][1])
 
 
+@pytest.mark.full
 def test_a_free_surface_threshold_keeps_the_surface_from_being_pushed_out():
     """A layer of water on a bed, free surface on top: without the threshold the surface row is
     shifted outwards (grad C of a cut kernel), with 1.5 (DualSPHysics' 2D value) it is not."""

@@ -165,6 +165,7 @@ def with_statistics(overrides):
     return scene.resolve(raw)
 
 
+@pytest.mark.full
 def test_in_run_statistics_survive_an_interrupt(tmp_path, monkeypatch):
     """Statistics sampled while the run goes equal those of an uninterrupted run after a resume."""
     s = with_statistics(["particles.spacing=0.004", "time.end=0.012", "time.output_interval=0.006"])

@@ -126,6 +126,7 @@ def test_regime_numbers():
     assert r["q"] == pytest.approx(float(u.mean() * D), rel=1e-6)
 
 
+@pytest.mark.full
 def test_water_and_air_balance_separately(tmp_path):
     """A few steps at r0 = 6 mm: initial + in - out - final = 0 for water, for air and for both,
     the phases summing to the total, in run.json and in the snapshot attributes."""

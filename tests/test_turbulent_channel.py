@@ -84,6 +84,7 @@ def test_the_lid_start_is_the_log_law_at_rest_density():
 
 
 # ------------------------------------------------------------------ the free-slip lid
+@pytest.mark.full
 def test_a_free_slip_lid_has_no_wall_shear_and_the_bed_has_the_wall_law():
     """Uniform flow on the lattice at rest density: no pair force, so the accelerations are the
     wall terms alone: the bed row loses u*^2/r0 (17), the lid row nothing."""
@@ -99,6 +100,7 @@ def test_a_free_slip_lid_has_no_wall_shear_and_the_bed_has_the_wall_law():
 
 
 # ------------------------------------------------------------------ (a) the stress over the layer
+@pytest.mark.full
 @pytest.mark.parametrize("h_over", [1.3, 2.0])
 def test_the_layer_stress_sums_to_tau_w_per_bed_area_on_the_lattice(h_over):
     """h = 1.3 r0: one row in the layer, both forms give tau_w; h = 2 r0: two rows (r0/2, 3r0/2),
@@ -135,6 +137,7 @@ def test_the_layer_depths_partition_the_bed_when_the_particles_disorder():
 
 
 # ------------------------------------------------------------------ (b) the velocity gradient at a wall
+@pytest.mark.full
 def test_the_renormalised_gradient_sees_the_whole_shear_at_the_wall():
     """Simple shear u = gamma y with LES, nu_t = C_S h^2 |S(gamma)|: on the first row the truncated
     sum (16) gives about half of it, the renormalised gradient all of it (exact for a linear
@@ -156,6 +159,7 @@ def test_the_renormalised_gradient_sees_the_whole_shear_at_the_wall():
     assert ratio[True] == pytest.approx(1.0, rel=1e-9)
 
 
+@pytest.mark.full
 def test_without_the_divergence_correction_div_t_is_the_printed_sums_and_nu_t_stays_corrected():
     """walls.divergence_correction: false on jittered particles in a shear u = gamma y plus a
     compressive u = -k x part: the layer's div_t equals that of gradient_correction off (the printed
@@ -271,6 +275,7 @@ def _pressure_channel(form, jitter, p0=1000.0, k=1000.0):
     return sim, interior
 
 
+@pytest.mark.full
 def test_the_difference_form_gives_the_pressure_gradient_without_the_absolute_pressure():
     """p = 1000 Pa + 1000 Pa/m (H - y), particles jittered by +-0.1 r0: in the interior the
     difference form's a_y is -grad p / rho = +1 m/s^2 within 10 % RMS; the symmetric form (8) adds

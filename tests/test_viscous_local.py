@@ -14,6 +14,9 @@ from sph import viscosity
 
 from test_forces import block, one_step, shear, velocities
 
+# one set of kernels for the fast tests here: one xdist worker
+pytestmark = pytest.mark.xdist_group("viscous_local")
+
 NU = 1.0 / 1000.0   # block(): mu = 1 Pa s, rho0 = 1000
 
 
@@ -29,6 +32,7 @@ def slid_block(dim, correction):
     return sim
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("dim", [2, 3])
 def test_local_correction_is_exact_for_shear_on_slid_rows(dim):
     """The slides keep every neighbourhood point-symmetric, so the first-order term of (7)

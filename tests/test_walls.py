@@ -119,6 +119,7 @@ def _stream_over_an_edge(corners, r0=0.0025, speed=1.0):
     return simulation.Simulation(scene.resolve(raw))
 
 
+@pytest.mark.full
 def test_a_stream_leaves_a_sharp_edge_freely_with_exact_corners():
     """Past the edge the water falls as thrown (g t^2/2 = 7.8 mm in 0.04 s); with ``faces`` the
     wall layer's v_n = 0 about the edge turns the first row round it and down the vertical face."""

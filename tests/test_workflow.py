@@ -31,7 +31,9 @@ def test_lint_is_clean(tmp_path):
     assert "Lints for" not in out.stdout + out.stderr
 
 
-@pytest.mark.parametrize("profile", PROFILES, ids=["default", "smoke", "paper"])
+# CI's profile in the fast tier, the two others in the full one (each dry run builds its whole DAG)
+@pytest.mark.parametrize("profile", [pytest.param(p, marks=() if name == "smoke" else pytest.mark.full, id=name)
+                                     for p, name in zip(PROFILES, ["default", "smoke", "paper"])])
 def test_dry_run_of_every_profile(profile, tmp_path):
     out = snakemake("validate", "-n", *profile, tmp_path=tmp_path)
     assert out.returncode == 0, out.stdout + out.stderr
@@ -47,6 +49,7 @@ def test_config_schema_rejects_an_unknown_benchmark(tmp_path):
     assert out.returncode != 0
 
 
+@pytest.mark.full
 def test_a_twin_variant_runs_once_at_its_resolution_and_reaches_the_page(tmp_path):
     """config foam.variants (stepped_spillway: the LES twin): one foam_run v_les with the finest
     resolution's cells and the variant's turbulence, sampled, and an input of the page."""
