@@ -19,6 +19,9 @@ import xarray as xr
 
 from sph import cli, output, run_folder, scene, simulation
 
+# the tiny laminar channel's kernels, compiled once: these tests and the scene's own step on one xdist worker
+pytestmark = pytest.mark.xdist_group("laminar_channel")
+
 # end 0.0012 s in outputs of 0.0002 s: 6 x 0.0002 is 0.0012000000000000001 in floating point, so
 # this is also the case of an end time the output times used to pass by a round-off step
 BASE = ["particles.spacing=0.004", "time.output_interval=0.0002"]

@@ -9,6 +9,9 @@ import xarray as xr
 from sph import cli, output, scene, simulation
 from validation.metrics import laminar_open_channel_startup
 
+# the tank's kernels, compiled once: one xdist worker
+pytestmark = pytest.mark.xdist_group("tank")
+
 G = 9.81
 
 
