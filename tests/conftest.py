@@ -22,6 +22,13 @@ if "PYTEST_XDIST_WORKER" in os.environ:
 
 _LOG = os.environ.get("SPH_COMPILE_LOG")
 
+
+def pytest_collection_modifyitems(items):
+    """The built-in scenes' steps first: each compiles a kernel set of its own, so xdist hands
+    out the longest work first and the short tests fill the workers at the end."""
+    items.sort(key=lambda item: "test_every_builtin_scene_steps" not in item.nodeid)
+
+
 if _LOG:
     from numba.core import event
 

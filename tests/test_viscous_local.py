@@ -49,7 +49,8 @@ def test_local_correction_is_exact_for_shear_on_slid_rows(dim):
     assert np.allclose(ratios["local"], 1.0, atol=1e-3)
 
 
-@pytest.mark.parametrize("dim", [2, 3])
+# 3D compiles kernels of its own (the 3D scene steps the local correction in the fast tier)
+@pytest.mark.parametrize("dim", [2, pytest.param(3, marks=pytest.mark.full)])
 def test_local_correction_on_the_lattice_is_the_lattice_correction(dim):
     sim = block(dim, 16, periodic=[True, False, True][:dim], lattice_correction="local")
     inside, _ = one_step(sim, shear, margin_h=4.0)
