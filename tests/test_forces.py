@@ -83,6 +83,7 @@ def test_velocity_gradient_of_a_linear_field_is_exact_in_the_interior(dim):
         assert np.allclose(sim.nu_t[inside], expected, rtol=1e-9)
 
 
+@pytest.mark.full
 def test_rigid_rotation_has_no_strain():
     """The sign convention of (16): a rotation gives S = 0, so nu_t = 0."""
     sim = block(2, 14, les={"model": "smagorinsky", "C_S": 1.0})

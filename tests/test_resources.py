@@ -70,6 +70,7 @@ def test_every_job_declares_threads_memory_and_runtime(config, dry_run):
         assert int(resources.get("runtime", 0)) >= 10, (rule, wildcards, resources)
 
 
+@pytest.mark.full
 def test_the_default_profile_runs_one_core_jobs_side_by_side(dry_run):
     """Nothing in the default profile is large enough to gain from a second core
     (SPH below 20,000 particles, OpenFOAM below 40,000 cells, the stability rows

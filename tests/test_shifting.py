@@ -146,6 +146,7 @@ def test_the_mirror_images_balance_the_lattice_row_and_push_a_lowered_particle_b
     assert (sim.gcy[j] + sim.gmy[j]) * r0 < -1e-3
 
 
+@pytest.mark.full
 def test_the_wall_layer_region_lifts_a_particle_off_the_bed_where_the_layer_alone_leaves_it():
     """In the wall layer v_n = -r_n div_t: nothing lifts a particle that has come too close to the
     bed.  With region wall_layer it is moved up."""
