@@ -8,8 +8,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-# written in a branch of its own (issue 22): allowed to be missing until it lands
-PENDING = {"docs/run_folders.md"}
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
 
 
@@ -60,7 +58,7 @@ def test_every_link_points_into_the_repository_at_a_file_that_exists(doc):
         path = (doc.parent / target.split("#")[0]).resolve()
         if ROOT.resolve() not in path.parents and path != ROOT.resolve():
             outside.append(target)
-        elif not path.exists() and str(path.relative_to(ROOT.resolve())) not in PENDING:
+        elif not path.exists():
             missing.append(target)
     assert not outside, f"{doc.name}: links outside the repository: {outside}"
     assert not missing, f"{doc.name}: links to files that do not exist: {missing}"
@@ -81,6 +79,6 @@ def test_every_pointer_from_code_and_scenes_into_docs_exists():
         for path in (ROOT / folder).rglob("*"):
             if path.suffix in (".py", ".yaml", ".smk", ".md") and path.is_file():
                 for target in pointer.findall(path.read_text(errors="ignore")):
-                    if not (ROOT / target).exists() and target not in PENDING:
+                    if not (ROOT / target).exists():
                         missing.add(f"{path.relative_to(ROOT)}: {target}")
     assert not missing, sorted(missing)
