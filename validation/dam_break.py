@@ -391,7 +391,7 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
                   A.html_table(air["rows"])]
     else:
         parts.append("<p class='small'>Real air (1/1000) at two resolutions and two perturbed starts: not run in this "
-                     "profile (~3 h on one thread): <code>dam_break_study.air_robustness: true</code> "
+                     "profile (hours on one thread): <code>dam_break_study.air_robustness: true</code> "
                      "(the paper profile) or <code>python -m validation.air_robustness run --out DIR</code>.</p>")
     if figures:
         parts.append("<h2>Figures</h2>")

@@ -31,7 +31,7 @@ rule dam_break_stability:
 rule air_robustness:
     """Real air (1/1000): the obstacle case and the spillway at two resolutions and from two perturbed
     starts (validation/air_robustness.py, issue 9 item 6); only where dam_break_study.air_robustness
-    is on (~3 h on one thread). Its rows keep their run folders: a rerun keeps the rows that ended
+    is on (hours on one thread). Its rows keep their run folders: a rerun keeps the rows that ended
     and resumes an interrupted one."""
     output:
         json=f"{RESULTS}/dam_break_study/air_robustness.json",

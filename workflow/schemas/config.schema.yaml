@@ -29,7 +29,7 @@ properties:
       stability_max_wall: {type: number, exclusiveMinimum: 0, description: "wall-time cap (s) of one stability row; a capped row reads 'too slow'"}
       gate_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the gate study (validation/dam_break_gate.py): the instant release beside dam_break_gate at each gate speed"}
       gate_speeds: {type: array, items: {type: number, exclusiveMinimum: 0}, description: "gate lifting speeds (m/s) of the gate study; empty: no gate study"}
-      air_robustness: {type: boolean, description: "run validation/air_robustness.py's rows (real air at 1/1000: the obstacle case and the stepped spillway at two resolutions and two perturbed starts; ~3 h on one thread) and show them on the study page; default false"}
+      air_robustness: {type: boolean, description: "run validation/air_robustness.py's rows (real air at 1/1000: the obstacle case and the stepped spillway at two resolutions and two perturbed starts; hours on one thread) and show them on the study page; default false"}
       air_robustness_t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of the air_robustness rows (default 1.0, as issue 9 asks)"}
   benchmarks:
     type: object
