@@ -28,11 +28,13 @@ Wall treatments, chosen per scene by name (``walls.treatment``):
     support: water is kept out by the force alone.
 """
 import math
+from collections import namedtuple
 
 import numpy as np
 
 from . import kernel, wall_law, walls
 from .jit import jit, jit_parallel, prange
+from .particles import component
 
 NONE, WALL_LAYER, FREE_SLIP, REPULSIVE = 0, 1, 2, 3
 TREATMENTS = {"none": NONE, "wall_layer": WALL_LAYER, "free_slip": FREE_SLIP, "repulsive": REPULSIVE}
@@ -85,20 +87,107 @@ def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float
     return layer_h, r0 ** (dim - 1) * total
 
 
+# The wall layer's group for the continuity pass (``forces.continuity_gradient``; None
+# without a wall layer): the wall geometry, the layer's thickness, the tangential
+# divergence (written), and two switches (1 on, 0 off: integers, since Numba's prange
+# cannot pass booleans inside a tuple) of the velocity gradient next to walls:
+# ``renormalise`` (``walls.gradient_correction``, ``forces.renormalised``) and ``raw_div_t``
+# (``walls.divergence_correction: false``, see ``tangential_divergence``).
+WallLayer = namedtuple("WallLayer", "rn nxw nyw nzw hb div_t renormalise raw_div_t")
+# The layer depth L_a's group (``walls.wall_stress: layer``; see ``layer_pair``).
+Layer = namedtuple("Layer", "depth rn nxw nyw nzw hb h norm")
+
+
+def wall_layer_group(div_t, P, C):
+    """``WallLayer`` of the particle arrays ``P`` and constants ``C``, None where the scene has no
+    wall layer (``div_t`` None)."""
+    if div_t is None:
+        return None
+    return WallLayer(P.rn, P.nxw, P.nyw, P.nzw, C.hb, div_t, C.wall_gradient, C.raw_div_t)
+
+
+def layer_group(depth, P, C):
+    """``Layer``, None unless ``walls.wall_stress: layer`` (``depth`` = ``P.layer_depth`` None)."""
+    if depth is None:
+        return None
+    return Layer(depth, P.rn, P.nxw, P.nyw, P.nzw, C.hb, C.layer_h, C.layer_norm)
+
+
 @jit
-def wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
-                support, tangential, law_floor):
+def layer_pair(L, i, j, dx, dy, dz, r2, V_b):
+    """Neighbour j's share of the wall-layer depth of particle i (inside the layer):
+
+        L_a = sum_{b in layer} V_b w(|r_ab,t| / ``L.h``) / ``L.norm``,
+
+    a kernel sum along the wall over the layer's particles (r_ab,t: the part of r_ab along
+    the wall, from a's normal; w the shape of (12)), normalised by its value on the lattice,
+    ``L.norm`` = r0^(d-1) sum_k w(|k| r0 / ``L.h``) over the (d-1)-dimensional lattice, so
+    L_a = r0 on the initial lattice's one row (``layer_kernel``); the wall stress per unit
+    mass is then u*^2/L_a (``walls.wall_stress: layer``).  dz = 0 in 2D."""
+    if not L.rn[j] < L.hb:
+        return 0.0
+    dn = dx * L.nxw[i] + dy * L.nyw[i] + dz * component(L.nzw, i)
+    qt = math.sqrt(max(r2 - dn * dn, 0.0)) / L.h
+    if qt < kernel.SUPPORT:
+        return V_b * kernel.shape(qt)
+    return 0.0
+
+
+@jit
+def store_layer_depth(layer, i, total):
+    """Particle i's layer depth L_a from the sum of ``layer_pair`` over its neighbours."""
+    layer.depth[i] = total / layer.norm
+
+
+@jit
+def store_tangential_divergence(wall, z, i, in_layer, raw, G):
+    """Particle i's div_t (``tangential_divergence``) inside the layer, 0 outside it: from the
+    renormalised gradient G, or the sum (16) as printed ``raw`` where ``wall.raw_div_t``."""
+    if not in_layer:
+        wall.div_t[i] = 0.0
+    elif wall.raw_div_t != 0:
+        wall.div_t[i] = tangential_divergence(wall, z, i, raw)
+    else:
+        wall.div_t[i] = tangential_divergence(wall, z, i, G)
+
+
+@jit
+def tangential_divergence(wall, z, i, G):
+    """div_t = div v - n.(grad v).n of wall-layer particle i from the velocity gradient G
+    (9-tuple, row-major; 2D: its 2 x 2 block).
+
+    The continuity pass hands it the renormalised gradient where ``wall.renormalise``,
+    unless ``wall.raw_div_t`` (``walls.divergence_correction: false``): then the sum (16)
+    as printed, while nu_t and the rest keep the renormalised gradient.  Why: in
+    turbulent_channel with the renormalised div_t the bed's wall layer fills (the layer's
+    normal velocity -r_n div_t walks particles towards the bed), with the printed one it
+    holds.  A reading: M^-1's off-diagonal terms on a disordered layer carry the bed's
+    shear du/dy into du/dx + dw/dz.  Not a remedy for the channel's profile: the mean
+    density creeps up, and the absolute pressure on the symmetric pressure term then
+    carries the shear between the rows (a plug flow).  Measured:
+    docs/findings/turbulent_channel.md."""
+    t00, t01, t02, t10, t11, t12, t20, t21, t22 = G
+    n0 = wall.nxw[i]
+    n1 = wall.nyw[i]
+    if z is None:
+        nGn = n0 * (t00 * n0 + t01 * n1) + n1 * (t10 * n0 + t11 * n1)
+        return t00 + t11 - nGn
+    n2 = wall.nzw[i]
+    nGn = (n0 * (t00 * n0 + t01 * n1 + t02 * n2) + n1 * (t10 * n0 + t11 * n1 + t12 * n2)
+           + n2 * (t20 * n0 + t21 * n1 + t22 * n2))
+    return t00 + t11 + t22 - nGn
+
+
+@jit
+def wall_forces(P, z, C, W, rn):
     """Add the wall terms of (8): pressure support, wall shear (17), or the repulsive force.
 
-    ``rn`` None: a scene without walls, nothing to add.  ``slip``, ``layer``,
-    ``implicit``, ``law_floor``: see ``_wall_forces``, ``implicit_wall_friction``
-    and ``_wall_shear``.
+    ``rn`` = ``P.rn``, None in a scene without walls: nothing to add.  The options
+    (``W.slip``, ``P.layer_depth``, ``C.implicit_friction``) reach ``_wall_forces`` as
+    its own arguments, so Numba prunes the ones that are off.
     """
     if rn is not None:
-        _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                     hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer,
-                     implicit, support, tangential, law_floor)
+        _wall_forces(P, z, C, W, P.apx, W.slip, P.layer_depth, C.implicit_friction)
 
 
 @jit
@@ -137,12 +226,10 @@ def _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
 
 
 @jit_parallel
-def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw, sx, sy, sz,
-                 hb, r0, D_repulsive, ax, ay, az, apx, apy, apz, h, psi_n, psi_t, x, y, z, slip, layer, implicit,
-                 support, tangential, law_floor):
+def _wall_forces(P, z, C, W, apx, slip, layer, implicit):
     """The terms of ``wall_forces``.
 
-    ``tangential``: 1 (the default), or 0 (``walls.tangential_pressure_correction: false``):
+    ``C.wall_tangential``: 1 (the default), or 0 (``walls.tangential_pressure_correction: false``):
     the factor of the tangential part of the gradient-deficit correction below.  That part
     is felt by the particle near the wall alone, no neighbour feels it back, so it adds
     momentum wherever the wall rows feel a mean tangential pressure force: in
@@ -152,36 +239,65 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
     gradient of a channel has no mean, and the correction exists for walls along gravity
     (a tank's side walls: the first row sinks without it), so a channel may switch it off.
 
-    ``support``: the factor of the mirror support, 2 for (8) (p_a/rho_a^2 + p_b/rho_b^2 with
+    ``C.wall_support``: the factor of the mirror support, 2 for (8) (p_a/rho_a^2 + p_b/rho_b^2 with
     the mirror's p_b = p_a), 0 for the difference form (``forces.momentum``).
 
-    Wall shear (17) with ``implicit`` None (explicit, as printed; else it is
+    Wall shear (17) with ``implicit`` (``C.implicit_friction``) None (explicit, as printed; else it is
     added by ``implicit_wall_friction`` after gravity).  ``slip``: None, or
     planes without shear (``walls.Walls.slip``).  ``layer``: None (the stress
     u*^2/r0 per unit mass, as printed), or each wall-layer particle's local
     layer depth L_a from ``forces.continuity_gradient``: u*^2/L_a (see
     ``forces`` for why).
 
-    ``apx..``: the pressure part of the acceleration from the momentum pass;
+    ``apx`` (``P.apx``, ``P.apy``, ``P.apz``): the pressure part of the acceleration from the momentum pass;
     near a wall its normal and tangential components are divided by
     1 - psi_n(r_n/h) and 1 - psi_t(r_n/h) (see ``walls``), after the mirror
     support 2 p/rho S has restored the constant part.
     """
+    # the arrays one per statement, none unpacked from a tuple: see ``walls.geometry``
+    u = P.u
+    v = P.v
+    w = P.w
+    rho = P.rho
+    p = P.p
+    phase = P.phase
+    rn = P.rn
+    nxw = P.nxw
+    nyw = P.nyw
+    nzw = P.nzw
+    ax = P.ax
+    ay = P.ay
+    az = P.az
+    apy = P.apy
+    apz = P.apz
+    sx = P.sx
+    sy = P.sy
+    sz = P.sz
+    x = P.x
+    y = P.y
+    treatment = C.treatment
+    h = C.h
+    hb = C.hb
+    r0 = C.r0
+    psi_n = W.psi_n
+    psi_t = W.psi_t
+    support = C.wall_support
+    tangential = C.wall_tangential
+    D_repulsive = C.D_repulsive
+    law_floor = C.law_floor
+    phase_nu = C.phase_nu
     for i in prange(u.shape[0]):
         ui = u[i]
         vi = v[i]
-        wi = 0.0
-        n2 = 0.0
-        if w is not None:
-            wi = w[i]
-            n2 = nzw[i]
+        wi = component(w, i)
+        n2 = component(nzw, i)
         if treatment == WALL_LAYER or treatment == FREE_SLIP:
             if apx is not None:  # always given with these treatments; None types the others
                 f = support * p[i] / rho[i]
                 px = apx[i] + f * sx[i]
                 py = apy[i] + f * sy[i]
                 pz = 0.0
-                if w is not None:
+                if z is not None:
                     pz = apz[i] + f * sz[i]
                 q = rn[i] / h
                 if q < 2.0:
@@ -191,11 +307,11 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                     # corrected = p_t/(1-psi_t) + p_n/(1-psi_n): add the excess over p
                     px += ct * (px - pn * nxw[i]) + cn * pn * nxw[i]
                     py += ct * (py - pn * nyw[i]) + cn * pn * nyw[i]
-                    if w is not None:
+                    if z is not None:
                         pz += ct * (pz - pn * n2) + cn * pn * n2
                 ax[i] += px - apx[i]
                 ay[i] += py - apy[i]
-                if w is not None:
+                if z is not None:
                     az[i] += pz - apz[i]
             if treatment == WALL_LAYER and implicit is None and _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
                 depth = r0
@@ -205,7 +321,7 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                                             phase_nu[phase[i]], depth)
                 ax[i] -= g * tx
                 ay[i] -= g * ty
-                if w is not None:
+                if z is not None:
                     az[i] -= g * tz
         elif treatment == REPULSIVE:
             d = rn[i]
@@ -215,7 +331,7 @@ def _wall_forces(treatment, u, v, w, rho, p, phase, phase_nu, rn, nxw, nyw, nzw,
                 f = D_repulsive * (s**REPULSIVE_P1 - s**REPULSIVE_P2) / d
                 ax[i] += f * nxw[i]
                 ay[i] += f * nyw[i]
-                if w is not None:
+                if z is not None:
                     az[i] += f * n2
 
 
@@ -243,8 +359,7 @@ def _wall_shear(ui, vi, wi, nx, ny, nz, rn_i, law_floor, nu, depth):
 
 
 @jit
-def implicit_wall_friction(treatment, u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
-                           x, y, z, slip, layer, implicit, dt, law_floor):
+def implicit_wall_friction(P, z, C, W, rn, implicit, dt):
     """The wall shear (17) backward-Euler in the tangential velocity (``walls.friction: implicit``).
 
     Explicit, a_t = -g v_t^n with g = u*^2/(|v_t| r0) is stable only for
@@ -260,37 +375,49 @@ def implicit_wall_friction(treatment, u, v, w, phase, phase_nu, rn, nxw, nyw, nz
     overshooting, for any dt; a steady state (a_t = g v_t) is the explicit
     scheme's.  (The symplectic scheme applies it in its two half kicks with the
     full step's dt: the same fixed point, the same damping bound.)
-    ``implicit`` None: the explicit shear of ``_wall_forces`` is used instead.
+    ``implicit`` (``C.implicit_friction``) None: the explicit shear of ``_wall_forces`` is used
+    instead; ``rn`` (``P.rn``) None: no walls.
     """
-    if rn is not None and implicit is not None and treatment == WALL_LAYER:
-        _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
-                                x, y, z, slip, layer, dt, law_floor)
+    if rn is not None and implicit is not None and C.treatment == WALL_LAYER:
+        _implicit_wall_friction(P, z, C, W.slip, P.layer_depth, dt)
 
 
 @jit_parallel
-def _implicit_wall_friction(u, v, w, phase, phase_nu, rn, nxw, nyw, nzw, hb, r0, ax, ay, az,
-                            x, y, z, slip, layer, dt, law_floor):
+def _implicit_wall_friction(P, z, C, slip, layer, dt):
+    # the arrays one per statement, none unpacked from a tuple: see ``walls.geometry``
+    u = P.u
+    v = P.v
+    w = P.w
+    rn = P.rn
+    nxw = P.nxw
+    nyw = P.nyw
+    nzw = P.nzw
+    ax = P.ax
+    ay = P.ay
+    az = P.az
+    x = P.x
+    y = P.y
+    phase = P.phase
+    hb = C.hb
+    r0 = C.r0
+    law_floor = C.law_floor
+    phase_nu = C.phase_nu
     for i in prange(u.shape[0]):
         if not _sheared(i, x, y, z, rn, nxw, nyw, nzw, hb, slip):
             continue
-        n2 = 0.0
-        wi = 0.0
-        azi = 0.0
-        if w is not None:
-            n2 = nzw[i]
-            wi = w[i]
-            azi = az[i]
+        n2 = component(nzw, i)
+        azi = component(az, i)
         depth = r0
         if layer is not None:
             depth = layer[i]
-        tx, ty, tz, g = _wall_shear(u[i], v[i], wi, nxw[i], nyw[i], n2, rn[i], law_floor,
+        tx, ty, tz, g = _wall_shear(u[i], v[i], component(w, i), nxw[i], nyw[i], n2, rn[i], law_floor,
                                     phase_nu[phase[i]], depth)
         if g > 0.0:
             an = ax[i] * nxw[i] + ay[i] * nyw[i] + azi * n2
             c = g / (1.0 + g * dt)
             ax[i] -= c * (tx + dt * (ax[i] - an * nxw[i]))
             ay[i] -= c * (ty + dt * (ay[i] - an * nyw[i]))
-            if w is not None:
+            if z is not None:
                 az[i] -= c * (tz + dt * (azi - an * n2))
 
 

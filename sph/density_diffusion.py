@@ -49,9 +49,40 @@ density floor (``physics.density_floor: true``)
     (it only ratchets up, until the trapped air leaves its density band:
     validation/dam_break_stability, docs/findings/dam_break_obstacle.md).
 """
+from collections import namedtuple
+
+import numpy as np
+
 from .jit import jit, jit_parallel, prange
 
 DELTA = 0.1  # Molteni & Colagrossi (2009); Antuono et al. (2010), Comput. Phys. Commun. 181, 532-549
+
+
+# The term's group for the continuity pass (``forces.continuity_gradient``; None when off):
+# ``coefficient`` 2 delta h; per phase its c0 and hydrostatic part rho_0/c0^2 (zeros: no
+# hydrostatic correction); ``gravity`` as a 3-vector (z = 0 in 2D).
+Diffusion = namedtuple("Diffusion", "coefficient phase_c0 rho0_over_c02 gravity")
+
+
+def group(coefficient, phase_c0, rho0_over_c02, gravity) -> Diffusion | None:
+    """The ``Diffusion`` group, or None when ``coefficient`` is None (delta-SPH off)."""
+    if coefficient is None:
+        return None
+    g = np.zeros(3)
+    g[:len(gravity)] = gravity
+    return Diffusion(float(coefficient), np.asarray(phase_c0, float), np.asarray(rho0_over_c02, float), g)
+
+
+@jit
+def pair(D, phase, i, j, rho_a, rho_b, mF, dx, dy, dz):
+    """Pair (a = i, b = j)'s delta-SPH share of drho_a/dt, between particles of the same phase
+    only, with that phase's c0 and hydrostatic part; ``mF`` = m_b F_ab (grad_a W_ab = F_ab r_ab),
+    (dx, dy, dz) = r_ab (dz = 0 in 2D)."""
+    k = phase[i]
+    if phase[j] != k:
+        return 0.0
+    g_dot_r = D.gravity[0] * dx + D.gravity[1] * dy + D.gravity[2] * dz
+    return diffusion_pair(D.coefficient * D.phase_c0[k], rho_a, rho_b, mF / rho_b, D.rho0_over_c02[k], g_dot_r)
 
 
 @jit

@@ -18,19 +18,37 @@ once per pair and hands it to the physics terms of the other modules.
 Two passes, because the density must be updated before the pressure that
 drives the velocity (see ``integrators``).
 
-Optional terms are arguments that are either an array/number or ``None``;
-Numba compiles a separate specialisation for each combination and prunes
-``if arg is not None`` branches at compile time, so a disabled term costs
-nothing per pair.  2D is the case ``z is None``.
+Optional terms are arguments of their own: a term's group (a named tuple of
+its arrays and constants, defined and built in the term's module: e.g.
+``turbulence.LES``, ``boundaries.Layer``) or ``None``.  Numba compiles a
+separate specialisation for each combination and prunes ``if arg is not
+None`` branches on a function's own arguments at compile time, so a
+disabled term costs nothing per pair.  2D is the case ``z is None`` (``z``
+passed beside ``P``, whose members Numba cannot prune).  A term's pair
+function (e.g. ``density_diffusion.pair``) and finish step live in its
+module; adding a term means its module (group, builder, pair function), its
+field in ``particles`` or constant in ``integrators.Constants``, the scene
+schema, and one call in the pass.
+
+Numba's parallel loops and tuples (numba 0.68, tried here): a loop whose
+arrays were unpacked from a tuple (``a, b = group``) loses its writes, and so
+does a write to a group's member made in the loop body itself; reads are
+fine, and so are writes made inside a function the loop calls.  So the
+passes take each array they write by attribute, one per statement, before
+the loop, and write a group's arrays through the term's ``store...``
+function; the groups themselves are built in Python (``integrators.terms``).
+``tests/test_scene.py`` checks that every field a step writes was written.
 
 Pair counting: every ordered pair (i, j) with |r_ij| < 2h visited by a pass
 counts once (``pairs[i]`` per particle).
 """
 import math
+from collections import namedtuple
 
 import numpy as np
 
-from . import density_diffusion, kernel, turbulence, viscosity
+from . import boundaries, density_diffusion, kernel, shifting, turbulence, viscosity
+from .particles import component
 from .jit import jit, jit_parallel, prange
 
 
@@ -48,90 +66,62 @@ def pair_offset(xi, yi, zi, j, x, y, z, shx, shy, shz):
     return dx, dy, dz, r2
 
 
+# The link cells of one sort, as the passes read them (``neighbours.cell_ranges``): each
+# particle's cell, the cell's first range, the ranges' particle bounds and periodic shifts.
+Links = namedtuple("Links", "cell first rlo rhi shift")
+
+
 @jit_parallel
-def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shift, h, sigma_d,
-                        C_S, nu_t, rn, hb, nxw, nyw, nzw, div_t, volume_form, drho, pairs,
-                        phase, diffusion, phase_c0, phase_rho0_over_c02, gravity,
-                        neighbours, count, stride, reach2, visc_c, visc_fallback,
-                        renormalise, layer, layer_h, layer_norm, gcx, gcy, gcz, divr, raw_div_t=None,
-                        gmx=None, gmy=None, gmz=None):
-    """drho/dt (9); grad v (16) -> nu_t (15) where ``nu_t`` is given, div_t where r_n < h_b
-    and ``div_t`` is given.
+def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer, visc, gradc, mirror):
+    """drho/dt (9) into ``P.drho``; grad v (16) where a term needs it, and the terms' sums.
 
-    ``renormalise``: None, (16) as printed; True (``walls.gradient_correction:
-    true``): within 2h of a wall the gradient is renormalised, G = g M^-1 with
-    M = -sum_b V_b F_ab r_ab (x) r_ab, the moment the sum (16) delivers for a
-    linear field v = G r (interior lattice: M = I), so it is exact for linear
-    fields next to any wall and arrangement (Randles & Libersky 1996, Comput.
-    Methods Appl. Mech. Eng. 139, 375-408; Bonet & Lok 1999, ibid. 180,
-    97-115), before nu_t, div_t and the local viscous correction use it.  On
-    the lattice's first row (r0/2, h = 1.3 r0) the sum alone gives about half
-    of du/dy; the flat-wall tables of the pressure correction (``walls``,
-    continuum integrals), tried first, fall short there because the discrete
-    row sums differ from the continuum's (tests/test_turbulent_channel.py;
-    docs/findings/turbulent_channel.md).  Particles farther than 2h from every
-    wall keep (16) as printed.
-
-    ``raw_div_t``: None, div_t from the gradient above (renormalised where
-    ``renormalise``); True (``walls.divergence_correction: false``): div_t from
-    the sum (16) as printed, while nu_t and the rest keep the renormalised
-    gradient.  Why: in turbulent_channel with the renormalised div_t the bed's
-    wall layer fills (the layer's normal velocity -r_n div_t walks particles
-    towards the bed), with the printed one it holds.  A reading: M^-1's
-    off-diagonal terms on a disordered layer carry the bed's shear du/dy into
-    du/dx + dw/dz.  Not a remedy for the channel's profile: the mean density
-    creeps up, and the absolute pressure on the symmetric pressure term then
-    carries the shear between the rows (a plug flow).  Measured:
-    docs/findings/turbulent_channel.md.
-
-    ``layer``: None, or the array that receives, for each wall-layer particle,
-    the fluid volume of the wall layer per unit wall area around it (m),
-    L_a = sum_{b in layer} V_b w(|r_ab,t| / ``layer_h``) / ``layer_norm``,
-    a kernel sum along the wall over the layer's particles (r_ab,t: the part
-    of r_ab along the wall, from a's normal; w the shape of (12)), normalised
-    by its value on the lattice, ``layer_norm`` = r0^(d-1) sum_k w(|k| r0 /
-    ``layer_h``) over the (d-1)-dimensional lattice, so L_a = r0 on the
-    initial lattice's one row (see ``boundaries.layer_kernel``); the wall
-    stress per unit mass is then u*^2/L_a (``walls.wall_stress: layer``).
-
-    ``visc_c``: None, or the array that receives each particle's local
-    correction of the viscous sums (``viscosity.local_ratio``; the moments
-    come from a second visit of the particle's neighbours, once its velocity
-    gradient is known), ``visc_fallback`` where the neighbourhood is cut.
-
-    ``neighbours``: None, or the neighbour list this pass records for the
-    momentum pass (see ``momentum``): every candidate closer than
-    sqrt(``reach2``) (2h, plus the skin where the positions move between the
-    passes), in the order of the scan, at most ``stride`` per particle;
-    ``count[i]`` gets the full number.
-
-    ``diffusion``: None, or 2 delta h of the delta-SPH term (see
-    ``density_diffusion``), applied between particles of the same phase with
-    that phase's c0 and hydrostatic part rho_0/c0^2 (g . r_ab) (zeros in
-    ``phase_rho0_over_c02``: no hydrostatic correction).
-
-    ``gcx``: None, or the arrays ``gcx, gcy, gcz, divr`` that receive the fluid
-    part of particle shifting's concentration gradient sum_b V_b grad_a W_ab
-    and of div r = -sum_b V_b r_ab . grad_a W_ab (``shifting``), over the
-    neighbours of every phase.  ``gmx``: None, or the arrays ``gmx, gmy, gmz``
-    that receive, for every particle of a wall layer (r_n < h_b), the same
-    gradient over the mirror images of its neighbours in the nearest wall
-    (itself included): sum_b V_b F(|r_a - r_b*|) (r_a - r_b*), r_b* the image
-    of b across the plane, r_a - r_b* = r_ab + (r_n,a + r_n,b - r_ab.n) n, for
-    the neighbours whose nearest wall has the same normal n (a plane wall: the
-    image of b is |r_a - r_b*| >= |r_ab| away, so the 2h loop holds every
-    image within reach).  The fluid's and the images' sums together vanish
-    on a lattice whose rows sit at r0/2 + k r0 (the images continue it),
-    which the continuum support S does not do at h = 1.3-1.8 r0
-    (``shifting``, region ``wall_layer``).
+    ``P`` the particle arrays (``particles.Arrays``), ``z`` = ``P.z`` (None in 2D:
+    passed on its own so that Numba compiles the 3D branches away), ``L`` the
+    link cells (``Links``), ``C`` the constants (``h``, ``sigma_d``), ``NL`` the
+    neighbour list (``neighbours.NeighbourList``) this pass records for the
+    momentum pass, or None.  Every further argument is a term's group, None
+    when the term is off (Numba prunes its branches): their pair functions and
+    finish steps live in the term's own module.
 
     ``volume_form`` None: (9) as printed, sum_b m_b (v_a - v_b).grad_a W_ab.
-    ``volume_form`` True: rho_a sum_b (m_b/rho_b) (v_a - v_b).grad_a W_ab
-    (Colagrossi & Landrini 2003), which two phases need: with m_b, an air
-    particle next to water would see water masses 20-1000 times its own.
+    True: rho_a sum_b (m_b/rho_b) (v_a - v_b).grad_a W_ab (Colagrossi &
+    Landrini 2003), which two phases need: with m_b, an air particle next to
+    water would see water masses 20-1000 times its own.
+
+    ``diffusion``: delta-SPH (``density_diffusion.Diffusion``).
+    ``les``: Smagorinsky's nu_t (15) from grad v (``turbulence.LES``).
+    ``wall``: the wall layer's tangential divergence and the gradient's
+    renormalisation next to walls (``boundaries.WallLayer``).
+    ``layer``: the wall layer's local depth L_a (``boundaries.Layer``).
+    ``visc``: the local correction of the viscous sums (``viscosity.Local``).
+    ``gradc``: particle shifting's concentration gradient and div r
+    (``shifting.Concentration``); ``mirror``: the same gradient over the
+    wall layer's mirror images (``shifting.Mirror``).
+
+    The neighbour list: every candidate closer than sqrt(``NL.reach2``) (2h,
+    plus the skin where the positions move between the passes), in the order
+    of the scan, at most ``NL.stride`` per particle; ``NL.count[i]`` gets the
+    full number.
     """
+    # the arrays one per statement, none unpacked from a tuple: see ``walls.geometry``
+    x = P.x
+    y = P.y
+    u = P.u
+    v = P.v
+    w = P.w
+    rho = P.rho
+    mass = P.mass
+    phase = P.phase
+    drho = P.drho
+    pairs = P.pairs
+    cell = L.cell
+    first = L.first
+    rlo = L.rlo
+    rhi = L.rhi
+    shift = L.shift
+    h = C.h
     dim = 2 if z is None else 3
-    coef = sigma_d / h ** (dim + 2)
+    coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
     inv_h = 1.0 / h
     n = x.shape[0]
@@ -139,37 +129,28 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
     for i in prange(n):
         inv_rho[i] = 1.0 / rho[i]
     for i in prange(n):
-        in_layer = False
-        if div_t is not None:
-            in_layer = rn[i] < hb
-            div_t[i] = 0.0
+        in_layer = False              # inside the wall layer: div_t, L_a
+        near = False                  # within 2h of a wall: the renormalised gradient
+        if wall is not None:
+            in_layer = wall.rn[i] < wall.hb
+            near = wall.renormalise != 0 and wall.rn[i] < kernel.SUPPORT * h
         gradient = in_layer
-        if nu_t is not None or visc_c is not None:
+        if les is not None or visc is not None:
             gradient = True
+        mirrored = False
+        if mirror is not None:
+            mirrored = mirror.rn[i] < mirror.hb
         c = cell[i]
         xi = x[i]
         yi = y[i]
         ui = u[i]
         vi = v[i]
-        zi = 0.0
-        wi = 0.0
-        if z is not None:
-            zi = z[i]
-            wi = w[i]
+        zi = component(z, i)
+        wi = component(w, i)
         g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
         m00 = m01 = m02 = m11 = m12 = m22 = 0.0
-        near = False
-        if renormalise is not None:
-            near = rn[i] < kernel.SUPPORT * h
         lsum = 0.0
         cgx = cgy = cgz = cdiv = 0.0
-        mirror = False
-        if gmx is not None:
-            mirror = rn[i] < hb
-            gmx[i] = 0.0
-            gmy[i] = 0.0
-            if z is not None:
-                gmz[i] = 0.0
         cmx = cmy = cmz = 0.0
         rhoi = rho[i]
         drhoi = 0.0
@@ -181,10 +162,8 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
             shz = shift[r, 2]
             for j in range(rlo[r], rhi[r]):
                 dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shx, shy, shz)
-                if neighbours is not None and r2 < reach2:
-                    if listed < stride:
-                        neighbours[i * stride + listed] = encode(j, r - first[c])
-                    listed += 1
+                if NL is not None and r2 < NL.reach2:
+                    listed = _record(NL, i, listed, encode(j, r - first[c]))
                 if r2 >= s2:
                     continue
                 npair += 1
@@ -200,46 +179,24 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                 else:
                     drhoi -= mF * vdotr                                    # (9)
                 if diffusion is not None:
-                    k = phase[i]
-                    if phase[j] == k:
-                        gr = gravity[0] * dx + gravity[1] * dy
-                        if z is not None:
-                            gr += gravity[2] * dz
-                        drhoi += density_diffusion.diffusion_pair(diffusion * phase_c0[k], rhoi, rho[j], mF / rho[j],
-                                                                  phase_rho0_over_c02[k], gr)
-                if layer is not None:
-                    if in_layer and rn[j] < hb:                            # wall-layer depth L_a
-                        dn = dx * nxw[i] + dy * nyw[i]
-                        if z is not None:
-                            dn += dz * nzw[i]
-                        qt = math.sqrt(max(r2 - dn * dn, 0.0)) / layer_h
-                        if qt < kernel.SUPPORT:
-                            lsum += mass[j] * inv_rho[j] * kernel.shape(qt)
-                if gcx is not None:                                        # shifting: grad C, div r
-                    VF = mF * inv_rho[j]
+                    drhoi += density_diffusion.pair(diffusion, phase, i, j, rhoi, rho[j], mF, dx, dy, dz)
+                if layer is not None and in_layer:
+                    lsum += boundaries.layer_pair(layer, i, j, dx, dy, dz, r2, mass[j] * inv_rho[j])
+                VF = mF * inv_rho[j]
+                if gradc is not None:                                      # shifting: grad C, div r
                     cgx += VF * dx
                     cgy += VF * dy
                     cgz += VF * dz
                     cdiv -= VF * r2
-                if mirror:                                                 # the mirror images' gradient
-                    same = nxw[i] * nxw[j] + nyw[i] * nyw[j]
-                    dn = dx * nxw[i] + dy * nyw[i]
-                    if z is not None:
-                        same += nzw[i] * nzw[j]
-                        dn += dz * nzw[i]
-                    if same > 0.99:
-                        sn = rn[i] + rn[j]
-                        r2m = max(r2 - dn * dn, 0.0) + sn * sn
-                        if r2m < s2:
-                            VF = mass[j] * inv_rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h)
-                            lift = sn - dn                                 # r_a - r_b* = r_ab + lift n
-                            cmx += VF * (dx + lift * nxw[i])
-                            cmy += VF * (dy + lift * nyw[i])
-                            if z is not None:
-                                cmz += VF * (dz + lift * nzw[i])
+                if mirrored:                                               # the mirror images' gradient
+                    ex, ey, ez = shifting.mirror_pair(mirror, i, j, dx, dy, dz, r2, mass[j] * inv_rho[j],
+                                                      coef, inv_h, s2)
+                    cmx += ex
+                    cmy += ey
+                    cmz += ez
                 if not gradient:
                     continue
-                F = mF * inv_rho[j]                                        # (16)
+                F = VF                                                     # (16)
                 if near:
                     m00 -= F * dx * dx
                     m01 -= F * dx * dy
@@ -261,79 +218,83 @@ def continuity_gradient(x, y, z, u, v, w, rho, mass, cell, first, rlo, rhi, shif
                     g22 += dw * F * dz
         pairs[i] += npair
         drho[i] = drhoi
-        if neighbours is not None:
-            count[i] = listed
+        # a group's arrays are written through calls only: Numba's parallel loop drops a
+        # write to a tuple's member made in the loop body itself (tests/test_scene.py checks the fields)
+        if NL is not None:
+            _count(NL, i, listed)
         if layer is not None:
-            layer[i] = lsum / layer_norm
-        if gcx is not None:
-            gcx[i] = cgx
-            gcy[i] = cgy
-            if z is not None:
-                gcz[i] = cgz
-            divr[i] = cdiv
-        if mirror:
-            gmx[i] = cmx
-            gmy[i] = cmy
-            if z is not None:
-                gmz[i] = cmz
-        # the gradient the tangential divergence takes: the printed sum with raw_div_t, else G below
-        # (assigned on every path, then again after G: Numba's prange reduction analysis fails on a
-        # variable assigned only under a pruned branch, "unexpected cycle in lookup()")
-        t00, t01, t02, t10, t11, t12, t20, t21, t22 = g00, g01, g02, g10, g11, g12, g20, g21, g22
-        if near and gradient:               # G = g M^-1 (M symmetric)
+            boundaries.store_layer_depth(layer, i, lsum)
+        if gradc is not None:
+            shifting.store(gradc, z, i, cgx, cgy, cgz, cdiv)
+        if mirror is not None:
+            shifting.store_mirror(mirror, z, i, cmx, cmy, cmz)
+        raw = (g00, g01, g02, g10, g11, g12, g20, g21, g22)              # (16) as printed
+        G = raw
+        if near and gradient:
             if z is None:
                 m22 = 1.0
-            c00 = m11 * m22 - m12 * m12
-            c01 = m02 * m12 - m01 * m22
-            c02 = m01 * m12 - m02 * m11
-            det = m00 * c00 + m01 * c01 + m02 * c02
-            if det > 1e-6:                  # a neighbourhood that spans the space
-                c11 = m00 * m22 - m02 * m02
-                c12 = m01 * m02 - m00 * m12
-                c22 = m00 * m11 - m01 * m01
-                inv = 1.0 / det
-                i00, i01, i02, i11, i12, i22 = c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv
-                g00, g01, g02 = (g00 * i00 + g01 * i01 + g02 * i02, g00 * i01 + g01 * i11 + g02 * i12,
-                                 g00 * i02 + g01 * i12 + g02 * i22)
-                g10, g11, g12 = (g10 * i00 + g11 * i01 + g12 * i02, g10 * i01 + g11 * i11 + g12 * i12,
-                                 g10 * i02 + g11 * i12 + g12 * i22)
-                g20, g21, g22 = (g20 * i00 + g21 * i01 + g22 * i02, g20 * i01 + g21 * i11 + g22 * i12,
-                                 g20 * i02 + g21 * i12 + g22 * i22)
-        if raw_div_t is None:
-            t00, t01, t02, t10, t11, t12, t20, t21, t22 = g00, g01, g02, g10, g11, g12, g20, g21, g22
-        if nu_t is not None:
-            if z is None:
-                S = turbulence.strain_rate_norm_2d(g00, g01, g10, g11)
-            else:
-                S = turbulence.strain_rate_norm_3d(g00, g01, g02, g10, g11, g12, g20, g21, g22)
-            nu_t[i] = turbulence.smagorinsky_nu_t(C_S, h, S)
-        if visc_c is not None:
-            T, T_iso = _viscous_moments(i, xi, yi, zi, x, y, z, rho, mass, c, first, rlo, rhi, shift,
-                                        neighbours, count, stride, h, coef, s2, inv_h,
-                                        g00, g01, g02, g10, g11, g12, g20, g21, g22)
-            visc_c[i] = viscosity.local_ratio(T, T_iso, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22,
-                                              visc_fallback)
-        if in_layer:
-            # tangential divergence = div v - n.(grad v).n
-            n0 = nxw[i]
-            n1 = nyw[i]
-            if z is None:
-                nGn = n0 * (t00 * n0 + t01 * n1) + n1 * (t10 * n0 + t11 * n1)
-                div_t[i] = t00 + t11 - nGn
-            else:
-                n2 = nzw[i]
-                nGn = (n0 * (t00 * n0 + t01 * n1 + t02 * n2) + n1 * (t10 * n0 + t11 * n1 + t12 * n2)
-                       + n2 * (t20 * n0 + t21 * n1 + t22 * n2))
-                div_t[i] = t00 + t11 + t22 - nGn
+            G = renormalised(raw, (m00, m01, m02, m11, m12, m22))
+        if les is not None:
+            turbulence.store_nu_t(les, i, G, h, dim)
+        if visc is not None:
+            T, T_iso = _viscous_moments(i, xi, yi, zi, x, y, z, mass, rho, L, NL, (h, coef, s2, inv_h), G)
+            viscosity.store_local(visc, i, T, T_iso, dim, G)
+        if wall is not None:
+            boundaries.store_tangential_divergence(wall, z, i, in_layer, raw, G)
 
 
 @jit
-def _moment_pair(xi, yi, zi, j, r, x, y, z, shift, s2, rho, mass, h, coef, inv_h, eps,
-                 g00, g01, g02, g10, g11, g12, g20, g21, g22):
-    """Neighbour j's share of ``_viscous_moments`` (j seen through link-cell range r); 0 beyond 2h."""
+def _record(NL, i, listed, code):
+    """Neighbour ``code`` as particle i's entry number ``listed`` of the list (if it fits)."""
+    if listed < NL.stride:
+        NL.index[i * NL.stride + listed] = code
+    return listed + 1
+
+
+@jit
+def _count(NL, i, listed):
+    NL.count[i] = listed
+
+
+@jit
+def renormalised(G, M):
+    """G M^-1 (M symmetric, given as its upper triangle m00 m01 m02 m11 m12 m22): the
+    velocity gradient (16) renormalised by the moment M = -sum_b V_b F_ab r_ab (x) r_ab, the
+    moment the sum delivers for a linear field v = G r (interior lattice: M = I), so exact
+    for linear fields next to any wall and arrangement (``walls.gradient_correction``;
+    Randles & Libersky 1996, Comput. Methods Appl. Mech. Eng. 139, 375-408; Bonet & Lok
+    1999, ibid. 180, 97-115).  On the lattice's first row (r0/2, h = 1.3 r0) the sum alone
+    gives about half of du/dy; the flat-wall tables of the pressure correction (``walls``,
+    continuum integrals), tried first, fall short there because the discrete row sums
+    differ from the continuum's (docs/findings/turbulent_channel.md).  G unchanged where
+    M is singular (a neighbourhood that does not span the space)."""
+    g00, g01, g02, g10, g11, g12, g20, g21, g22 = G
+    m00, m01, m02, m11, m12, m22 = M
+    c00 = m11 * m22 - m12 * m12
+    c01 = m02 * m12 - m01 * m22
+    c02 = m01 * m12 - m02 * m11
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    if not det > 1e-6:
+        return G
+    c11 = m00 * m22 - m02 * m02
+    c12 = m01 * m02 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    inv = 1.0 / det
+    i00, i01, i02, i11, i12, i22 = c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv
+    return (g00 * i00 + g01 * i01 + g02 * i02, g00 * i01 + g01 * i11 + g02 * i12, g00 * i02 + g01 * i12 + g02 * i22,
+            g10 * i00 + g11 * i01 + g12 * i02, g10 * i01 + g11 * i11 + g12 * i12, g10 * i02 + g11 * i12 + g12 * i22,
+            g20 * i00 + g21 * i01 + g22 * i02, g20 * i01 + g21 * i11 + g22 * i12, g20 * i02 + g21 * i12 + g22 * i22)
+
+
+@jit
+def _moment_pair(xi, yi, zi, j, r, x, y, z, mass, rho, shift, K, G):
+    """Neighbour j's share of ``_viscous_moments`` (j seen through link-cell range r); 0 beyond 2h.
+    ``K`` = (h, coef, s2, inv_h, eps)."""
+    h, coef, s2, inv_h, eps = K
     dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
     if r2 >= s2:
         return 0.0, 0.0
+    g00, g01, g02, g10, g11, g12, g20, g21, g22 = G
     wF = -mass[j] / rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h) / (
         h * math.sqrt(r2 + eps))
     rGr = dx * (g00 * dx + g01 * dy + g02 * dz) + dy * (g10 * dx + g11 * dy + g12 * dz) + \
@@ -342,26 +303,26 @@ def _moment_pair(xi, yi, zi, j, r, x, y, z, shift, s2, rho, mass, h, coef, inv_h
 
 
 @jit
-def _viscous_moments(i, xi, yi, zi, x, y, z, rho, mass, c, first, rlo, rhi, shift, neighbours, count, stride,
-                     h, coef, s2, inv_h, g00, g01, g02, g10, g11, g12, g20, g21, g22):
+def _viscous_moments(i, xi, yi, zi, x, y, z, mass, rho, L, NL, K, G):
     """The sums of ``viscosity.local_ratio`` over particle i's neighbours (its list, else its cells):
     (sum_b V_b (-F) (r.G.r)^2 / (h s), sum_b V_b (-F) r^4 / (h s)), s = sqrt(r^2 + 0.01 h^2).
-    The particle itself adds nothing (r = 0)."""
+    The particle itself adds nothing (r = 0).  ``K`` = (h, coef, s2, inv_h)."""
     T = 0.0
     T_iso = 0.0
-    eps = viscosity.REGULARISER * h * h
-    if neighbours is not None and count[i] <= stride:
-        for m in range(count[i]):
-            j, rr = decode(neighbours[i * stride + m])
-            a, b = _moment_pair(xi, yi, zi, j, first[c] + rr, x, y, z, shift, s2, rho, mass, h, coef, inv_h, eps,
-                                g00, g01, g02, g10, g11, g12, g20, g21, g22)
+    h, coef, s2, inv_h = K
+    K = (h, coef, s2, inv_h, viscosity.REGULARISER * h * h)
+    c = L.cell[i]
+    shift = L.shift
+    if NL is not None and NL.count[i] <= NL.stride:
+        for m in range(NL.count[i]):
+            j, rr = decode(NL.index[i * NL.stride + m])
+            a, b = _moment_pair(xi, yi, zi, j, L.first[c] + rr, x, y, z, mass, rho, shift, K, G)
             T += a
             T_iso += b
         return T, T_iso
-    for r in range(first[c], first[c + 1]):
-        for j in range(rlo[r], rhi[r]):
-            a, b = _moment_pair(xi, yi, zi, j, r, x, y, z, shift, s2, rho, mass, h, coef, inv_h, eps,
-                                g00, g01, g02, g10, g11, g12, g20, g21, g22)
+    for r in range(L.first[c], L.first[c + 1]):
+        for j in range(L.rlo[r], L.rhi[r]):
+            a, b = _moment_pair(xi, yi, zi, j, r, x, y, z, mass, rho, shift, K, G)
             T += a
             T_iso += b
     return T, T_iso
@@ -388,9 +349,16 @@ def decode(code):
 
 
 @jit
-def _momentum_pair(ui, vi, wi, rhoi, pi, pi_rho2, mui, j, u, v, w, rho, p, p_rho2, mass, mu_eff,
-                   dx, dy, dz, r2, coef, inv_h, h, C_mu, av_alpha, c_ab, interface_form):
-    """One pair of (8): (the factor of r_ab in a_a, the pressure part of it)."""
+def _momentum_pair(a, j, B, w, d, K, av_alpha, interface_form):
+    """One pair of (8): (the factor of r_ab in a_a, the pressure part of it).
+
+    ``a`` = (u, v, w, rho, p, p/rho^2, mu_eff) of particle a; ``B`` the arrays (u, v, rho, p,
+    p/rho^2, mass, mu_eff) of the neighbours, ``w`` theirs (None in 2D); ``d`` = (r_ab, |r_ab|^2);
+    ``K`` = (coef, inv_h, h, C_mu, c_ab), c_ab the sound speed of the artificial viscosity."""
+    ui, vi, wi, rhoi, pi, pi_rho2, mui = a
+    u, v, rho, p, p_rho2, mass, mu_eff = B
+    dx, dy, dz, r2 = d
+    coef, inv_h, h, C_mu, c_ab = K
     F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
     vdotr = (ui - u[j]) * dx + (vi - v[j]) * dy
     if w is not None:
@@ -411,17 +379,15 @@ def _momentum_pair(ui, vi, wi, rhoi, pi, pi_rho2, mui, j, u, v, w, rho, p, p_rho
 
 
 @jit_parallel
-def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shift,
-             h, sigma_d, C_mu, av_alpha, c_ab, ax, ay, az, apx, apy, apz, pairs, interface_form,
-             neighbours, count, stride):
-    """(8) without body forces: ax, ay, (az) for every particle.
+def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
+    """(8) without body forces into ``P.ax, P.ay, (P.az)`` for every particle.
 
-    ``neighbours``: None (scan the link cells), or the list the continuity
-    pass recorded at these cells: a particle whose list fits in ``stride``
-    visits its listed candidates only, in the order of the scan, the others
-    scan.  (With fastmath's reassociation the compiled list and scan loops
-    may still round their sums differently: the list run differs from the
-    scan run at round-off, ~1e-16 relative per step.)
+    ``P``, ``z``, ``L``, ``C``, ``NL``: as in ``continuity_gradient``; with a
+    neighbour list, a particle whose list fits in its stride visits its listed
+    candidates only, in the order of the scan, the others scan.  (With
+    fastmath's reassociation the compiled list and scan loops may still round
+    their sums differently: the list run differs from the scan run at
+    round-off, ~1e-16 relative per step.)
 
     ``interface_form`` None: the pressure term of (8) as printed,
     m_b (p_a/rho_a^2 + p_b/rho_b^2).  True: m_b (p_a + p_b)/(rho_a rho_b)
@@ -454,16 +420,38 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
     repulsion, which it drops, is what keeps particles apart, and without it
     the particle noise grows.  Measured: docs/findings/turbulent_channel.md.
 
-    ``apx, apy, apz``: None, or arrays that receive the pressure part of the
-    acceleration alone (the wall treatment corrects it near walls).
+    ``apx``: None, or ``P.apx``: then ``P.apx, P.apy, (P.apz)`` receive the
+    pressure part of the acceleration alone (the wall treatment corrects it
+    near walls).
 
     ``av_alpha``: None, or the alpha of Monaghan's artificial viscosity with
-    ``c_ab`` the sound speed it uses.
+    ``C.c_max`` the sound speed it uses.
     """
+    x = P.x                        # one per statement: see ``walls.geometry``
+    y = P.y
+    u = P.u
+    v = P.v
+    w = P.w
+    rho = P.rho
+    p = P.p
+    mass = P.mass
+    mu_eff = P.mu_eff
+    ax = P.ax
+    ay = P.ay
+    az = P.az
+    apy = P.apy
+    apz = P.apz
+    pairs = P.pairs
+    cell = L.cell
+    first = L.first
+    rlo = L.rlo
+    rhi = L.rhi
+    shift = L.shift
+    h = C.h
     dim = 2 if z is None else 3
-    coef = sigma_d / h ** (dim + 2)
+    coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    inv_h = 1.0 / h
+    K = (coef, 1.0 / h, h, C.C_mu, C.c_max)
     n = x.shape[0]
     p_rho2 = np.empty(n)              # p/rho^2 (or 1/rho, interface form) once per particle, not once per pair
     for i in prange(n):
@@ -475,38 +463,24 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
         c = cell[i]
         xi = x[i]
         yi = y[i]
-        ui = u[i]
-        vi = v[i]
-        zi = 0.0
-        wi = 0.0
-        if z is not None:
-            zi = z[i]
-            wi = w[i]
-        rhoi = rho[i]
-        pi_rho2 = p_rho2[i]
-        pi = p[i]
-        mui = mu_eff[i]
-        accx = 0.0
-        accy = 0.0
-        accz = 0.0
-        pax = 0.0
-        pay = 0.0
-        paz = 0.0
+        zi = component(z, i)
+        a = (u[i], v[i], component(w, i), rho[i], p[i], p_rho2[i], mu_eff[i])
+        B = (u, v, rho, p, p_rho2, mass, mu_eff)     # built here: the loop takes no tuple of arrays
+        accx = accy = accz = 0.0
+        pax = pay = paz = 0.0
         npair = 0
         use_list = False
-        if neighbours is not None:
-            use_list = count[i] <= stride
+        if NL is not None:
+            use_list = NL.count[i] <= NL.stride
         if use_list:
-            for m in range(count[i]):
-                j, rr = decode(neighbours[i * stride + m])
+            for m in range(NL.count[i]):
+                j, rr = decode(NL.index[i * NL.stride + m])
                 r = first[c] + rr
                 dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
                 if r2 >= s2:
                     continue
                 npair += 1
-                fac, fp = _momentum_pair(ui, vi, wi, rhoi, pi, pi_rho2, mui, j, u, v, w, rho, p, p_rho2, mass,
-                                         mu_eff, dx, dy, dz, r2, coef, inv_h, h, C_mu, av_alpha, c_ab,
-                                         interface_form)
+                fac, fp = _momentum_pair(a, j, B, w, (dx, dy, dz, r2), K, av_alpha, interface_form)
                 accx += fac * dx
                 accy += fac * dy
                 pax += fp * dx
@@ -524,9 +498,7 @@ def momentum(x, y, z, u, v, w, rho, p, mass, mu_eff, cell, first, rlo, rhi, shif
                     if r2 >= s2:
                         continue
                     npair += 1
-                    fac, fp = _momentum_pair(ui, vi, wi, rhoi, pi, pi_rho2, mui, j, u, v, w, rho, p, p_rho2,
-                                             mass, mu_eff, dx, dy, dz, r2, coef, inv_h, h, C_mu, av_alpha,
-                                             c_ab, interface_form)
+                    fac, fp = _momentum_pair(a, j, B, w, (dx, dy, dz, r2), K, av_alpha, interface_form)
                     accx += fac * dx
                     accy += fac * dy
                     pax += fp * dx

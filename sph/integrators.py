@@ -45,15 +45,23 @@ stops exactly on ``t_stop``, so Python only sees chunks of steps.
 The Numba layer takes grouped arguments: the particle arrays (one named
 tuple built from the registry of ``particles``), the constants, the walls,
 the link cells and the open boundaries.  Numba does not prune ``is None``
-branches on the members of a tuple, only on a function's own arguments,
-so the group-level functions here unpack the groups into the leaf kernels
-(the pair loops, the wall terms), whose optional arguments are pruned.
+branches on the members of a tuple, only on a function's own arguments.
+So a leaf kernel (a pair pass, a wall term) takes the particle arrays ``P``
+whole, ``P.z`` once more as its own argument (None in 2D: the 3D branches
+compile away), and each optional term as a group of its own: constants only
+in ``C`` (``C.diffusion``), with particle arrays in ``T`` (``Terms``, built in
+Python by ``terms`` from the term modules' builders, ``turbulence.les_group``
+...), None when the term is off, so its branches are pruned.  A group's
+members are never None except z-components, which a kernel reads under its
+own ``z``.  (Numba's parallel loops are fragile with tuples: see
+``forces``.)
 """
 from collections import namedtuple
 
 import numpy as np
 
-from . import boundaries, density_diffusion, eos, forces, neighbours, open_boundaries, shifting, walls
+from . import (boundaries, density_diffusion, eos, forces, neighbours, open_boundaries, shifting, turbulence,
+               viscosity, walls)
 from .jit import jit
 from .timestep import time_step
 
@@ -68,8 +76,10 @@ RUNNING, REACHED, NON_FINITE, DENSITY, INSIDE_WALL, DT_COLLAPSED = 0, 1, 2, 3, 4
 
 # The constants of a run, one group for the Numba layer.  Optional terms are
 # None when off (av_alpha, diffusion, density_floor, volume_form,
-# interface_form): the leaf kernels receive them as arguments, where Numba
-# prunes the ``is None`` branches at compile time.
+# interface_form, ...): the leaf kernels receive them as their own arguments,
+# where Numba prunes the ``is None`` branches at compile time.  ``diffusion``
+# is delta-SPH's own group (``density_diffusion.Diffusion``); ``wall_gradient``
+# and ``raw_div_t`` are switches of the wall layer's group (``boundaries.WallLayer``).
 Constants = namedtuple("Constants", [
     "h", "r0", "hb", "sigma_d", "C_mu", "C_S", "av_alpha", "c_max", "gravity",
     "phase_rho0", "phase_B", "phase_gamma", "phase_mu", "phase_nu", "phase_c0", "phase_rho0_over_c02",
@@ -86,9 +96,26 @@ Constants = namedtuple("Constants", [
 ])
 
 
-# The neighbour list the continuity pass records for the momentum pass
-# (see forces.momentum): index None when off; reach2 = (2h + skin)^2.
-NeighbourList = namedtuple("NeighbourList", "index stride reach2")
+# The optional terms of the continuity pass that carry particle arrays, each its own group
+# (None when the term is off), built from the particle arrays by ``terms`` for each call
+# into the Numba layer.  (Built here in Python, not inside Numba: groups of arrays built
+# in nopython code and written by a parallel loop lost their writes in one specialisation.)
+Terms = namedtuple("Terms", "les wall layer visc gradc mirror")
+
+
+def terms(P, C) -> Terms:
+    """The ``Terms`` of the particle arrays ``P`` (``particles.Arrays``) and constants ``C``:
+    the one registration of a continuity-pass term."""
+    return Terms(turbulence.les_group(P.nu_t, C.C_S), boundaries.wall_layer_group(P.div_t, P, C),
+                 boundaries.layer_group(P.layer_depth, P, C), viscosity.local_group(P.visc_c, C.visc_fallback),
+                 shifting.concentration_group(P.gcx, P), shifting.mirror_group(P.gmx, P, C))
+
+
+# The neighbour list the continuity pass records for the momentum pass (see
+# forces.continuity_gradient): the encoded entries, each particle's count of
+# candidates (``listed``), the entries per particle, reach2 = (2h + skin)^2.
+# The group is None when the list is off.
+NeighbourList = namedtuple("NeighbourList", "index count stride reach2")
 
 
 @jit
@@ -105,30 +132,29 @@ def _sort(P, G):
 @jit
 def _geometry(P, W, C):
     """Wall geometry; returns the index of a particle inside a wall, or -1."""
-    return _wall_geometry(P.x, P.y, P.z, W.segments, W.planes, W.boxes, C.h, W.table, W.strip, W.corners,
-                          P.rn, P.nxw, P.nyw, P.nzw, P.sx, P.sy, P.sz, P.signed, W.put_backs)
+    return _wall_geometry(P, P.z, W, C.h, P.signed)
 
 
 @jit
-def _wall_geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
-                   rn, nxw, nyw, nzw, sx, sy, sz, signed, put_backs):
-    """``signed`` None: a scene without walls; ``put_backs[0]`` counts the particles put back."""
+def _wall_geometry(P, z, W, h, signed):
+    """``signed`` (``P.signed``) None: a scene without walls; ``W.put_backs[0]`` counts the particles put back."""
     if signed is None:
         return -1
-    walls.geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
-                   rn, nxw, nyw, nzw, sx, sy, sz, signed)
+    x = P.x
+    y = P.y
+    out = walls.Geometry(P.rn, P.nxw, P.nyw, P.nzw, P.sx, P.sy, P.sz, signed)
+    walls.geometry(x, y, z, W, h, out)
     moved = False
     for i in range(x.shape[0]):
         if signed[i] < 0.0:
             # round-off at a concave corner, not a crossing: back on the fluid side (walls.WALL_SLACK)
             if z is not None or signed[i] < -walls.WALL_SLACK * h or not walls.put_back(
-                    x, y, i, segments, boxes, walls.WALL_SLACK * h):
+                    x, y, i, W.segments, W.boxes, walls.WALL_SLACK * h):
                 return i
             moved = True
-            put_backs[0] += 1
+            W.put_backs[0] += 1
     if moved:
-        walls.geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
-                       rn, nxw, nyw, nzw, sx, sy, sz, signed)
+        walls.geometry(x, y, z, W, h, out)
         for i in range(x.shape[0]):
             if signed[i] < 0.0:
                 return i
@@ -136,44 +162,30 @@ def _wall_geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
 
 
 @jit
-def rates_density(P, C, W, G, NL):
-    """Pass A.  Returns (cell, first, rlo, rhi, shift, inside)."""
+def rates_density(P, C, T, W, G, NL):
+    """Pass A.  Returns (the link cells ``forces.Links``, the index of a particle inside a wall or -1)."""
     boundaries.wrap_periodic(P.x, P.y, P.z, G.lo, G.length, G.periodic)
     start = _sort(P, G)
-    cell = neighbours.sorted_cells(start)
     first, rlo, rhi, shift = neighbours.cell_ranges(start, G.n, G.periodic, G.length, G.dim, G.k)
+    L = forces.Links(neighbours.sorted_cells(start), first, rlo, rhi, shift)
     inside = _geometry(P, W, C)
-    forces.continuity_gradient(P.x, P.y, P.z, P.u, P.v, P.w, P.rho, P.mass, cell, first, rlo, rhi, shift,
-                               C.h, C.sigma_d, C.C_S, P.nu_t, P.rn, C.hb, P.nxw, P.nyw, P.nzw, P.div_t,
-                               C.volume_form, P.drho, P.pairs, P.phase, C.diffusion, C.phase_c0,
-                               C.phase_rho0_over_c02, C.gravity, NL.index, P.listed, NL.stride, NL.reach2,
-                               P.visc_c, C.visc_fallback, C.wall_gradient, P.layer_depth, C.layer_h,
-                               C.layer_norm, P.gcx, P.gcy, P.gcz, P.divr, C.raw_div_t, P.gmx, P.gmy,
-                               P.gmz)
+    forces.continuity_gradient(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
+                               T.gradc, T.mirror)
     boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
-    open_boundaries.outflow_density(C.outflow_table, P.kind, P.phase, P.x, P.y, P.z, P.rho, P.mass, P.rho_b,
-                                    cell, first, rlo, rhi, shift, C.h, C.sigma_d)
-    return cell, first, rlo, rhi, shift, inside
+    open_boundaries.outflow_density(C.outflow_table, P, P.z, L, C)
+    return L, inside
 
 
 @jit
-def rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt):
+def rates_velocity(P, C, W, NL, L, dt):
     """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity; ``dt`` the step they
     will be applied over (0 for the initial rates: the implicit wall friction is then explicit)."""
     eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
     effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
-    forces.momentum(P.x, P.y, P.z, P.u, P.v, P.w, P.rho, P.p, P.mass, P.mu_eff, cell, first, rlo, rhi, shift,
-                    C.h, C.sigma_d, C.C_mu, C.av_alpha, C.c_max, P.ax, P.ay, P.az, P.apx, P.apy, P.apz,
-                    P.pairs, C.interface_form, NL.index, P.listed, NL.stride)
-    boundaries.wall_forces(C.treatment, P.u, P.v, P.w, P.rho, P.p, P.phase, C.phase_nu, P.rn,
-                           P.nxw, P.nyw, P.nzw, P.sx, P.sy, P.sz, C.hb, C.r0, C.D_repulsive,
-                           P.ax, P.ay, P.az, P.apx, P.apy, P.apz, C.h, W.psi_n, W.psi_t,
-                           P.x, P.y, P.z, W.slip, P.layer_depth, C.implicit_friction, C.wall_support,
-                           C.wall_tangential, C.law_floor)
+    forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+    boundaries.wall_forces(P, P.z, C, W, P.rn)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
-    boundaries.implicit_wall_friction(C.treatment, P.u, P.v, P.w, P.phase, C.phase_nu, P.rn, P.nxw, P.nyw, P.nzw,
-                                      C.hb, C.r0, P.ax, P.ay, P.az, P.x, P.y, P.z, W.slip, P.layer_depth,
-                                      C.implicit_friction, dt, C.law_floor)
+    boundaries.implicit_wall_friction(P, P.z, C, W, P.rn, C.implicit_friction, dt)
 
 
 @jit
@@ -233,9 +245,7 @@ def _advance_density(P, C, dt):
 @jit
 def _shift(P, C, W, dt):
     """Particle shifting (``shifting``) from the gradient of this step's continuity pass."""
-    shifting.shift(P.kind, P.phase, P.x, P.y, P.z, P.u, P.v, P.w, P.gcx, P.gcy, P.gcz, P.divr,
-                   P.sx, P.sy, P.sz, P.rn, P.gmx, P.gmy, P.gmz, W.psi_n, W.psi_t, C.shift_coefficient,
-                   C.shift_largest, C.shift_threshold, C.shift_moving, C.h, dt, C.shift_layer)
+    shifting.shift(C.shift_coefficient, P, P.z, C, W, dt)
 
 
 @jit
@@ -260,10 +270,11 @@ def _check(x, y, z, u, v, w, rho, phase, phase_rho0, density_band):
 
 
 @jit
-def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref):
+def advance(P, C, T, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref):
     """Take up to ``max_steps`` steps, landing exactly on ``t_stop``.
 
-    ``P`` the particle arrays (``particles.Arrays``), ``C`` the constants,
+    ``P`` the particle arrays (``particles.Arrays``), ``C`` the constants, ``T`` the
+    optional terms' groups (``terms``),
     ``W`` the walls (``walls.Walls``), ``G`` the link cells
     (``neighbours.Cells``), ``NL`` the neighbour list, ``O`` the open boundaries
     (``open_boundaries.Openings``) with ``ledger`` their mass counters.
@@ -281,13 +292,13 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
     if bad >= 0:
         return t, 0, INSIDE_WALL, bad, dt_ref
     if initialise:
-        cell, first, rlo, rhi, shift, bad = rates_density(P, C, W, G, NL)
-        rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
+        L, bad = rates_density(P, C, T, W, G, NL)
+        rates_velocity(P, C, W, NL, L, 0.0)
     steps = 0
     while steps < max_steps:
         walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t)
         if C.integrator == EULER:
-            cell, first, rlo, rhi, shift, bad = rates_density(P, C, W, G, NL)
+            L, bad = rates_density(P, C, T, W, G, NL)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             # nu_t may have changed: the viscous limit sees it
@@ -303,7 +314,7 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
         if C.integrator == EULER:
             _advance_density(P, C, dt)
             _hold(P)
-            rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt)
+            rates_velocity(P, C, W, NL, L, dt)
             _kick(P, dt)
             boundaries.wall_layer_velocity(P.u, P.v, P.w, P.rn, P.nxw, P.nyw, P.nzw, P.div_t, C.hb)
             _hold(P)
@@ -315,7 +326,7 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
             _hold(P)
             _drift(P, 0.5 * dt)
             walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t + 0.5 * dt)
-            cell, first, rlo, rhi, shift, bad = rates_density(P, C, W, G, NL)
+            L, bad = rates_density(P, C, T, W, G, NL)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             _advance_density(P, C, dt)
@@ -325,13 +336,12 @@ def advance(P, C, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_ref)
             bad = _geometry(P, W, C)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
-            rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt)
+            rates_velocity(P, C, W, NL, L, dt)
             _kick(P, 0.5 * dt)
             boundaries.wall_layer_velocity(P.u, P.v, P.w, P.rn, P.nxw, P.nyw, P.nzw, P.div_t, C.hb)
             _hold(P)
             _shift(P, C, W, dt)
-        open_boundaries.transfer(P.kind, P.x, P.y, P.z, P.u, P.v, P.w, P.rho, P.u_b, P.v_b, P.w_b, P.rho_b,
-                                 P.mass, P.phase, O.table, ledger)
+        open_boundaries.transfer(P.kind, P, P.z, O.table, ledger)
         steps += 1
         t = t_stop if last else t + dt
         status, bad = _check(P.x, P.y, P.z, P.u, P.v, P.w, P.rho, P.phase, C.phase_rho0, C.density_band)

@@ -125,15 +125,28 @@ def _local(table, m, x, y, z, i):
 
 
 @jit
-def transfer(kind, x, y, z, u, v, w, rho, u_b, v_b, w_b, rho_b, mass, phase, table, ledger):
+def transfer(kind, P, z, table, ledger):
     """Change the kind of particles that crossed an opening this step.
 
     Inflow buffer -> fluid at xi >= 0 (ledger[0] and ledger[2 + 2 phase] += mass);
     fluid -> outflow buffer at 0 <= xi < T, freezing its velocity and density
-    (ledger[1] and ledger[3 + 2 phase] += mass).
+    (ledger[1] and ledger[3 + 2 phase] += mass).  ``kind`` = ``P.kind``, None: no openings;
+    ``z`` = ``P.z``, None in 2D.
     """
     if kind is None:
         return
+    x = P.x
+    y = P.y
+    u = P.u
+    v = P.v
+    w = P.w
+    rho = P.rho
+    mass = P.mass
+    phase = P.phase
+    u_b = P.u_b
+    v_b = P.v_b
+    w_b = P.w_b
+    rho_b = P.rho_b
     for i in range(kind.shape[0]):
         k = kind[i]
         if k == OUTFLOW:
@@ -152,12 +165,12 @@ def transfer(kind, x, y, z, u, v, w, rho, u_b, v_b, w_b, rho_b, mass, phase, tab
             else:
                 kind[i] = OUTFLOW
                 un = u[i] * table[m, 4] + v[i] * table[m, 5]
-                if w is not None:
+                if z is not None:
                     un += w[i] * table[m, 6]
                 un = min(un, 0.0)                     # no backflow (see the module)
                 u_b[i] = u[i] - un * table[m, 4]
                 v_b[i] = v[i] - un * table[m, 5]
-                if w is not None:
+                if z is not None:
                     w_b[i] = w[i] - un * table[m, 6]
                 rho_b[i] = rho[i]
                 ledger[1] += mass[i]
@@ -166,11 +179,23 @@ def transfer(kind, x, y, z, u, v, w, rho, u_b, v_b, w_b, rho_b, mass, phase, tab
 
 
 @jit
-def outflow_density(table, kind, phase, x, y, z, rho, mass, rho_b, cell, first, rlo, rhi, shift, h, sigma_d):
+def outflow_density(table, P, z, L, C):
     """``zero_gradient`` outflows: each buffer particle's frozen density rho_b from the fluid of its
-    phase around it (Shepard average, see the module); ``table`` None: none has it."""
+    phase around it (Shepard average, see the module); ``table`` None: none has it.  ``P`` the
+    particle arrays, ``z`` = ``P.z`` (None in 2D), ``L`` the link cells (``forces.Links``), ``C``
+    the constants (``h``, ``sigma_d``)."""
     if table is None:
         return
+    kind = P.kind
+    phase = P.phase
+    x = P.x
+    y = P.y
+    rho = P.rho
+    mass = P.mass
+    rho_b = P.rho_b
+    cell, first, rlo, rhi, shift = L
+    h = C.h
+    sigma_d = C.sigma_d
     s2 = (kernel.SUPPORT * h) ** 2
     inv_h = 1.0 / h
     dim = 2 if z is None else 3

@@ -35,6 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .jit import jit
+
 PERSISTENT, OUTPUT, SCRATCH = "persistent", "output", "scratch"
 
 # particle kinds (field ``kind``, with open boundaries only)
@@ -255,3 +257,12 @@ def lattice_block(lo, hi, r0, clip=()):
     for cut in clip or ():
         pts = pts[(pts - np.asarray(cut["point"], float)) @ np.asarray(cut["normal"], float) >= 0.0]
     return pts, float(np.prod(spacing))
+
+
+@jit
+def component(a, i):
+    """Field ``a`` at particle i, or 0 where the field is None (a z-component in 2D); the
+    kernels read optional components through it, so Numba compiles the 2D case away."""
+    if a is None:
+        return 0.0
+    return a[i]

@@ -71,37 +71,124 @@ so the continuity density drifts from the arrangement's, and its scenes
 leave it off (docs/findings/turbulent_channel.md).
 """
 import math
+from collections import namedtuple
 
-from . import particles, walls
+from . import kernel, particles, walls
 from .jit import jit, jit_parallel, prange
+from .particles import component
 
 COEFFICIENT = 2.0     # A of D = A h |v| dt: Skillen et al. (2013); DualSPHysics' default
 MAX_FRACTION = 0.1    # largest shift per step / r0: DualSPHysics' recommended maximum
 REGIONS = ("all", "wall_layer")   # ``region``: see the module's docstring
 
 
-@jit
-def shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, gmx, gmy, gmz, psi_n, psi_t,
-          coefficient, largest, threshold, moving, h, dt, layer):
-    """Apply dr_a to every particle that moves; ``coefficient`` None: shifting off.
+# The continuity pass's groups (``forces.continuity_gradient``; None when off): the fluid
+# part of grad C and div r (written), and grad C over the wall layer's mirror images
+# (written) with the wall geometry it needs.
+Concentration = namedtuple("Concentration", "gx gy gz divr")
+Mirror = namedtuple("Mirror", "gx gy gz rn nxw nyw nzw hb")
 
-    ``coefficient`` = A h; ``largest`` the cap on |dr|; ``threshold`` None or
-    the div r below which a particle is at a free surface; ``moving`` one
-    flag per phase; ``sx`` None: no walls; ``kind`` None: no open boundaries;
-    ``layer`` None: everywhere (``region: all``), else the wall layer's
-    thickness h_b: only particles with r_n < h_b move, down the gradient of
-    the fluid and its mirror images ``gmx, gmy, gmz`` in place of the
-    support (``region: wall_layer``).
+
+def concentration_group(gcx, P):
+    """``Concentration`` of the particle arrays, None without shifting (``gcx`` = ``P.gcx`` None)."""
+    if gcx is None:
+        return None
+    return Concentration(gcx, P.gcy, P.gcz, P.divr)
+
+
+def mirror_group(gmx, P, C):
+    """``Mirror``, None unless ``region: wall_layer`` (``gmx`` = ``P.gmx`` None)."""
+    if gmx is None:
+        return None
+    return Mirror(gmx, P.gmy, P.gmz, P.rn, P.nxw, P.nyw, P.nzw, C.hb)
+
+
+@jit
+def store(S, z, i, gx, gy, gz, divr):
+    """Particle i's sums of the continuity pass: sum_b V_b grad_a W_ab and
+    div r = -sum_b V_b r_ab . grad_a W_ab, over the neighbours of every phase."""
+    S.gx[i] = gx
+    S.gy[i] = gy
+    if z is not None:
+        S.gz[i] = gz
+    S.divr[i] = divr
+
+
+@jit
+def store_mirror(M, z, i, gx, gy, gz):
+    """Particle i's gradient over the mirror images (0 outside the wall layer)."""
+    M.gx[i] = gx
+    M.gy[i] = gy
+    if z is not None:
+        M.gz[i] = gz
+
+
+@jit
+def mirror_pair(M, i, j, dx, dy, dz, r2, V_b, coef, inv_h, s2):
+    """Neighbour j's share of wall-layer particle i's gradient over the mirror images of its
+    neighbours in the nearest wall (itself included): V_b F(|r_a - r_b*|) (r_a - r_b*), r_b*
+    the image of b across the plane, r_a - r_b* = r_ab + (r_n,a + r_n,b - r_ab.n) n, for the
+    neighbours whose nearest wall has the same normal n (a plane wall: the image of b is
+    |r_a - r_b*| >= |r_ab| away, so the 2h loop holds every image within reach).  The fluid's
+    and the images' sums together vanish on a lattice whose rows sit at r0/2 + k r0 (the
+    images continue it), which the continuum support S does not do at h = 1.3-1.8 r0
+    (``region: wall_layer``).  (dx, dy, dz) = r_ab, dz = 0 in 2D; ``coef`` the kernel
+    gradient's factor, ``s2`` = (2h)^2."""
+    nx, ny, nz = M.nxw[i], M.nyw[i], component(M.nzw, i)
+    same = nx * M.nxw[j] + ny * M.nyw[j] + nz * component(M.nzw, j)
+    if not same > 0.99:
+        return 0.0, 0.0, 0.0
+    dn = dx * nx + dy * ny + dz * nz
+    sn = M.rn[i] + M.rn[j]
+    r2m = max(r2 - dn * dn, 0.0) + sn * sn
+    if not r2m < s2:
+        return 0.0, 0.0, 0.0
+    VF = V_b * coef * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h)
+    lift = sn - dn                                 # r_a - r_b* = r_ab + lift n
+    return VF * (dx + lift * nx), VF * (dy + lift * ny), VF * (dz + lift * nz)
+
+
+@jit
+def shift(coefficient, P, z, C, W, dt):
+    """Apply dr_a to every particle that moves; ``coefficient`` (``C.shift_coefficient``, A h)
+    None: shifting off.
+
+    From ``C``: ``shift_largest`` the cap on |dr|; ``shift_threshold`` None or the div r
+    below which a particle is at a free surface; ``shift_moving`` one flag per phase;
+    ``shift_layer`` None: everywhere (``region: all``), else the wall layer's thickness
+    h_b: only particles with r_n < h_b move, down the gradient of the fluid and its mirror
+    images ``P.gmx, P.gmy, P.gmz`` in place of the support (``region: wall_layer``).
+    ``P.sx`` None: no walls; ``P.kind`` None: no open boundaries.
     """
     if coefficient is not None:
-        _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, gmx, gmy, gmz, psi_n, psi_t,
-               coefficient, largest, threshold, moving, h, dt, layer)
+        _shift(P, z, C, W, P.kind, P.sx, C.shift_threshold, C.shift_layer, coefficient, dt)
 
 
 @jit_parallel
-def _shift(kind, phase, x, y, z, u, v, w, gcx, gcy, gcz, divr, sx, sy, sz, rn, gmx, gmy, gmz, psi_n, psi_t,
-           coefficient, largest, threshold, moving, h, dt, layer):
+def _shift(P, z, C, W, kind, sx, threshold, layer, coefficient, dt):
     dim = 2 if z is None else 3
+    # the arrays one per statement, none unpacked from a tuple: see ``walls.geometry``
+    x = P.x
+    y = P.y
+    u = P.u
+    v = P.v
+    w = P.w
+    phase = P.phase
+    rn = P.rn
+    gcx = P.gcx
+    gcy = P.gcy
+    gcz = P.gcz
+    gmx = P.gmx
+    gmy = P.gmy
+    gmz = P.gmz
+    sy = P.sy
+    sz = P.sz
+    divr = P.divr
+    moving = C.shift_moving
+    largest = C.shift_largest
+    h = C.h
+    psi_n = W.psi_n
+    psi_t = W.psi_t
     for i in prange(x.shape[0]):
         if not moving[phase[i]]:
             continue

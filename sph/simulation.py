@@ -39,8 +39,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from . import (__version__, boundaries, callbacks, eos, forces, initial_velocity, integrators, kernel,
-               open_boundaries, output, particles, run_folder, shifting, viscosity, walls)
+from . import (__version__, boundaries, callbacks, density_diffusion, eos, forces, initial_velocity, integrators,
+               kernel, open_boundaries, output, particles, run_folder, shifting, viscosity, walls)
 from .neighbours import CellGrid
 from .particles import lattice_block
 from .scene import SceneError, resolve
@@ -151,20 +151,21 @@ class Simulation:
             sigma_d=kernel.sigma(d), C_mu=self.C_mu, C_S=self.C_S, av_alpha=self.av_alpha, c_max=self.c_max,
             gravity=self.gravity, phase_rho0=self.phase_rho0, phase_B=self.phase_B, phase_gamma=self.phase_gamma,
             phase_mu=self.phase_mu, phase_nu=self.phase_nu, phase_c0=self.phase_c0,
-            phase_rho0_over_c02=self.phase_rho0_over_c02, diffusion=self.diffusion,
+            phase_rho0_over_c02=self.phase_rho0_over_c02,
+            diffusion=density_diffusion.group(self.diffusion, self.phase_c0, self.phase_rho0_over_c02, self.gravity),
             density_floor=self.density_floor, volume_form=self.volume_form, interface_form=self.interface_form,
             treatment=self.treatment, D_repulsive=float(scene["walls"].get("repulsive_strength", 0.0)),
             integrator=integrators.INTEGRATORS[num["integrator"]], dt_factor=float(num["dt_factor"]),
             density_band=float(num["density_band"]),
             visc_fallback=viscosity.lattice_ratio(d, scene["particles"]["h_over_spacing"]),
             p_background=self.p_background,
-            wall_gradient=True if self.wall_gradient else None,
+            wall_gradient=int(self.wall_gradient),
             layer_h=layer_h, layer_norm=layer_norm, implicit_friction=self.implicit_friction,
             # the mirror support 2 p/rho S of the walls; none for the difference form (forces.momentum)
             wall_support=0.0 if self.interface_form == forces.DIFFERENCE else 2.0,
             wall_tangential=1.0 if wl["tangential_pressure_correction"] else 0.0,
             # div_t from the sum as printed while the rest is renormalised (forces.continuity_gradient)
-            raw_div_t=True if self.wall_gradient and not wl["divergence_correction"] else None,
+            raw_div_t=int(self.wall_gradient and not wl["divergence_correction"]),
             shift_coefficient=float(shift["coefficient"]) * self.h if shift else None,
             shift_largest=shifting.MAX_FRACTION * self.r0,
             shift_threshold=(float(shift["surface_threshold"]) if shift and shift["surface_threshold"] is not None
@@ -287,9 +288,8 @@ class Simulation:
         out = [np.zeros(n) for _ in range(7)]
         signed = np.zeros(n)
         W = self.walls
-        walls.geometry(np.ascontiguousarray(pos[:, 0]), np.ascontiguousarray(pos[:, 1]), z,
-                       W.segments, W.planes, W.boxes, self.h, W.table, W.strip, W.corners,
-                       out[0], out[1], out[2], out[3], out[4], out[5], out[6], signed)
+        walls.geometry(np.ascontiguousarray(pos[:, 0]), np.ascontiguousarray(pos[:, 1]), z, W, self.h,
+                       walls.Geometry(*out, signed))
         return signed
 
     @property
@@ -387,9 +387,11 @@ class Simulation:
                 limit = min(limit, every - self.step % every)
             initialise = self.needs_initial_rates
             self.needs_initial_rates = False
+            P = self.state.arrays()
             t, steps, status, bad, self.dt_ref = integrators.advance(
-                self.state.arrays(), self.constants, self.walls, self.grid.group(), self._neighbour_list(),
-                self.openings_group, self.ledger, self.t, t_stop, limit, initialise, self.dt_ref)
+                P, self.constants, integrators.terms(P, self.constants), self.walls, self.grid.group(),
+                self._neighbour_list(), self.openings_group, self.ledger, self.t, t_stop, limit, initialise,
+                self.dt_ref)
             self._grow_neighbour_list()
             self.t = t
             self.step += steps
@@ -411,19 +413,19 @@ class Simulation:
         """
         P, C, W = self.state.arrays(), self.constants, self.walls
         NL = self._neighbour_list()
-        cell, first, rlo, rhi, shift, _ = integrators.rates_density(P, C, W, self.grid.group(), NL)
-        integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, 0.0)
+        L, _ = integrators.rates_density(P, C, integrators.terms(P, C), W, self.grid.group(), NL)
+        integrators.rates_velocity(P, C, W, NL, L, 0.0)
 
-    def _neighbour_list(self) -> integrators.NeighbourList:
-        """The list buffer for the active particles, or index None (off, or too many particles to encode)."""
+    def _neighbour_list(self) -> integrators.NeighbourList | None:
+        """The list buffer for the active particles, or None (off, or too many particles to encode)."""
         n = self.state.n
         if self.list_stride == 0 or self.state.capacity >= forces.MAX_LISTED_PARTICLES:
-            return integrators.NeighbourList(None, 0, 0.0)
+            return None
         need = self.state.capacity * self.list_stride
         if self._list_index.size < need:
             self._list_index = np.zeros(need, np.int32)
-        return integrators.NeighbourList(self._list_index[: n * self.list_stride], self.list_stride,
-                                         self.list_reach ** 2)
+        return integrators.NeighbourList(self._list_index[: n * self.list_stride], self.state.arrays().listed,
+                                         self.list_stride, self.list_reach ** 2)
 
     def _grow_neighbour_list(self) -> None:
         """A particle with more candidates than the stride scanned its cells: widen the list for the next chunk."""

@@ -14,10 +14,37 @@ model: C_s = 0.1 with a filter width Delta = h gives C_S = 0.01, the default
 (Deardorff 1970's C_s ~ 0.1 for channel flow).
 """
 import math
+from collections import namedtuple
 
 from .jit import jit
 
 DEFAULT_C_S = 0.01
+
+
+# The term's group for the continuity pass (``forces.continuity_gradient``): nu_t per particle
+# (written) and C_S; None without LES.
+LES = namedtuple("LES", "nu_t C_S")
+
+
+def les_group(nu_t, C_S):
+    """``LES`` from the particle field nu_t, or None where the scene has no LES (nu_t None)."""
+    if nu_t is None:
+        return None
+    return LES(nu_t, C_S)
+
+
+@jit
+def store_nu_t(les, i, G, h, dim):
+    """Particle i's nu_t (15) from its velocity gradient G (``strain_rate_norm``)."""
+    les.nu_t[i] = smagorinsky_nu_t(les.C_S, h, strain_rate_norm(G, dim))
+
+
+@jit
+def strain_rate_norm(G, dim):
+    """|S| of the velocity gradient G = (g00, g01, g02, g10, ..., g22) (2D: the 2 x 2 block)."""
+    if dim == 2:
+        return strain_rate_norm_2d(G[0], G[1], G[3], G[4])
+    return strain_rate_norm_3d(G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7], G[8])
 
 
 @jit

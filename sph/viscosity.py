@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -211,6 +212,24 @@ def local_ratio(T, T_iso, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22, fall
         return fallback
     lam = (m4 - CUT) / (COMPLETE - CUT)
     return lam * local + (1.0 - lam) * fallback
+
+
+# The ``local`` correction's group for the continuity pass (``forces.continuity_gradient``):
+# each particle's ratio ``c`` (written) and the lattice value where the neighbourhood is cut.
+Local = namedtuple("Local", "c fallback")
+
+
+def local_group(visc_c, fallback):
+    """``Local`` from the particle field visc_c, or None where the correction is off."""
+    if visc_c is None:
+        return None
+    return Local(visc_c, fallback)
+
+
+@jit
+def store_local(visc, i, T, T_iso, dim, G):
+    """Particle i's ratio ``local_ratio`` from its moments and velocity gradient G (9-tuple)."""
+    visc.c[i] = local_ratio(T, T_iso, dim, G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7], G[8], visc.fallback)
 
 
 _C_2D = continuum_constant(2)   # module constants, so the Numba kernels need no copy of the formula

@@ -209,6 +209,9 @@ def pack(walls: list[dict], dim: int):
 Walls = namedtuple("Walls", "segments planes boxes table psi_n psi_t any boxes0 box_motion strip corners slip "
                    "put_backs")
 MOTION_COLUMNS = 7  # box index, velocity (3), start, ramp, stop
+# What ``geometry`` writes per particle: the wall layer's distance and normal, the pressure
+# support S, the signed distance to the nearest wall point (z-components None in 2D).
+Geometry = namedtuple("Geometry", "rn nx ny nz sx sy sz signed")
 
 
 def walls_group(walls: list[dict], dim: int, corners: str = "faces") -> Walls:
@@ -330,14 +333,30 @@ def segment_frame(segments, k, px, py):
 
 
 @jit_parallel
-def geometry(x, y, z, segments, planes, boxes, h, table, strip, corners,
-             rn, nx, ny, nz, sx, sy, sz, signed):
-    """Distance, normal (into the fluid), signed distance and pressure support S per particle.
+def geometry(x, y, z, W, h, out):
+    """Distance, normal (into the fluid), signed distance and pressure support S per particle
+    of the walls ``W`` (``Walls``), into ``out`` (``Geometry``; z-components None in 2D).
 
-    ``corners``: ``CORNERS`` code (see the module's docstring).  ``rn`` and the normal are those
-    of the wall layer; ``signed`` is the distance to the nearest wall point, negative inside.
+    ``W.corners``: ``CORNERS`` code (see the module's docstring).  ``out.rn`` and the normal are
+    those of the wall layer; ``out.signed`` is the distance to the nearest wall point, negative
+    inside.
     """
-    exact = corners == 1
+    segments = W.segments
+    planes = W.planes
+    boxes = W.boxes
+    table = W.table
+    strip = W.strip
+    # one attribute per statement, never unpacked from a tuple: Numba's parfor alias analysis
+    # does not follow arrays through a tuple, takes the loop's writes for dead and drops the loop
+    rn = out.rn
+    nx = out.nx
+    ny = out.ny
+    nz = out.nz
+    sx = out.sx
+    sy = out.sy
+    sz = out.sz
+    signed = out.signed
+    exact = W.corners == 1
     for i in prange(x.shape[0]):
         px = x[i]
         py = y[i]

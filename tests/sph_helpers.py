@@ -1,4 +1,4 @@
-"""Neighbour structures for the solver tests."""
+"""Neighbour structures and hand-made groups for the solver tests."""
 import numpy as np
 
 from sph import kernel, neighbours
@@ -32,3 +32,11 @@ class Pairs:
 
     def positions(self):
         return self.x, self.y, self.z
+
+
+def group(group_type, /, **given):
+    """A group of the solver's own ``group_type`` (``particles.Arrays``, ``integrators.Constants``
+    ...) with the fields given, the rest None.  Kernels called on hand-made particles take these,
+    never a named tuple defined in a test module: its type would enter Numba's cache index, which
+    a process that cannot import the test module then fails to read."""
+    return group_type(**{**dict.fromkeys(group_type._fields), **given})

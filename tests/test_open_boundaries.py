@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sph import callbacks, output, scene, simulation
+from sph import callbacks, forces, integrators, output, scene, simulation
 from sph.particles import FLUID, INFLOW, OUTFLOW, PERSISTENT
+from tests.sph_helpers import group
 
 # the open channel's kernels, compiled once: these tests and the scene's own step on one xdist worker
 pytestmark = pytest.mark.xdist_group("open_channel")
@@ -425,8 +426,9 @@ def test_an_outflow_freezes_no_backflow():
     rho = np.array([1.02, 1000.0])
     u_b, v_b, rho_b = np.zeros(n), np.zeros(n), np.zeros(n)
     ledger = np.zeros(6)
-    open_boundaries.transfer(kind, x, y, None, u, v, None, rho, u_b, v_b, None, rho_b, np.ones(n),
-                             np.array([1, 0]), table, ledger)
+    P = group(particles.Arrays, kind=kind, x=x, y=y, u=u, v=v, rho=rho, u_b=u_b, v_b=v_b, rho_b=rho_b,
+               mass=np.ones(n), phase=np.array([1, 0]))
+    open_boundaries.transfer(kind, P, None, table, ledger)
     assert kind.tolist() == [particles.OUTFLOW] * 2
     assert u_b.tolist() == [0.0, 3.0] and v_b.tolist() == [-48.0, -1.0]
     assert ledger[1] == 2.0
@@ -458,8 +460,9 @@ def _outflow_with_fluid_behind(zero_gradient):
     # one link cell holding every particle: the candidate range is all of them
     cell, first = np.zeros(n, np.int64), np.array([0, 1])
     rlo, rhi, shift = np.array([0]), np.array([n]), np.zeros((1, 3))
-    open_boundaries.outflow_density(table, kind, phase, x, y, None, rho, mass, rho_b, cell, first, rlo, rhi,
-                                    shift, 1.3 * r0, 15.0 / (7.0 * math.pi))
+    P = group(particles.Arrays, kind=kind, x=x, y=y, rho=rho, rho_b=rho_b, mass=mass, phase=phase)
+    C = group(integrators.Constants, h=1.3 * r0, sigma_d=15.0 / (7.0 * math.pi))
+    open_boundaries.outflow_density(table, P, None, forces.Links(cell, first, rlo, rhi, shift), C)
     return rho_b[fluid:]
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sph import cli, scene
+from sph import cli, particles, scene
 
 
 def good():
@@ -112,3 +112,10 @@ def test_every_builtin_scene_steps(name):
     status, bad, steps = sim.advance(1.0, 3)
     assert status == integrators.RUNNING and steps == 3, sim.failure_message(status, bad)
     assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
+    # every field the step's passes write holds what they wrote, not its fill (a parallel loop
+    # whose writes Numba dropped leaves the fill: sph/forces.py, "Numba's parallel loops")
+    for field in ("pairs", "drho", "listed", "nu_t", "layer_depth", "visc_c", "div_t", "apx", "apy", "gcx",
+                  "gmx", "rn", "signed"):
+        values = sim.state.get(field)
+        if values is not None:
+            assert np.any(values != particles.BY_NAME[field].fill), f"{name}: {field} never written"

@@ -2,7 +2,11 @@
 import numpy as np
 import pytest
 
-from sph import particles, scene, shifting, simulation, walls
+from sph import integrators, particles, scene, shifting, simulation, walls
+from tests.sph_helpers import group
+
+
+_ARRAYS = "kind phase x y z u v w gcx gcy gcz divr sx sy sz rn gmx gmy gmz".split()
 
 
 def _shift(n=4, **kw):
@@ -13,7 +17,11 @@ def _shift(n=4, **kw):
              psi_n=None, psi_t=None, coefficient=0.01, largest=1.0, threshold=None, moving=np.array([True]),
              h=0.013, dt=1e-3, layer=None)
     a.update(kw)
-    shifting.shift(**a)
+    P = group(particles.Arrays, **{k: a[k] for k in _ARRAYS})
+    C = group(integrators.Constants, shift_largest=a["largest"], shift_moving=a["moving"], h=a["h"],
+               shift_threshold=a["threshold"], shift_layer=a["layer"])
+    W = group(walls.Walls, psi_n=a["psi_n"], psi_t=a["psi_t"])
+    shifting.shift(a["coefficient"], P, P.z, C, W, a["dt"])
     return a
 
 

@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from sph import boundaries, eos, integrators, scene, simulation, turbulence, wall_law
+from sph import boundaries, eos, integrators, particles, scene, simulation, turbulence, wall_law, walls
+from tests.sph_helpers import group
 
 G = 9.81
 H = 0.1
@@ -14,13 +15,23 @@ U_STAR = 0.008
 NU = 1.0e-6
 
 
+def _implicit_friction(p, r0, dt, law_floor=0.0):
+    """boundaries.implicit_wall_friction on one hand-made 2D particle (h_b = r0, no slip planes)."""
+    P = group(particles.Arrays, u=p["u"], v=p["v"], phase=np.zeros(1, np.int64), rn=p["rn"], nxw=p["nxw"],
+               nyw=p["nyw"], ax=p["ax"], ay=p["ay"], x=p["x"], y=p["y"])
+    C = group(integrators.Constants, treatment=boundaries.WALL_LAYER, phase_nu=np.array([NU]), hb=r0, r0=r0,
+               law_floor=law_floor)
+    W = group(walls.Walls)
+    boundaries.implicit_wall_friction(P, None, C, W, P.rn, True, dt)
+
+
 def rates(sim, dt=0.0):
     """Both halves of the right-hand side at the current state (particles sorted by cell)."""
     P, C, W = sim.state.arrays(), sim.constants, sim.walls
     NL = sim._neighbour_list()
-    cell, first, rlo, rhi, shift, bad = integrators.rates_density(P, C, W, sim.grid.group(), NL)
+    L, bad = integrators.rates_density(P, C, integrators.terms(P, C), W, sim.grid.group(), NL)
     assert bad < 0
-    integrators.rates_velocity(P, C, W, NL, cell, first, rlo, rhi, shift, dt)
+    integrators.rates_velocity(P, C, W, NL, L, dt)
     return sim
 
 
@@ -205,9 +216,7 @@ def test_implicit_wall_friction_damps_without_overshoot_for_any_step(g_dt):
     assert u * rn / NU < wall_law.Y_SUB**2               # in the sublayer
     dt = g_dt / g
     p = _one_particle(u, rn, r0, 0.0)
-    boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
-                                      np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
-                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, dt, 0.0)
+    _implicit_friction(p, r0, dt)
     new = u + dt * p["ax"][0]
     assert new == pytest.approx(u / (1.0 + g_dt), rel=1e-12)
     assert new > 0.0
@@ -220,10 +229,7 @@ def test_implicit_wall_friction_keeps_the_explicit_steady_state():
     r0, rn, u = 0.01, 1e-4, 1e-3
     g = NU / (rn * r0)
     p = _one_particle(u, rn, r0, g * u)
-    boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
-                                      np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
-                                      p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, 5.0 / g,
-                                      0.0)
+    _implicit_friction(p, r0, 5.0 / g)
     assert abs(p["ax"][0]) < 1e-12 * g * u
 
 
@@ -235,9 +241,7 @@ def test_the_first_row_height_solves_the_wall_law_no_closer_than_half_a_spacing(
     shear = {}
     for label, rn, floor in (("own", 0.1 * r0, 0.0), ("floored", 0.1 * r0, 0.5 * r0), ("row", 0.5 * r0, 0.0)):
         p = _one_particle(u, rn, r0, 0.0)
-        boundaries.implicit_wall_friction(boundaries.WALL_LAYER, p["u"], p["v"], None, np.zeros(1, np.int64),
-                                          np.array([NU]), p["rn"], p["nxw"], p["nyw"], None, r0, r0,
-                                          p["ax"], p["ay"], None, p["x"], p["y"], None, None, None, True, dt, floor)
+        _implicit_friction(p, r0, dt, floor)
         shear[label] = -p["ax"][0]
     assert shear["floored"] == pytest.approx(shear["row"], rel=1e-12)
     # u* at r0/2 for 0.115 m/s is about the imposed 0.008 m/s; at 0.1 r0 (y+ ~ 10) far more

@@ -6,12 +6,11 @@ from sph import kernel, walls
 
 
 def geometry(points, wall_list, h=0.01, corners="faces", support=False):
-    segs, planes, boxes = walls.pack(wall_list, 2)
     x = np.ascontiguousarray(points[:, 0])
     y = np.ascontiguousarray(points[:, 1])
     out = [np.zeros(len(x)) for _ in range(7)]
-    walls.geometry(x, y, None, segs, planes, boxes, h, walls.support_table(2), walls.strip_table(2),
-                   walls.CORNERS[corners], out[0], out[1], out[2], None, out[4], out[5], None, out[6])
+    walls.geometry(x, y, None, walls.walls_group(wall_list, 2, corners), h,
+                   walls.Geometry(out[0], out[1], out[2], None, out[4], out[5], None, out[6]))
     if support:
         return out[4], out[5]                      # S
     return out[0], out[1], out[2], out[6]        # rn, nx, ny, signed
