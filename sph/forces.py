@@ -128,6 +128,13 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
     inv_rho = np.empty(n)             # once per particle, not once per pair
     for i in prange(n):
         inv_rho[i] = 1.0 / rho[i]
+    reach2 = 0.0                      # the neighbour list's, in locals: the loop writes its entries
+    stride = 0
+    if NL is not None:
+        index = NL.index
+        count = NL.count
+        stride = NL.stride
+        reach2 = NL.reach2
     for i in prange(n):
         in_layer = False              # inside the wall layer: div_t, L_a
         near = False                  # within 2h of a wall: the renormalised gradient
@@ -162,8 +169,10 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
             shz = shift[r, 2]
             for j in range(rlo[r], rhi[r]):
                 dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shx, shy, shz)
-                if NL is not None and r2 < NL.reach2:
-                    listed = _record(NL, i, listed, encode(j, r - first[c]))
+                if NL is not None and r2 < reach2:
+                    if listed < stride:
+                        index[i * stride + listed] = encode(j, r - first[c])
+                    listed += 1
                 if r2 >= s2:
                     continue
                 npair += 1
@@ -221,7 +230,7 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
         # a group's arrays are written through calls only: Numba's parallel loop drops a
         # write to a tuple's member made in the loop body itself (tests/test_scene.py checks the fields)
         if NL is not None:
-            _count(NL, i, listed)
+            count[i] = listed
         if layer is not None:
             boundaries.store_layer_depth(layer, i, lsum)
         if gradc is not None:
@@ -241,19 +250,6 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
             viscosity.store_local(visc, i, T, T_iso, dim, G)
         if wall is not None:
             boundaries.store_tangential_divergence(wall, z, i, in_layer, raw, G)
-
-
-@jit
-def _record(NL, i, listed, code):
-    """Neighbour ``code`` as particle i's entry number ``listed`` of the list (if it fits)."""
-    if listed < NL.stride:
-        NL.index[i * NL.stride + listed] = code
-    return listed + 1
-
-
-@jit
-def _count(NL, i, listed):
-    NL.count[i] = listed
 
 
 @jit
