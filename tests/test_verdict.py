@@ -131,3 +131,46 @@ def test_both_solvers_failing_one_check_is_one_line_and_a_start_up_in_the_timed_
     # r1: on the power law of time against particle steps through r0 (1 s for 1e4) and r2 (16 s for 3e4)
     slope = math.log10(16.0) / math.log10(3.0)
     assert [p[0] for p in sph["model"]] == pytest.approx([1.0, 2.0 ** slope, 16.0])
+
+
+def _spillway_flux(now, noise, baseline=0.0089):
+    """The spillway's flux balance (issue 25 item 6): 0.0089 passing in the baseline, ``now`` with its
+    own ``noise`` (one standard deviation) in this run, threshold 0.01."""
+    rec = _record("stepped_spillway", sph=(0.05, now), foam=(0.007, 0.006), threshold=0.01,
+                  kind="spillway_flux_balance", name="flux_in_vs_out")
+    rec["summary"][0]["sph_noise"] = noise
+    base = copy.deepcopy(rec)
+    base["summary"][0].update(sph=baseline, sph_pass=True, sph_noise=None)
+    return _summary(rec), _summary(base)
+
+
+def test_a_check_within_its_own_noise_of_the_threshold_is_neither_pass_nor_fail():
+    """0.0146 against <= 0.01 with a noise of 0.0045 (band 2 x 0.0045): round-off decides, so the check is
+    'within noise': its own state in the matrix, the count, the flags and the baseline's diff, not a
+    regression; 0.03 with the same noise is a FAIL and a regression; without a noise, as before."""
+    s, base = _spillway_flux(0.0146, 0.0045)
+    m = s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]
+    assert m["noise"] == 0.0045 and m["pass"] is False and V.status(m) == "noise"
+    assert V.band(m) == pytest.approx(0.009)
+    cell = V.matrix(s)[0]["cells"]["sph"]
+    assert cell["status"] == "noise" and cell["noise"] == 1 and cell["failed"] == 0 and cell["passed"] == 0
+    c = V.counts(s)
+    assert (c["noise"], c["per_solver"]["sph"]["noise"], c["fail"]) == (1, 1, 0)
+    rows = B.diff(s, base)
+    row = {r["key"]: r for r in rows}["stepped_spillway/flux_in_vs_out/sph"]
+    assert row["status"] == "noise" and not B.regressions(rows)
+    flags = V.flags(s, rows)
+    assert [f["kind"] for f in flags if f["solver"] == "sph"] == ["noise"]
+    assert "0.0146 ± 0.009" in flags[0]["text"] and "≤ 0.01" in flags[0]["text"]
+    # a miss beyond the band is a FAIL and, having passed in the baseline, a regression
+    s, base = _spillway_flux(0.03, 0.0045)
+    assert V.status(s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]) == "fail"
+    assert [r["key"] for r in B.regressions(B.diff(s, base))] == ["stepped_spillway/flux_in_vs_out/sph"]
+    # a pass inside the band is within noise too: neither side of the threshold is known
+    s, _ = _spillway_flux(0.0089, 0.0045)
+    assert V.status(s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]) == "noise"
+    # no noise measured: pass and fail as before (a summary written before noise existed)
+    s, base = _spillway_flux(0.0146, None)
+    assert s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]["noise"] is None
+    assert V.status(s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]) == "fail"
+    assert B.regressions(B.diff(s, base))

@@ -27,6 +27,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from validation import metrics as M
 from validation import style
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,6 +73,8 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
                     "against": m.get("against") or style.against(m["kind"]),
                     "value": _finite(m.get(s)), "threshold": m.get("threshold"), "sense": m.get("sense", "max"),
                     "pass": m.get(f"{s}_pass"), "reference": m.get("reference"),
+                    # one standard deviation of the value over round-off (validation.metrics.state), or None
+                    "noise": _finite(m.get(f"{s}_noise")),
                     "cost_s": _finite(m.get(f"{s}_cost_s")), "size": _finite(m.get(f"{s}_size")),
                     "trend": trend, "reference_uncertainty": _reference_uncertainty(m, s, spread, disc),
                 }
@@ -159,7 +162,9 @@ def diff(summary: dict, baseline: dict | None, tolerance=TOLERANCE) -> list[dict
     """Every metric of the summary and the baseline, side by side.
 
     ``status``: ``regression`` (passed in the baseline, does not pass now: fails, or
-    is no longer computed), ``fixed`` (failed in the baseline, passes now),
+    is no longer computed), ``noise`` (within its own noise of the threshold now,
+    ``validation.metrics.state``: neither a regression nor a fix, whichever side it
+    lies), ``fixed`` (failed in the baseline, passes now),
     ``changed`` (relative change above ``tolerance``), ``unchanged``, ``new`` (not
     in the baseline, or scored now and only reported there: no threshold), ``gone`` (in the
     baseline, not in this summary)."""
@@ -173,7 +178,7 @@ def diff(summary: dict, baseline: dict | None, tolerance=TOLERANCE) -> list[dict
                "threshold": e.get("threshold"), "sense": e.get("sense", "max"),
                "value": a.get("value") if a else None, "baseline": b.get("value") if b else None,
                "pass": a.get("pass") if a else None, "baseline_pass": b.get("pass") if b else None,
-               "change": None, "relative_change": None}
+               "noise": a.get("noise") if a else None, "change": None, "relative_change": None}
         if row["value"] is not None and row["baseline"] is not None:
             row["change"] = row["value"] - row["baseline"]
             scale = abs(row["baseline"])
@@ -184,6 +189,8 @@ def diff(summary: dict, baseline: dict | None, tolerance=TOLERANCE) -> list[dict
             # not in the baseline, or scored now where the baseline only reported it: new, never a
             # regression (a metric given a threshold cannot have crossed it)
             row["status"] = "new"
+        elif M.state(a.get("value"), a.get("threshold"), a.get("sense", "max"), a.get("noise")) == "noise":
+            row["status"] = "noise"
         elif row["baseline_pass"] is True and row["pass"] is not True:
             row["status"] = "regression"
         elif row["baseline_pass"] is False and row["pass"] is True:
@@ -205,14 +212,15 @@ def _num(v):
     return "-" if v is None else f"{v:.4g}"
 
 
-def format_rows(rows: list[dict], show=("regression", "fixed", "changed", "new", "gone")) -> str:
+def format_rows(rows: list[dict], show=("regression", "noise", "fixed", "changed", "new", "gone")) -> str:
     lines = []
     for r in rows:
         if r["status"] not in show:
             continue
         rel = "" if r["relative_change"] is None else f" ({100 * r['relative_change']:+.2f} %)"
         thr = "" if r["threshold"] is None else f", threshold {'<=' if r['sense'] == 'max' else '>='} {r['threshold']:g}"
-        lines.append(f"{r['status']:10s} {r['key']}: {_num(r['baseline'])} -> {_num(r['value'])}{rel}{thr}")
+        band = "" if r.get("noise") is None else f" (noise {_num(r['noise'])})"
+        lines.append(f"{r['status']:10s} {r['key']}: {_num(r['baseline'])} -> {_num(r['value'])}{band}{rel}{thr}")
     return "\n".join(lines)
 
 
@@ -223,7 +231,8 @@ def check(summary: dict, baseline: dict | None, out=sys.stdout) -> int:
               "`python -m validation.baseline refresh PROFILE`)", file=out)
         return 0
     rows = diff(summary, baseline)
-    counts = {s: sum(r["status"] == s for r in rows) for s in ("regression", "fixed", "changed", "unchanged", "new", "gone")}
+    counts = {s: sum(r["status"] == s for r in rows)
+              for s in ("regression", "noise", "fixed", "changed", "unchanged", "new", "gone")}
     print(f"baseline {baseline.get('git_commit', '?')} ({baseline.get('created', '?')}) -> "
           f"this run {summary.get('git_commit', '?')}: " + ", ".join(f"{v} {k}" for k, v in counts.items()), file=out)
     text = format_rows(rows)

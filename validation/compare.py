@@ -13,7 +13,8 @@ and two errors kept apart:
   reference's own spread.  No order is computed from it: a model need not
   converge to the experiment.
 
-Metric kinds (config ``metrics[].kind``) and what they compare:
+Metric kinds (config ``metrics[].kind``) and what they compare.  A metric returns a number, or
+{"value", "noise"} where it measures its own noise (``scored``, ``metrics.state``):
 
 =========================  ==========================================================
 laminar_u_profile          x-mean of u_mean(y) against u(y) = g sin(theta)/nu (H y - y^2/2)
@@ -36,9 +37,11 @@ spillway_surface_vs_foam   time-mean surface height along the chute and tail, me
 spillway_edge_velocity_vs_foam  time-mean velocity along the pseudo-bottom normal to it at the step
                            edges (options edges: [1, 2, 3, 4]), relative L2 against the finest OpenFOAM run
 spillway_flux_balance      |flux in - flux out| / flux in of water over the window (SPH: ledgers;
-                           OpenFOAM: rho dV/dt of the case's water volume against rho q)
-spillway_steady_passes     passes over the chute (regime pass_time) from the first t after which every
-                           5-pass window balances within 1 % to the run's end (SPH; sense: min)
+                           OpenFOAM: rho dV/dt of the case's water volume against rho q), with its noise
+spillway_steady_passes     passes over the chute (regime pass_time) from the first t after which no
+                           5-pass window is out of balance: over 1 % by more than 3 of its own standard
+                           deviations (stepped_spillway.steady_window) to the run's end (SPH; sense:
+                           min), with its noise
 spillway_mass_residual     largest |initial + in - out - final| / (initial + in) over the phases (SPH)
 =========================  ==========================================================
 """
@@ -442,7 +445,21 @@ def m_spillway_edge_velocity_vs_foam(run, par, opt, ctx):
 
 
 def m_spillway_quantity(name):
-    return lambda run, par, opt, ctx: float(_spillway(run, ctx).get(name, float("nan")))
+    """The quantity ``name`` of ``SS.run_quantities``, with its noise where it has one."""
+    def metric(run, par, opt, ctx):
+        q = _spillway(run, ctx)
+        value = float(q.get(name, float("nan")))
+        return {"value": value, "noise": float(q[f"{name}_noise"])} if f"{name}_noise" in q else value
+    return metric
+
+
+def scored(result) -> tuple[float, float | None]:
+    """(value, noise) of what a metric returns: a number, or {"value", "noise"} where the metric
+    knows its own noise (one standard deviation over round-off-level changes; metrics.NOISE_BAND)."""
+    if isinstance(result, dict):
+        noise = result.get("noise")
+        return float(result["value"]), (float(noise) if noise is not None else None)
+    return float(result), None
 
 
 KINDS = {
@@ -669,11 +686,13 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
            "start": float(bench.get("statistics", {}).get("start", 0.0))}
     records = []
     for run in runs:
-        values = {}
+        values, noise = {}, {}
         for m in bench["metrics"]:
             fn, _ = KINDS[m["kind"]]
             try:
-                values[m["name"]] = float(fn(run, par, m.get("options", {}), ctx)) if run.ok else float("nan")
+                values[m["name"]], n = scored(fn(run, par, m.get("options", {}), ctx)) if run.ok else (float("nan"), None)
+                if n is not None:
+                    noise[m["name"]] = n
             except Exception as err:  # a metric that cannot be computed is reported, not fatal
                 values[m["name"]] = float("nan")
                 values.setdefault("_errors", {})[m["name"]] = f"{type(err).__name__}: {err}"
@@ -684,7 +703,7 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
             "solver_time_s": run.solver_time,
             "steps": run.info.get("steps", run.info.get("time_steps")),
             "status": run.info.get("status", "finished" if run.ok else "failed"), "ok": run.ok,
-            "metrics": values,
+            "metrics": values, "noise": noise,
         })
     summary = []
     for m in bench["metrics"]:
@@ -700,6 +719,9 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
             value = rec["metrics"][m["name"]] if rec else None
             row[solver] = value
             row[f"{solver}_pass"] = M.passes(value, m.get("threshold"), row["sense"])
+            # the value's own noise where its metric measures one, and pass / fail / noise
+            row[f"{solver}_noise"] = (rec.get("noise") or {}).get(m["name"]) if rec else None
+            row[f"{solver}_state"] = M.state(value, m.get("threshold"), row["sense"], row[f"{solver}_noise"])
             row[f"{solver}_cost_s"] = rec["wall_time_s"] if rec else None
             row[f"{solver}_size"] = rec["size"] if rec else None
         row.update(reference_scores(m, reference_data, par))

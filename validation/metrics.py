@@ -282,6 +282,34 @@ def passes(value, threshold, sense="max") -> bool | None:
     return bool(value <= threshold) if sense == "max" else bool(value >= threshold)
 
 
+# A metric may carry its own noise: one standard deviation of its value over runs that differ only
+# at round-off (a cold Numba cache against a cached one, another machine), measured from the run's
+# own statistics (e.g. validation.stepped_spillway.steady_window).  A value within NOISE_BAND of
+# them of its threshold is "within noise": its pass or fail is decided by round-off, and the report
+# says so instead of either (issue 25 item 6).  2: a rerun's value lands on the other side of the
+# threshold with a chance of 2.3 % or more inside the band (one-sided Gaussian), less outside it.
+NOISE_BAND = 2.0
+
+
+def within_noise(value, threshold, noise) -> bool:
+    """|value - threshold| <= NOISE_BAND noise (False where any of them is not a finite number)."""
+    vals = (value, threshold, noise)
+    if any(v is None or isinstance(v, bool) or not np.isfinite(v) for v in vals):
+        return False
+    return bool(abs(value - threshold) <= NOISE_BAND * noise)
+
+
+def state(value, threshold, sense="max", noise=None) -> str | None:
+    """pass, fail, noise (within its own noise of the threshold, ``within_noise``) or None
+    (undecidable: no value or no threshold)."""
+    p = passes(value, threshold, sense)
+    if p is None:
+        return None
+    if within_noise(value, threshold, noise):
+        return "noise"
+    return "pass" if p else "fail"
+
+
 # ------------------------------------------------------------- open channel (particles)
 #
 # Functions of particle arrays, the snapshot contract of the open_channel scene:

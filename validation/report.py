@@ -679,8 +679,8 @@ def flat_record(obj, prefix="") -> str:
     return "\n".join(lines)
 
 
-FLAG_TAG = {"regression": "regression", "fail": "fail", "window": "short window", "grows": "grows",
-            "reference": "reference", "timing": "timing"}
+FLAG_TAG = {"regression": "regression", "fail": "fail", "noise": "within noise", "window": "short window",
+            "grows": "grows", "reference": "reference", "timing": "timing"}
 
 
 def _tagged(flags, link=False):
@@ -695,9 +695,14 @@ def _tagged(flags, link=False):
     return out
 
 
-def _cell_pass(p, change=None) -> dict:
-    """The pass cell; with the baseline's row, a regression or a fix is marked."""
+def _cell_pass(p, change=None, state=None) -> dict:
+    """The pass cell; with the baseline's row, a regression or a fix is marked; ``state`` "noise"
+    (validation.metrics.state): within its own noise of the threshold, neither pass nor FAIL."""
     status = (change or {}).get("status")
+    if state == "noise" and p is not None:
+        return {"html": "within noise", "class": "noise",
+                "title": f"within {M.NOISE_BAND:g} standard deviations of its own noise of the threshold: "
+                         "round-off decides pass or fail"}
     text, cls = ("not scored", "none") if p is None else (("pass", "pass") if p else ("FAIL", "fail"))
     if status == "regression":
         was = {True: "pass", False: "FAIL", None: "–"}[change["baseline_pass"]]
@@ -705,6 +710,14 @@ def _cell_pass(p, change=None) -> dict:
     if status == "fixed":
         return {"html": f"{text} (was FAIL)", "class": "fixed"}
     return {"html": text, "class": cls}
+
+
+def _noise_note(noise) -> str:
+    """' ± band' (metrics.NOISE_BAND standard deviations of the value's own noise), where it has one."""
+    if not _finite(noise):
+        return ""
+    return (f' <span class="small" title="{M.NOISE_BAND:g} standard deviations of its own noise">'
+            f'± {_fmt(M.NOISE_BAND * noise)}</span>')
 
 
 def _baseline_note(change) -> str:
@@ -757,8 +770,8 @@ def summary_rows(record, link=False, changes=None) -> list[list]:
             if s == "foam" and against_foam and m["foam"] is None:
                 value = "(the reference)"
             else:
-                value = _fmt(m[s]) + (_baseline_note(change) if changes else "")
-            cells += [{"html": value}, _cell_pass(m[f"{s}_pass"], change)]
+                value = _fmt(m[s]) + _noise_note(m.get(f"{s}_noise")) + (_baseline_note(change) if changes else "")
+            cells += [{"html": value}, _cell_pass(m[f"{s}_pass"], change, m.get(f"{s}_state"))]
         sense = "≤" if m["sense"] == "max" else "≥"
         thr = f"{sense} {_fmt(m['threshold'])}" if m.get("threshold") is not None else "not scored"
         rows.append([{"html": bname, "class": "id"},
@@ -985,9 +998,10 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
         if c["status"] == "none":
             verdicts.append({"status": "none", "text": f"{SOLVER_NAME[s]}: not scored"})
         else:
+            within = f", {c['noise']} within noise of the threshold" if c.get("noise") else ""
             verdicts.append({"status": c["status"],
-                             "text": f"{SOLVER_NAME[s]}: {'pass' if c['status'] == 'pass' else 'FAIL'} "
-                                     f"({c['passed']} of {c['scored']} checks pass)"})
+                             "text": f"{SOLVER_NAME[s]}: {'FAIL' if c['status'] == 'fail' else 'pass'} "
+                                     f"({c['passed']} of {c['scored']} checks pass{within})"})
     names = [m["name"] for m in bench["metrics"]]
     labels = {m["name"]: _mlabel(m) for m in record["summary"]}
     runs_rows = [[SOLVER_NAME[r["solver"]], r["res"], _fmt(r["dx"]), _fmt(r["size"]), _fmt(r.get("solver_time_s")),
@@ -1035,13 +1049,15 @@ def baseline_section(profile: str, summary: dict | None, baseline: dict | None, 
                 f"(<code>validation/baselines/{html.escape(profile)}.json</code>): the change of each check is not shown. "
                 f"Create it from this run with <code>{refresh}</code> (or <code>make baseline PROFILE={html.escape(profile)}</code>) "
                 "and commit it.</p>")
-    counts = {s: sum(r["status"] == s for r in rows) for s in ("regression", "fixed", "changed", "unchanged", "new", "gone")}
-    listed = [r for r in rows if r["status"] in ("regression", "fixed", "changed", "new", "gone")]
+    counts = {s: sum(r["status"] == s for r in rows)
+              for s in ("regression", "noise", "fixed", "changed", "unchanged", "new", "gone")}
+    listed = [r for r in rows if r["status"] in ("regression", "noise", "fixed", "changed", "new", "gone")]
     metrics = summary.get("metrics", {})
     body = [{"class": r["status"], "cells": [
-        r["status"], {"html": _wrap(r["benchmark"])},
+        "within noise" if r["status"] == "noise" else r["status"], {"html": _wrap(r["benchmark"])},
         _mlabel(metrics.get(r["key"]) or {"metric": r["metric"], "kind": "", "name": r["metric"]}),
-        SOLVER_NAME.get(r["solver"], r["solver"]), _fmt(r["baseline"]), _fmt(r["value"]), _percent(r["relative_change"]),
+        SOLVER_NAME.get(r["solver"], r["solver"]), _fmt(r["baseline"]),
+        {"html": _fmt(r["value"]) + _noise_note(r.get("noise"))}, _percent(r["relative_change"]),
         "" if r["threshold"] is None else ("≤ " if r["sense"] == "max" else "≥ ") + _fmt(r["threshold"])]}
         for r in listed]
     table = (html_table(["status", "benchmark", "check", "solver", "baseline", "this run", "change", "threshold"], body)
@@ -1061,12 +1077,13 @@ def _matrix_cell(row, s) -> dict:
     page = html.escape(row["page"])
     if c["status"] == "none":
         return {"html": f'<a href="{page}"><span class="cell-main">not scored</span></a>', "class": "none"}
-    main = "pass" if c["status"] == "pass" else "FAIL"
+    main = {"pass": "pass", "fail": "FAIL", "noise": "pass"}[c["status"]]
+    within = f' · {c["noise"]} within noise' if c.get("noise") else ""
     groups = " · ".join(f"{style.AGAINST_LABEL[g].split(' (')[0]} {v['passed']}/{v['scored']}"
                         for g, v in c["groups"].items())
-    return {"html": f'<a href="{page}"><span class="cell-main">{main} {c["passed"]}/{c["scored"]}</span>'
+    return {"html": f'<a href="{page}"><span class="cell-main">{main} {c["passed"]}/{c["scored"]}{within}</span>'
                     f'<span class="cell-groups">{html.escape(groups)}</span></a>',
-            "class": c["status"], "title": "; ".join(c["failing"])}
+            "class": c["status"], "title": "; ".join(c["failing"] + [f"{x}: within noise" for x in c.get("within_noise", [])])}
 
 
 def count_line(summary: dict, diff_rows) -> str:
@@ -1074,8 +1091,10 @@ def count_line(summary: dict, diff_rows) -> str:
 
     c = V.counts(summary)
     per = c["per_solver"]
-    line = (f"{c['pass'] + c['fail']} checks scored: {c['pass']} pass, {c['fail']} fail"
-            + "".join(f"; {SOLVER_NAME[s]} {per[s]['pass']} of {per[s]['pass'] + per[s]['fail']}"
+    noise = c.get("noise", 0)
+    line = (f"{c['pass'] + c['fail'] + noise} checks scored: {c['pass']} pass, {c['fail']} fail"
+            + (f", {noise} within their own noise of the threshold (round-off decides)" if noise else "")
+            + "".join(f"; {SOLVER_NAME[s]} {per[s]['pass']} of {per[s]['pass'] + per[s]['fail'] + per[s].get('noise', 0)}"
                       for s in ("sph", "foam") if s in per)
             + f". {c['none']} not scored.")
     if diff_rows is not None:
@@ -1122,7 +1141,7 @@ def index_page(records: list[dict], skipped: dict, disabled: list[str], profile:
         "index.html", title="SPH-LES validation report", profile=profile,
         commit=summary.get("git_commit", vers.get("git_commit", "unknown")), n_benchmarks=len(matrix),
         total_time=f"{total:.0f} s", count_line=count_line(summary, rows_diff),
-        matrix_head=["benchmark", "SPH", "OpenFOAM"], matrix_rows=matrix_rows,
+        matrix_head=["benchmark", "SPH", "OpenFOAM"], matrix_rows=matrix_rows, noise_band=f"{M.NOISE_BAND:g}",
         findings=V.findings(summary, rows_diff), flags=_tagged(V.flags(summary, rows_diff), link=True),
         headline=headline, trade_head=TRADE_HEAD, trade_rows=trade_rows(V.trade(summary), link=True),
         trade_figure=trade_fig, has_baseline=bool(changes),

@@ -1,10 +1,12 @@
 """What the report says first, read from ``summary.json`` (``validation.baseline.build``) alone.
 
-- ``matrix``: benchmark x solver, each cell pass / FAIL / not scored against theory,
-  experiment, the twin (the other solver) and the balances;
-- ``counts``: how many checks pass, fail, are not scored;
+- ``matrix``: benchmark x solver, each cell pass / FAIL / within noise / not scored against
+  theory, experiment, the twin (the other solver) and the balances;
+- ``counts``: how many checks pass, fail, lie within their own noise of the threshold (a metric
+  that measures its noise, ``validation.metrics.state``: round-off decides its pass or fail),
+  are not scored;
 - ``flags``: what a reader must not miss: every FAIL, every regression against the
-  baseline, short or unsteady statistics windows, an error against theory or
+  baseline, every check within its own noise of the threshold, short or unsteady statistics windows, an error against theory or
   experiment that grows under refinement, a reference whose own uncertainty exceeds
   the agreement it scores;
 - ``trade``: per benchmark and solver, the model error and the discretisation error
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import math
 
+from validation import metrics as M
 from validation import style
 
 SOLVERS = ("sph", "foam")
@@ -66,10 +69,18 @@ def checks(summary: dict, benchmark: str | None = None, solver: str | None = Non
 
 
 def status(m: dict) -> str:
-    """pass, fail or none (not scored: no threshold, no value, or this solver is the reference)."""
+    """pass, fail, noise (its value within its own noise of the threshold: ``metrics.state``) or
+    none (not scored: no threshold, no value, or this solver is the reference)."""
     if m.get("threshold") is None or m.get("pass") is None:
         return "none"
+    if M.within_noise(m.get("value"), m["threshold"], m.get("noise")):
+        return "noise"
     return "pass" if m["pass"] else "fail"
+
+
+def band(m: dict) -> float | None:
+    """The half-width of a check's noise band (metrics.NOISE_BAND standard deviations), or None."""
+    return M.NOISE_BAND * m["noise"] if _finite(m.get("noise")) else None
 
 
 def label(m: dict) -> str:
@@ -79,7 +90,8 @@ def label(m: dict) -> str:
 
 def matrix(summary: dict) -> list[dict]:
     """One row per benchmark: {benchmark, title, page, cells: {solver: cell}}; a cell holds
-    status (pass / fail / none), counts, and per ``style.AGAINST`` group its own status."""
+    status (fail if any check fails, else noise if any is within its noise of the threshold, else
+    pass; none when nothing is scored), counts, and per ``style.AGAINST`` group its own status."""
     rows = []
     for b, info in summary.get("benchmarks", {}).items():
         cells = {}
@@ -87,17 +99,21 @@ def matrix(summary: dict) -> list[dict]:
             mine = checks(summary, b, s)
             scored = [m for m in mine if status(m) != "none"]
             n_fail = sum(status(m) == "fail" for m in scored)
+            n_noise = sum(status(m) == "noise" for m in scored)
             groups = {}
             for g in style.AGAINST:
                 gm = [m for m in scored if (m.get("against") or "theory") == g]
                 if gm:
                     f = sum(status(m) == "fail" for m in gm)
-                    groups[g] = {"status": "fail" if f else "pass", "passed": len(gm) - f, "scored": len(gm)}
+                    z = sum(status(m) == "noise" for m in gm)
+                    groups[g] = {"status": "fail" if f else ("noise" if z else "pass"),
+                                 "passed": len(gm) - f - z, "noise": z, "scored": len(gm)}
             cells[s] = {
-                "status": "none" if not scored else ("fail" if n_fail else "pass"),
-                "passed": len(scored) - n_fail, "failed": n_fail, "scored": len(scored),
+                "status": "none" if not scored else ("fail" if n_fail else ("noise" if n_noise else "pass")),
+                "passed": len(scored) - n_fail - n_noise, "failed": n_fail, "noise": n_noise, "scored": len(scored),
                 "unscored": len(mine) - len(scored), "groups": groups,
                 "failing": [label(m) for m in scored if status(m) == "fail"],
+                "within_noise": [label(m) for m in scored if status(m) == "noise"],
             }
         rows.append({"benchmark": b, "title": info.get("title", b), "page": info.get("page", f"{b}.html"),
                      "cells": cells})
@@ -105,14 +121,14 @@ def matrix(summary: dict) -> list[dict]:
 
 
 def counts(summary: dict) -> dict:
-    """{"pass", "fail", "none", "total"} over every solver's row of every scored metric, and per solver."""
-    out = {"pass": 0, "fail": 0, "none": 0}
-    per = {s: {"pass": 0, "fail": 0, "none": 0} for s in SOLVERS}
+    """{"pass", "fail", "noise", "none", "total"} over every solver's row of every scored metric, and per solver."""
+    out = {"pass": 0, "fail": 0, "noise": 0, "none": 0}
+    per = {s: {"pass": 0, "fail": 0, "noise": 0, "none": 0} for s in SOLVERS}
     for m in checks(summary):
         st = status(m)
         out[st] += 1
-        per.setdefault(m["solver"], {"pass": 0, "fail": 0, "none": 0})[st] += 1
-    out["total"] = sum(out[k] for k in ("pass", "fail", "none"))
+        per.setdefault(m["solver"], {"pass": 0, "fail": 0, "noise": 0, "none": 0})[st] += 1
+    out["total"] = sum(out[k] for k in ("pass", "fail", "noise", "none"))
     out["per_solver"] = per
     return out
 
@@ -132,7 +148,8 @@ def _grows(m: dict) -> list | None:
 
 def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | None = None) -> list[dict]:
     """What a reader must not miss, most serious first: {benchmark, solver, kind, text}. kind is
-    regression, fail, window, grows, reference."""
+    regression, fail, noise (a check within its own noise of the threshold), window, grows,
+    reference, timing."""
     out, fails = [], {}
     regressed = {r["key"]: r for r in diff_rows or [] if r["status"] == "regression"}
     for m in checks(summary, benchmark):
@@ -152,6 +169,12 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
                 out.append(f)
             f["solvers"].append(s)
             f["values"].append(f"{name} {fmt(m.get('value'))}")
+        elif status(m) == "noise":
+            out.append({"benchmark": b, "solver": s, "kind": "noise", "metric": m["metric"],
+                        "text": f"{name}: {label(m)} is {fmt(m.get('value'))} ± {fmt(band(m), 2)} "
+                                f"({M.NOISE_BAND:g} standard deviations of its own noise), within its noise of the "
+                                f"threshold {sense} {fmt(m['threshold'])}: round-off decides its pass or fail, "
+                                "so it is neither"})
         vals = _grows(m)
         if vals:
             out.append({"benchmark": b, "solver": s, "kind": "grows", "metric": m["metric"],
@@ -185,7 +208,7 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
         who = " and ".join(style.SOLVER_NAME.get(x, x) for x in f["solvers"])
         f["text"] = (f"{who} {'fail' if len(f['solvers']) > 1 else 'fails'} {label(m)}: "
                      f"{', '.join(f.pop('values'))} against {f.pop('sense')} {fmt(m['threshold'])}")
-    order = {"regression": 0, "fail": 1, "window": 2, "grows": 3, "reference": 4, "timing": 5}
+    order = {"regression": 0, "fail": 1, "noise": 2, "window": 3, "grows": 4, "reference": 5, "timing": 6}
     return sorted(out, key=lambda f: order[f["kind"]])
 
 
