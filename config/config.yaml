@@ -366,8 +366,8 @@ benchmarks:
       # sets dt). Issue 9 asks for 8 particles across the inflow depth d = 0.01575 m (2 mm) at this
       # profile: 2.5 s of it is 2.5-3.5 h, beyond the profile's hour; here 2.6 and 3.9 across (6, 4 mm),
       # ~4 min and ~15-25 min; the 2 mm run is the paper profile's (config/paper.yaml).
-      # 2.5 s: at 4 mm every 5-pass window from t = 0.62 s on balances within 1 % (a run to 2.84 s),
-      # so the window from 1.0 s (6.4 passes of 0.236 s) is steady with a margin
+      # 2.5 s: the statistics window from 1.0 s is 6.4 passes of 0.236 s; whether it is steady, and
+      # how well a 2.5 s run knows its flux balance: docs/findings/stepped_spillway.md (issue 25 item 6)
       set: {time.end: 2.5, time.output_interval: 0.05}
       spacings: [0.006, 0.004]
     foam:
@@ -404,18 +404,21 @@ benchmarks:
       - name: flux_in_vs_out
         kind: spillway_flux_balance
         threshold: 0.01
-        source: "issue 9: flux in = flux out within 1 % over the steady window"
-      # stricter than issue 9's test (flux_in_vs_out above, over a window of 6.4 passes): every 5-pass window
-      # within 1 %; reported only, the outflow's clumps swing single windows by ~0.5 %, at times 1.2 %
-      # (4 mm, a run to 3 s: steady from 0.62 s sampled every 0.01 s, from 1.75 s every 0.05 s)
+        source: >
+          issue 9: flux in = flux out within 1 % over the statistics window; with its noise (the scatter of
+          the water held over the run's 5-pass windows, validation/stepped_spillway.py): within 2 of them of
+          the threshold it is neither pass nor fail (issue 25 item 6)
+      # the steady window from the run's own noise (validation.stepped_spillway.steady_window): issue 9's
+      # hard 1 % for every 5-pass window was decided by round-off (docs/findings/stepped_spillway.md)
       - name: steady_passes
         kind: spillway_steady_passes
         threshold: 5.0
         sense: min
         source: >
           issue 9: statistics over at least 5 passes of steady flow; scored since issue 23 (was reported
-          only): passes from the first t after which every 5-pass window balances within 1 % to the
-          run's end
+          only): passes from the first t after which no 5-pass window is out of balance (over 1 % by more
+          than 3 of its own standard deviations, issue 25 item 6) to the run's end; its noise: how far one
+          standard deviation moves that start
       - name: mass_residual
         kind: spillway_mass_residual
         threshold: 1.0e-12

@@ -274,3 +274,80 @@ def test_cavity_recirculation_centre_strength_and_air():
     # the air region: the lower half (by height at each x) of the triangle, i.e. 1/2 of its area
     assert cav[2]["air_fraction"] == pytest.approx(0.5, abs=0.05)
     assert cav[2]["air_area"] == pytest.approx(0.5 * cav[2]["area"], rel=0.1)
+
+
+# ------------------------------------------------------------------ verdicts that hold from run to run (issue 25 item 6)
+def _noisy_ledger(seed, swing=0.45, clumps=0.15, memory=0.2, filled=10.0, tau=0.1, flux=72.0, end=2.5, dt=0.05,
+                  particle=0.016):
+    """Ledgers like the default profile's runs (written every 0.05 s to 2.5 s): in at ``flux`` kg/(m s);
+    the run holds ``filled`` kg/m more water as it fills, over ``tau`` s; the water held swings by
+    ``swing`` kg/m (a red noise of ``memory`` s) and the outflow's clumps add white noise of ``clumps``
+    kg/m; both ledgers move in whole particles.  Round-off in a run whose air splashes amplify it gives
+    another realisation of the swings and clumps: a different ``seed``."""
+    t = np.round(np.arange(0.0, end + 1e-9, dt), 9)
+    rng = np.random.default_rng(seed)
+    a = math.exp(-dt / memory)
+    red = np.zeros(t.size)
+    red[0] = swing * rng.standard_normal()
+    for i in range(1, t.size):
+        red[i] = a * red[i - 1] + swing * math.sqrt(1 - a * a) * rng.standard_normal()
+    held = filled * (1.0 - np.exp(-t / tau)) + red + clumps * rng.standard_normal(t.size)
+    held -= held[0]
+    m_in = np.round(flux * t / particle) * particle
+    m_out = np.round((m_in - held) / particle) * particle
+    return t, m_in, m_out
+
+
+def test_the_flux_noise_is_what_the_balance_scatters_over_realisations():
+    """The flux balance's noise over [1, 2.5] s, read from one run's own windows (held_change_noise), is
+    the scatter of that balance over 400 realisations of the run (their median within 15 %): a noise that
+    is right, not one wide enough to pass; and one run's estimate is within a factor 2 of it."""
+    window = SS.STEADY_WINDOW_PASSES * SS.regime()["pass_time"]
+    est, signed = [], []
+    for seed in range(400):
+        t, m_in, m_out = _noisy_ledger(seed)
+        sigma = SS.held_change_noise(t, m_in, m_out, window)
+        a, b = np.flatnonzero(t >= 1.0 - 1e-9)[[0, -1]]
+        est.append(SS.imbalance_noise(m_in, a, b, sigma))
+        signed.append(((m_in[b] - m_in[a]) - (m_out[b] - m_out[a])) / (m_in[b] - m_in[a]))
+    truth = np.std(signed)
+    assert np.median(est) == pytest.approx(truth, rel=0.15)
+    assert 0.5 * truth < np.percentile(est, 5) and np.percentile(est, 95) < 2.0 * truth
+
+
+def test_two_realisations_of_round_off_give_one_steady_window_and_one_verdict():
+    """Twenty realisations of the same run (issue 25: a cold Numba cache against a cached one): issue 9's
+    hard 1 % (k = 0) puts the steady start anywhere from the filling to the end of the run (or nowhere),
+    its steady passes on both sides of 5; steady_window's start lies within 0.1 s (two samples) in
+    every one, inside its own band, and its steady passes pass in every one."""
+    window = SS.STEADY_WINDOW_PASSES * SS.regime()["pass_time"]
+    passes = SS.regime()["pass_time"]
+    old, new = [], []
+    for seed in range(20):
+        t, m_in, m_out = _noisy_ledger(seed)
+        old.append(SS.steady_window(t, m_in, m_out, window, k=0.0))
+        new.append(SS.steady_window(t, m_in, m_out, window))
+    to_passes = lambda t0: (t[-1] - t0) / passes if math.isfinite(t0) else 0.0  # noqa: E731
+    old_passes = [to_passes(r["start"]) for r in old]
+    assert min(old_passes) < 5.0 < max(old_passes)           # the hard rule: round-off decides
+    assert any(math.isnan(r["start"]) for r in old)
+    starts = np.array([r["start"] for r in new])
+    assert np.isfinite(starts).all() and starts.max() - starts.min() <= 0.1 + 1e-9
+    for r in new:
+        lo, hi = r["band"]
+        assert lo <= r["start"] <= hi
+        assert to_passes(r["start"]) > 5.0
+    # the filling (its deficit over tau = 0.1 s) is still not called steady
+    assert starts.min() >= 0.1 - 1e-9
+
+
+def test_steady_window_without_noise_is_issue_9s_rule():
+    """Noise-free ledgers (the synthetic ones of test_steady_window_is_found_from_the_ledgers) have no
+    noise to allow for: the start is the hard rule's, and its band is that one point."""
+    t = np.linspace(0.0, 2.0, 201)
+    m_in = 72.0 * t
+    m_out = np.where(t < 0.4, 60.0 * t, 60.0 * 0.4 + 72.0 * (t - 0.4))
+    window = 5 * SS.regime()["pass_time"]
+    r = SS.steady_window(t, m_in, m_out, window)
+    assert r["sigma_change"] == pytest.approx(0.0, abs=1e-9)
+    assert r["start"] == SS.steady_start(t, m_in, m_out, window, k=0.0) == r["band"][0] == r["band"][1]

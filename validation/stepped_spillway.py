@@ -175,38 +175,121 @@ def ledger(run_dir, phases=("water", "air")) -> dict:
 def window_fluxes(time, mass_in, mass_out, window: float) -> dict:
     """Mean fluxes in and out (kg/(m s)) over the window ending at each sample t: the rise of each
     ledger from the last sample at or before t - window to t, over that time; and |in - out| / in.
+    ``start`` holds the index of each window's first sample (-1 where none fits).
     (A ledger rises by one particle's mass at a time: 4e-3 kg/m of water at r0 = 2 mm against
     ~85 kg/m over five passes.)"""
     t = np.asarray(time, float)
     m_in, m_out = np.asarray(mass_in, float), np.asarray(mass_out, float)
     f_in, f_out = np.full(t.size, np.nan), np.full(t.size, np.nan)
+    start = np.full(t.size, -1)
     for i in range(t.size):
         before = np.flatnonzero(t <= t[i] - window * (1 - 1e-9))
         if before.size:
-            a = before[-1]
+            a = start[i] = before[-1]
             f_in[i] = (m_in[i] - m_in[a]) / (t[i] - t[a])
             f_out[i] = (m_out[i] - m_out[a]) / (t[i] - t[a])
     with np.errstate(invalid="ignore", divide="ignore"):
         imbalance = np.abs(f_in - f_out) / np.abs(f_in)
-    return {"time": t, "in": f_in, "out": f_out, "imbalance": imbalance}
+    return {"time": t, "in": f_in, "out": f_out, "imbalance": imbalance, "start": start}
 
 
-def steady_start(time, mass_in, mass_out, window: float, tolerance: float = 0.01) -> float:
-    """The earliest t0 from which every window of length ``window`` (starting at t0 or later and
-    ending within the run) has mean fluxes in and out within ``tolerance`` of each other
-    (relative to the flux in); NaN if none does (issue 9 item 3: window = 5 passes over the
-    chute, tolerance 1 %).  Every later window, not the first that passes: a filling transient
-    whose deficit and surplus cancel over one window would pass it (docs/findings/stepped_spillway.md)."""
+# issue 9 item 3: flux in = flux out within 1 % over every window of 5 passes over the chute
+STEADY_TOLERANCE = 0.01
+STEADY_WINDOW_PASSES = 5.0
+# issue 25 item 6: a window is out of balance only when its imbalance exceeds the tolerance by more
+# than NOISE_K of its own standard deviations (``held_change_noise``).  3: a window whose fluxes
+# truly balance to the tolerance is called out with probability 0.13 % (one-sided, Gaussian), so
+# over the 20-30 windows of a run to 2.5 s written every 0.05 s the steady window moves on noise
+# with a chance of a few % at most; at NOISE_K = 0 the rule is issue 9's hard 1 %, which round-off
+# decides (docs/findings/stepped_spillway.md).
+NOISE_K = 3.0
+# the standard deviation of a normal distribution over its median absolute deviation
+MAD_TO_SIGMA = 1.4826
+# windows farther than this many MAD_TO_SIGMA x MAD from the median are left out of the noise: a
+# filling transient (3: a normal sample loses 0.27 % of its windows, a swing of the water held none)
+CLIP_SIGMAS = 3.0
+
+
+def residual_std(t, y) -> float:
+    """The standard deviation of y(t) about its least-squares line (NaN under 4 finite samples)."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    ok = np.isfinite(t) & np.isfinite(y)
+    if ok.sum() < 4:
+        return float("nan")
+    fit = np.polyfit(t[ok], y[ok], 1)
+    return float(np.std(y[ok] - np.polyval(fit, t[ok]), ddof=2))
+
+
+def held_change_noise(time, mass_in, mass_out, window: float) -> float:
+    """The noise (kg/m) of the change over one ``window`` of the water the run holds,
+    M(t) = mass_in - mass_out: the standard deviation of M(t) - M(t - window) over every window of
+    the run (``window_fluxes``) that lies within CLIP_SIGMAS robust standard deviations
+    (MAD_TO_SIGMA x the median absolute deviation) of their median.  Its scatter is the outflow's
+    clumps and the water's slow swings on the chute, which one window cannot average out; the
+    clipping keeps a filling transient in a minority of the windows out of it (a transient in most
+    of them widens it, and the steady window's band says so).  NaN under 4 windows."""
     t = np.asarray(time, float)
     f = window_fluxes(t, mass_in, mass_out, window)
+    ok = f["start"] >= 0
+    if ok.sum() < 4:
+        return float("nan")
+    held = np.asarray(mass_in, float) - np.asarray(mass_out, float)
+    change = held[ok] - held[f["start"][ok]]
+    centre = np.median(change)
+    robust = MAD_TO_SIGMA * np.median(np.abs(change - centre))
+    kept = change[np.abs(change - centre) <= CLIP_SIGMAS * robust]
+    return float(np.std(kept, ddof=1)) if kept.size > 1 else 0.0
+
+
+def imbalance_noise(mass_in, a: int, b: int, sigma_change: float) -> float:
+    """The standard deviation of |in - out| / in over samples a..b: in - out there is the change of
+    the water held, of noise ``sigma_change`` (``held_change_noise``: a window's; the same over any
+    span long against the outflow's clumps), over the water let in."""
+    m_in = np.asarray(mass_in, float)
+    rise = float(m_in[b] - m_in[a])
+    return sigma_change / abs(rise) if rise else float("nan")
+
+
+def _steady_from(t, f, noise, tolerance, k) -> float:
+    """The start of the first window after the last one out of balance (imbalance > tolerance +
+    k noise), NaN if the last window is out of balance or none fits."""
     ends = np.flatnonzero(np.isfinite(f["imbalance"]))
     if ends.size == 0:
         return float("nan")
-    starts = [np.flatnonzero(t <= t[i] - window * (1 - 1e-9))[-1] for i in ends]
-    good = f["imbalance"][ends] <= tolerance
-    bad = np.flatnonzero(~good)
-    first = 0 if bad.size == 0 else bad[-1] + 1       # the windows after the last failing one
-    return float(t[starts[first]]) if first < ends.size else float("nan")
+    bad = np.flatnonzero(f["imbalance"][ends] > tolerance + k * np.nan_to_num(noise[ends]))
+    first = 0 if bad.size == 0 else bad[-1] + 1        # the windows after the last failing one
+    return float(t[f["start"][ends[first]]]) if first < ends.size else float("nan")
+
+
+def steady_window(time, mass_in, mass_out, window: float, tolerance: float = STEADY_TOLERANCE,
+                  k: float = NOISE_K, sigma_change: float | None = None) -> dict:
+    """The steady window of a run from its ledgers, with its own noise (issue 25 item 6).
+
+    ``start``: the earliest t0 from which no window of length ``window`` (starting at t0 or later,
+    ending within the run) is out of balance: |in - out| / in above ``tolerance`` by more than
+    ``k`` standard deviations of that window's own noise (``imbalance_noise`` of
+    ``held_change_noise``, or of ``sigma_change`` given); NaN if none is.  Every later window, not
+    the first that passes: a filling transient whose deficit and surplus cancel over one window
+    would pass it (docs/findings/stepped_spillway.md).
+    ``band``: the starts with the limit one standard deviation higher and lower (k + 1, k - 1):
+    how far the windows' own noise moves the start.  Noise-free ledgers give issue 9's rule."""
+    t = np.asarray(time, float)
+    f = window_fluxes(t, mass_in, mass_out, window)
+    if sigma_change is None:
+        sigma_change = held_change_noise(t, mass_in, mass_out, window)
+    noise = np.array([imbalance_noise(mass_in, a, i, sigma_change) if a >= 0 else np.nan
+                      for i, a in enumerate(f["start"])])
+    start = _steady_from(t, f, noise, tolerance, k)
+    band = [_steady_from(t, f, noise, tolerance, k + 1.0), _steady_from(t, f, noise, tolerance, max(k - 1.0, 0.0))]
+    return {"start": start, "band": band, "sigma_change": sigma_change, "noise": noise, "fluxes": f,
+            "tolerance": tolerance, "k": k}
+
+
+def steady_start(time, mass_in, mass_out, window: float, tolerance: float = STEADY_TOLERANCE,
+                 k: float = NOISE_K) -> float:
+    """The start of ``steady_window`` (NaN if none); k = 0 is issue 9's hard rule: every later
+    window within ``tolerance``."""
+    return steady_window(time, mass_in, mass_out, window, tolerance, k)["start"]
 
 
 
@@ -425,7 +508,8 @@ def pass_time(params: dict | None = None) -> float:
 def run_quantities(run, par: dict, start: float) -> dict:
     """What the metrics of one ``validation.compare.Run`` need, computed once and kept on it:
     the flow summary over t >= start, and the flux balance over the same window (SPH: the
-    water ledgers; OpenFOAM: in - out = rho dV/dt from the case's water volume, against rho q)."""
+    water ledgers; OpenFOAM: in - out = rho dV/dt from the case's water volume, against rho q),
+    each with its own noise (``<name>_noise``, one standard deviation; issue 25 item 6)."""
     if "stepped_spillway" in run.cache:
         return run.cache["stepped_spillway"]
     params = {k: par[k] for k in TWIN if k in par}
@@ -437,6 +521,7 @@ def run_quantities(run, par: dict, start: float) -> dict:
     if run.solver == "sph" and run.run_dir is not None:
         book = ledger(run.run_dir)
         t, w = book["time"], book["water"]
+        steady = steady_window(t, w["mass_in"], w["mass_out"], STEADY_WINDOW_PASSES * passes)
         sel = t >= start - 1e-9
         if sel.sum() >= 2:
             a, b = np.flatnonzero(sel)[[0, -1]]
@@ -444,9 +529,15 @@ def run_quantities(run, par: dict, start: float) -> dict:
             f_out = (w["mass_out"][b] - w["mass_out"][a]) / (t[b] - t[a])
             out["flux_in"], out["flux_out"] = float(f_in), float(f_out)
             out["flux_imbalance"] = abs(f_in - f_out) / abs(f_in)
-        t0 = steady_start(t, w["mass_in"], w["mass_out"], 5 * passes)
+            out["flux_imbalance_noise"] = imbalance_noise(w["mass_in"], a, b, steady["sigma_change"])
+        t0 = steady["start"]
+        to_passes = lambda t0: (t[-1] - t0) / passes if math.isfinite(t0) else 0.0  # noqa: E731
         out["steady_start"] = t0
-        out["steady_passes"] = (t[-1] - t0) / passes if math.isfinite(t0) else 0.0
+        out["steady_start_band"] = steady["band"]
+        out["held_change_noise"] = steady["sigma_change"]
+        out["steady_passes"] = to_passes(t0)
+        # how far one standard deviation of every window's noise moves it, up or down
+        out["steady_passes_noise"] = 0.5 * abs(to_passes(steady["band"][0]) - to_passes(steady["band"][1]))
         phases = run.info.get("mass_balance", {}).get("phases", {})
         res = [abs(b["residual"]) / max(abs(b["initial"]) + abs(b["inflow"]), 1e-300) for b in phases.values()]
         out["mass_residual"] = max(res) if res else float("nan")
@@ -459,9 +550,83 @@ def run_quantities(run, par: dict, start: float) -> dict:
             rate = (float(vol.values[b]) - float(vol.values[a])) / (t[b] - t[a])     # m2/s = (in - out) / rho
             q = regime(params)["q"]
             out["flux_imbalance"] = abs(rate) / q
+            # the case's water volume (VOF: no clumps) scatters about its line over the window; the
+            # endpoints' difference twice that, against the water let in
+            sigma_v = residual_std(t[a:b + 1], np.asarray(vol.values, float)[a:b + 1])
+            out["flux_imbalance_noise"] = math.sqrt(2.0) * sigma_v / (q * (t[b] - t[a]))
     run.cache["stepped_spillway"] = out
     return out
 
+def steadiness(run_dir, start: float, params: dict | None = None, thresholds: dict | None = None) -> dict:
+    """One SPH run folder's steady window and flux balance by issue 9's hard rule (k = 0) and by
+    ``steady_window`` (k = NOISE_K), each metric with its noise and its verdict state
+    (``validation.metrics.state``) against ``thresholds`` {flux, passes} (config
+    ``stepped_spillway.metrics``): what ``python -m validation.stepped_spillway steady`` prints."""
+    from validation import metrics as M
+
+    thresholds = thresholds or {}
+    passes = pass_time(params)
+    book = ledger(run_dir)
+    t, w = book["time"], book["water"]
+    window = STEADY_WINDOW_PASSES * passes
+    new = steady_window(t, w["mass_in"], w["mass_out"], window)
+    old = steady_window(t, w["mass_in"], w["mass_out"], window, k=0.0)
+    to_passes = lambda t0: (t[-1] - t0) / passes if math.isfinite(t0) else 0.0  # noqa: E731
+    out = {"run": str(run_dir), "samples": int(t.size), "end": float(t[-1]) if t.size else float("nan"),
+           "held_change_noise": new["sigma_change"]}
+    f = new["fluxes"]
+    ok = np.isfinite(f["imbalance"])
+    signed = (f["in"][ok] - f["out"][ok]) / f["in"][ok]
+    out["windows"] = int(ok.sum())
+    # the windows' own scatter beside the noise steady_window reads from it
+    out["window_imbalance_std"] = float(np.std(signed, ddof=1)) if ok.sum() > 1 else float("nan")
+    out["window_noise"] = float(np.nanmedian(new["noise"])) if np.isfinite(new["noise"]).any() else float("nan")
+    out["windows_over_tolerance"] = int(np.sum(f["imbalance"][ok] > STEADY_TOLERANCE))
+    for name, r in (("old", old), ("new", new)):
+        p = to_passes(r["start"])
+        noise = 0.5 * abs(to_passes(r["band"][0]) - to_passes(r["band"][1])) if name == "new" else None
+        out[name] = {"steady_start": r["start"], "steady_passes": p, "steady_passes_noise": noise,
+                     "state": M.state(p, thresholds.get("passes"), "min", noise)}
+    sel = np.flatnonzero(t >= start - 1e-9)
+    if sel.size >= 2:
+        a, b = sel[[0, -1]]
+        f_in, f_out = (w["mass_in"][b] - w["mass_in"][a]), (w["mass_out"][b] - w["mass_out"][a])
+        value = abs(f_in - f_out) / abs(f_in)
+        noise = imbalance_noise(w["mass_in"], a, b, new["sigma_change"])
+        out["flux_imbalance"], out["flux_imbalance_noise"] = float(value), noise
+        out["old"]["flux_state"] = M.state(value, thresholds.get("flux"), "max")
+        out["new"]["flux_state"] = M.state(value, thresholds.get("flux"), "max", noise)
+    return out
+
+
+def _main(argv=None) -> int:
+    import argparse
+    import json
+
+    import yaml
+
+    p = argparse.ArgumentParser(prog="python -m validation.stepped_spillway",
+                                description="The regime numbers (no arguments), or `steady RUN_DIR...`: each SPH "
+                                            "run's steady window and flux balance, issue 9's hard rule and "
+                                            "steady_window's, with their noise and verdicts (JSON lines).")
+    p.add_argument("command", nargs="?", choices=("regime", "steady"), default="regime")
+    p.add_argument("runs", nargs="*")
+    p.add_argument("--config", default=str(Path(__file__).resolve().parents[1] / "config" / "config.yaml"),
+                   help="the profile whose statistics.start and thresholds are used (default config/config.yaml)")
+    a = p.parse_args(argv)
+    if a.command == "regime":
+        for key, value in regime().items():
+            print(f"{key:32s} {value:.6g}" if isinstance(value, float) else f"{key:32s} {value}")
+        return 0
+    bench = yaml.safe_load(Path(a.config).read_text())["benchmarks"]["stepped_spillway"]
+    kinds = {m["kind"]: m.get("threshold") for m in bench["metrics"]}
+    thresholds = {"flux": kinds.get("spillway_flux_balance"), "passes": kinds.get("spillway_steady_passes")}
+    start = float(bench.get("statistics", {}).get("start", 0.0))
+    params = {k: v for k, v in bench.get("parameters", {}).items() if k in TWIN}
+    for run_dir in a.runs:
+        print(json.dumps(steadiness(run_dir, start, params, thresholds)))
+    return 0
+
+
 if __name__ == "__main__":
-    for key, value in regime().items():
-        print(f"{key:32s} {value:.6g}" if isinstance(value, float) else f"{key:32s} {value}")
+    raise SystemExit(_main())

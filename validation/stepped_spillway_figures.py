@@ -67,12 +67,13 @@ def _steps(ax, geom, **kw):
 
 def fig_flux(runs, bench, path) -> Path | None:
     """Item 3: the water fluxes in and out over 5-pass windows ending at each snapshot, per SPH
-    resolution, with the steady window (every later 5-pass window within 1 %) shaded."""
+    resolution, with the limit a window's imbalance must pass to be out of balance (1 % and
+    NOISE_K of its own standard deviations, SS.steady_window) and the steady window shaded."""
     sph = [r for r in _ok(runs, "sph") if r.run_dir is not None]
     if not sph:
         return None
     passes = SS.pass_time()
-    window = 5 * passes
+    window = SS.STEADY_WINDOW_PASSES * passes
     books = [(r, SS.ledger(r.run_dir)) for r in sph]
     fluxes = [(r, b, SS.window_fluxes(b["time"], b["water"]["mass_in"], b["water"]["mass_out"], window)) for r, b in books]
     if not any(np.isfinite(np.asarray(f["in"], float)).any() for _, _, f in fluxes):
@@ -84,21 +85,25 @@ def fig_flux(runs, bench, path) -> Path | None:
         axes[0].plot(t, f["in"], "-", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} in")
         axes[0].plot(t, f["out"], "--", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} out")
         axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
-        t0 = SS.steady_start(t, w["mass_in"], w["mass_out"], window)
+        steady = SS.steady_window(t, w["mass_in"], w["mass_out"], window)
+        limit = SS.STEADY_TOLERANCE + SS.NOISE_K * steady["noise"]
+        axes[1].plot(t, 100 * limit, ":", color=COLOUR["sph"], alpha=a, lw=1)
+        t0 = steady["start"]
         if math.isfinite(t0):   # the windows from t0 on: they end from t0 + window
             axes[1].axvspan(t0 + window, t[-1], color=COLOUR["sph"], alpha=0.08 * a)
     rho_q = 1000.0 * SS.regime()["q"]
     axes[0].axhline(rho_q, color="k", ls=":", lw=1, label="rho q of the inflow law")
     axes[0].set_ylabel(f"mean water flux over {window:.2f} s (kg/(m s))")
-    axes[1].axhline(1.0, color="k", ls=":", lw=1, label="1 %")
+    axes[1].axhline(100 * SS.STEADY_TOLERANCE, color="k", ls=":", lw=1, label=f"{100 * SS.STEADY_TOLERANCE:g} %")
     axes[1].set_ylabel("|in - out| / in (%)")
     for ax in axes:
         ax.set_xlabel("t (s), window end")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    fig.suptitle(f"Stepped spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
-                 "window ends from which every window balances within 1 %", fontsize=10)
+    fig.suptitle(f"Stepped spillway: flux balance over windows of {SS.STEADY_WINDOW_PASSES:g} passes ({window:.2f} s); "
+                 f"dotted blue: {100 * SS.STEADY_TOLERANCE:g} % + {SS.NOISE_K:g} standard deviations of a window's own "
+                 "noise; shaded: the window ends from which no window is above it", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

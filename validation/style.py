@@ -61,7 +61,7 @@ KIND_LABEL = {
     "spillway_surface_vs_foam": ("time-mean surface against OpenFOAM, mean |difference| / step height", "–"),
     "spillway_edge_velocity_vs_foam": ("step-edge velocity profiles against OpenFOAM, relative L2", "–"),
     "spillway_flux_balance": ("water flux in against out over the window, |in - out| / in", "–"),
-    "spillway_steady_passes": ("steady passes over the chute (every 5-pass window within 1 %)", "passes"),
+    "spillway_steady_passes": ("steady passes over the chute (no 5-pass window over 1 % beyond its noise)", "passes"),
     "spillway_mass_residual": ("mass ledger residual per phase / (initial + in)", "–"),
     "discretisation": ("discretisation error (distance to the solver's converged solution)", "–"),
 }
