@@ -96,3 +96,24 @@ def test_provenance_is_the_finest_runs_not_the_first_found():
     # the finest OpenFOAM run failed: the finest that finished
     assert made["foam_info"]["cells"] == 80 and made["foam_res"] == "r1"
     assert C.provenance([]) == {"scene": None, "scene_res": None, "foam_info": {}, "foam_res": None}
+
+
+def test_a_metric_that_measures_its_noise_carries_it_to_the_summary_and_the_verdict(monkeypatch):
+    """issue 25 item 6: a metric returning {value, noise} puts the noise beside the value in the run's
+    record and the summary row, with pass / fail / noise (metrics.state); a plain number carries none."""
+    values = {"r0": {"value": 0.0146, "noise": 0.0045}, "r1": 0.02}
+    monkeypatch.setitem(C.KINDS, "spillway_flux_balance", (lambda run, par, opt, ctx: values[run.res], "flux in = flux out"))
+    runs = [C.Run(solver="sph", res=r, dx=dx, fields=xr.Dataset(), statistics=xr.Dataset(), series=xr.Dataset())
+            for r, dx in (("r0", 0.004), ("r1", 0.006))]
+    bench = {"metrics": [{"name": "flux_in_vs_out", "kind": "spillway_flux_balance", "threshold": 0.01,
+                          "source": "issue 9"}], "trade_metric": "flux_in_vs_out", "parameters": {}}
+    out = C.evaluate(bench, runs, REFERENCE)
+    rec = {r["res"]: r for r in out["runs"]}
+    assert rec["r0"]["metrics"]["flux_in_vs_out"] == 0.0146 and rec["r0"]["noise"] == {"flux_in_vs_out": 0.0045}
+    assert rec["r1"]["noise"] == {}
+    row = out["summary"][0]  # the finest run is r0
+    assert (row["sph"], row["sph_noise"], row["sph_pass"], row["sph_state"]) == (0.0146, 0.0045, False, "noise")
+    values["r0"] = 0.0146
+    out = C.evaluate(bench, [C.Run(solver="sph", res="r0", dx=0.004, fields=xr.Dataset(), statistics=xr.Dataset(),
+                                   series=xr.Dataset())], REFERENCE)
+    assert (out["summary"][0]["sph_noise"], out["summary"][0]["sph_state"]) == (None, "fail")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from validation import metrics as M
 from validation import report as R
 
 METRIC = {"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "reference": "analytic u(y)", "threshold": 0.05,
@@ -184,6 +185,31 @@ def test_a_fail_is_in_the_lead_box_and_on_the_index(tmp_path):
     assert "SPH fails" in lead and "0.08" in lead
     index = (tmp_path / "index.html").read_text()
     assert "SPH fails" in index[:index.index("Every check")]
+
+
+def test_a_check_within_its_noise_is_said_so_on_the_page_and_the_index_not_failed(tmp_path):
+    """issue 25 item 6: 0.06 against <= 0.05 with a noise of 0.008 (band 0.016) is 'within noise' in the
+    lead box, the checks table, the matrix and the count; with 0.002 it is a FAIL as before."""
+    bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
+             "sph": {"scene": "laminar_channel"}}
+    for noise, within in ((0.008, True), (0.002, False)):
+        record = _record()
+        record["summary"][0].update(sph=0.06, sph_pass=False, sph_noise=noise,
+                                    sph_state=M.state(0.06, 0.05, "max", noise))
+        R.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
+        R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
+        page = (tmp_path / "laminar_channel.html").read_text()
+        lead = page[page.index('class="lead"'):page.index("</div>")]
+        index = (tmp_path / "index.html").read_text()
+        head = index[:index.index("Every check")]
+        if within:
+            assert "within noise" in lead and "SPH fails" not in lead and "0.06 ± 0.016" in lead
+            assert "± 0.016" in page[page.index("Checks (finest run"):] and ">within noise<" in page
+            assert "1 within their own noise of the threshold" in head and "SPH fails" not in head
+            assert '<td class="noise"' in head
+        else:
+            assert "SPH fails" in lead and "within noise" not in lead
+            assert "within their own noise" not in head
 
 
 def test_the_pdf_has_contents_a_section_per_page_and_the_records_in_an_appendix(report_dir):
