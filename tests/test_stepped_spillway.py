@@ -351,3 +351,24 @@ def test_steady_window_without_noise_is_issue_9s_rule():
     r = SS.steady_window(t, m_in, m_out, window)
     assert r["sigma_change"] == pytest.approx(0.0, abs=1e-9)
     assert r["start"] == SS.steady_start(t, m_in, m_out, window, k=0.0) == r["band"][0] == r["band"][1]
+
+
+def test_the_surface_metrics_noise_is_their_scatter_over_realisations():
+    """A surface 5 mm above the twin's that jitters by 2 mm from sample to sample over 1.0-2.5 s (16
+    samples): the surface difference's noise from batches of the window (batch_noise) is the scatter
+    of the difference over 30 realisations (its RMS within 35 %), and near that of the jitter's mean,
+    2 mm / sqrt(16) / L."""
+    import xarray as xr
+
+    times = np.round(np.arange(1.0, 2.5 + 1e-9, 0.1), 9)
+    twin = SS.flow_summary(_synthetic_fields(0.02), 1.0)
+    values, noise = [], []
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        fields = xr.concat([_synthetic_fields(0.025 + 0.002 * rng.standard_normal(), times=(t,)) for t in times], "time")
+        diff = lambda s: SS.surface_difference(s, twin, 0.05)  # noqa: E731
+        values.append(diff(SS.flow_summary(fields, 1.0)))
+        noise.append(SS.batch_noise([diff(b) for b in SS.batch_summaries(fields, 1.0)]))
+    truth = np.std(values, ddof=1)
+    assert math.sqrt(np.mean(np.square(noise))) == pytest.approx(truth, rel=0.35)
+    assert truth == pytest.approx(0.002 / math.sqrt(times.size) / 0.05, rel=0.5)

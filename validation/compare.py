@@ -33,9 +33,11 @@ open_channel_flux          mass flux in vs out, or in / out vs rho0 q (options w
 open_channel_mass_balance  |initial + inflow - outflow - final| / initial (run.json; SPH only)
 open_channel_number_density  number density within h of the inlet vs at L/2, |ratio - 1| (SPH only)
 spillway_surface_vs_foam   time-mean surface height along the chute and tail, mean |difference| / L
-                           against the finest OpenFOAM run (stepped_spillway; validation/stepped_spillway.py)
+                           against the finest OpenFOAM run (stepped_spillway; validation/stepped_spillway.py),
+                           with its noise over batches of the window (stepped_spillway.batch_noise)
 spillway_edge_velocity_vs_foam  time-mean velocity along the pseudo-bottom normal to it at the step
-                           edges (options edges: [1, 2, 3, 4]), relative L2 against the finest OpenFOAM run
+                           edges (options edges: [1, 2, 3, 4]), relative L2 against the finest OpenFOAM
+                           run, with its noise as the surface's
 spillway_flux_balance      |flux in - flux out| / flux in of water over the window (SPH: ledgers;
                            OpenFOAM: rho dV/dt of the case's water volume against rho q), with its noise
 spillway_steady_passes     passes over the chute (regime pass_time) from the first t after which no
@@ -429,19 +431,25 @@ def _spillway(run, ctx):
     return SS.run_quantities(run, ctx["parameters"], ctx.get("start", 0.0))
 
 
-def m_spillway_surface_vs_foam(run, par, opt, ctx):
+def _spillway_vs_foam(run, ctx, difference):
+    """``difference(run's summary, the twin's)`` over the window, with its noise from the run's
+    batches against the twin's whole window (SS.batch_noise; the twin's own scatter not counted)."""
     ref = ctx.get("foam_reference")
     if ref is None or run is ref:
         return float("nan")
-    return SS.surface_difference(_spillway(run, ctx)["summary"], _spillway(ref, ctx)["summary"], par.get("L", 1.0))
+    mine, twin = _spillway(run, ctx), _spillway(ref, ctx)["summary"]
+    value = difference(mine["summary"], twin)
+    noise = SS.batch_noise([difference(b, twin) for b in mine.get("batches", [])])
+    return {"value": value, "noise": noise} if math.isfinite(noise) else value
+
+
+def m_spillway_surface_vs_foam(run, par, opt, ctx):
+    return _spillway_vs_foam(run, ctx, lambda a, b: SS.surface_difference(a, b, par.get("L", 1.0)))
 
 
 def m_spillway_edge_velocity_vs_foam(run, par, opt, ctx):
-    ref = ctx.get("foam_reference")
-    if ref is None or run is ref:
-        return float("nan")
-    return SS.edge_profile_difference(_spillway(run, ctx)["summary"], _spillway(ref, ctx)["summary"],
-                                      tuple(opt.get("edges", (1, 2, 3, 4))))
+    edges = tuple(opt.get("edges", (1, 2, 3, 4)))
+    return _spillway_vs_foam(run, ctx, lambda a, b: SS.edge_profile_difference(a, b, edges))
 
 
 def m_spillway_quantity(name):

@@ -479,6 +479,33 @@ def flow_summary(fields, start: float, end: float | None = None, params: dict | 
     }
 
 
+# issue 25 item 6: the noise of a time-mean metric, from the statistics window cut into this many
+# batches of consecutive samples (3: ten samples of 0.05 s each over the default profile's 1.0-2.5 s,
+# the fewest that give a scatter)
+NOISE_BATCHES = 3
+
+
+def batch_summaries(fields, start: float, params: dict | None = None, batches: int = NOISE_BATCHES) -> list[dict]:
+    """``flow_summary`` over each of ``batches`` runs of consecutive samples from ``start`` to the end
+    (fewer where there are fewer samples; none under two)."""
+    t = fields["time"].values
+    times = t[t >= start - 1e-9]
+    if times.size < 2 * batches:
+        batches = times.size // 2
+    if batches < 2:
+        return []
+    return [flow_summary(fields, float(part[0]), float(part[-1]), params=params)
+            for part in np.array_split(np.sort(times), batches)]
+
+
+def batch_noise(values) -> float:
+    """One standard deviation of a time-mean metric from its values over the batches: their scatter
+    over the square root of their number (the metric over the whole window is, to first order, their
+    mean); NaN under two finite values."""
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], float)
+    return float(np.std(v, ddof=1) / math.sqrt(v.size)) if v.size >= 2 else float("nan")
+
+
 def surface_difference(a: dict, b: dict, over: float) -> float:
     """Mean |surface height a - b| over the stations both have (over ``over``, e.g. the step height)."""
     d = np.abs(a["surface"] - b["surface"])
@@ -514,6 +541,8 @@ def run_quantities(run, par: dict, start: float) -> dict:
         return run.cache["stepped_spillway"]
     params = {k: par[k] for k in TWIN if k in par}
     out = {"summary": flow_summary(run.fields, start, params=params)}
+    # the same over batches of the window: the noise of the metrics on the time-mean flow
+    out["batches"] = batch_summaries(run.fields, start, params=params)
     passes = pass_time(params)
     t_end = float(run.fields["time"].values.max())
     out["window"] = [start, t_end]
