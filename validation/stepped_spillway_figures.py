@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from sph.output import snapshots as run_snapshots  # noqa: E402
+from validation import metrics as M  # noqa: E402
 from validation import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
@@ -87,7 +88,7 @@ def fig_flux(runs, bench, path) -> Path | None:
         axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
         steady = SS.steady_window(t, w["mass_in"], w["mass_out"], window)
         limit = SS.STEADY_TOLERANCE + SS.NOISE_K * steady["noise"]
-        axes[1].plot(t, 100 * limit, ":", color=COLOUR["sph"], alpha=a, lw=1)
+        axes[1].plot(t, 100 * limit, ":", color=COLOUR["sph"], alpha=a, lw=1, label=f"{_label(r)} out of balance above")
         t0 = steady["start"]
         if math.isfinite(t0):   # the windows from t0 on: they end from t0 + window
             axes[1].axvspan(t0 + window, t[-1], color=COLOUR["sph"], alpha=0.08 * a)
@@ -101,7 +102,7 @@ def fig_flux(runs, bench, path) -> Path | None:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    fig.suptitle(f"Stepped spillway: flux balance over windows of {SS.STEADY_WINDOW_PASSES:g} passes ({window:.2f} s); "
+    fig.suptitle(f"Stepped spillway: flux balance over windows of {SS.STEADY_WINDOW_PASSES:g} passes ({window:.2f} s)\n"
                  f"dotted blue: {100 * SS.STEADY_TOLERANCE:g} % + {SS.NOISE_K:g} standard deviations of a window's own "
                  "noise; shaded: the window ends from which no window is above it", fontsize=9)
     fig.tight_layout()
@@ -287,6 +288,20 @@ def _fmt(v, digits=3):
     return "-" if not math.isfinite(v) else f"{v:.{digits}g}"
 
 
+def _pm(value, noise) -> str:
+    """'value ± noise' (noise one standard deviation), or the value alone where it has none."""
+    if noise is None or not math.isfinite(noise):
+        return _fmt(value)
+    return f"{_fmt(value)} ± {_fmt(noise)}"
+
+
+def _with_band(value, band) -> str:
+    """'value [lo, hi]' where a band is known."""
+    if not band or not all(b is not None and math.isfinite(b) for b in band) or band[0] == band[1] == value:
+        return _fmt(value)
+    return f"{_fmt(value)} [{_fmt(band[0])}, {_fmt(band[1])}]"
+
+
 def section(runs, bench, start, animation_name=None, variants=()) -> str:
     """The regime numbers, every run's window and flux balance and the cavities, as HTML."""
     g = SS.regime()
@@ -304,8 +319,10 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
         q = SS.run_quantities(r, par, start)
         s = q["summary"]
         rows.append([_label(r), f"{_fmt(q['window'][0])}-{_fmt(q['window'][1])}", _fmt(q["window_passes"]),
-                     _fmt(q.get("steady_start")), _fmt(q.get("steady_passes")),
-                     _fmt(100 * q.get("flux_imbalance", float("nan"))), _fmt(q.get("mass_residual"))])
+                     _with_band(q.get("steady_start"), q.get("steady_start_band")),
+                     _pm(q.get("steady_passes"), q.get("steady_passes_noise")),
+                     _pm(100 * q.get("flux_imbalance", float("nan")), 100 * q.get("flux_imbalance_noise", float("nan"))),
+                     _fmt(q.get("mass_residual"))])
         for c in s["cavities"]:
             cav_rows.append([_label(r), c["step"], f"({_fmt(c['centre'][0])}, {_fmt(c['centre'][1])})",
                              _fmt(1000 * c["psi"]), _fmt(100 * c["air_fraction"]), _fmt(1e4 * c["air_area"])])
@@ -325,8 +342,8 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
                         _fmt(SS.edge_profile_difference(b, a))])
     vs_table = html_table(["run", "against", "surface, mean |difference| / step height",
                        "velocity at step edges 1-4, relative L2"], vs_rows)
-    runs_table = html_table(["run", "window (s)", "passes in it", "steady from (s)", "steady passes",
-                         "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
+    runs_table = html_table(["run", "window (s)", "passes in it", "steady from (s) [band]", "steady passes ± noise",
+                         "|in - out| / in over the window ± noise (%)", "mass residual (relative, worst phase)"], rows)
     cav_table = html_table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
                         "air held (cm2 per m)"], cav_rows)
     strip_name = animation_name.rsplit("/", 1)[0] + "/animation_strip.png" if animation_name else None
@@ -342,8 +359,12 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
 <p class="small">Every SPH resolution against the finest RANS twin and the twin's variants (the metrics above
 use the RANS twin); the last row compares the twin's two models with each other.</p>
 <h2>Windows and balances</h2>{runs_table}
-<p class="small">Steady from: the first time after which every window of 5 passes has flux in = flux out
-within 1 % (SPH ledgers). OpenFOAM: in - out from the change of the case's water volume over the window.</p>
+<p class="small">Steady from: the first time after which no window of {SS.STEADY_WINDOW_PASSES:g} passes is out of
+balance, |in - out| / in over {100 * SS.STEADY_TOLERANCE:g} % by more than {SS.NOISE_K:g} standard deviations of the
+window's own noise (the scatter of the water held over the run's windows; SPH ledgers); the band: the start with the
+limit one standard deviation higher and lower. ± noise: one standard deviation (a value within
+{M.NOISE_BAND:g} of them of its threshold is within noise: round-off decides it). OpenFOAM: in - out from the change
+of the case's water volume over the window, its noise from that volume's scatter about its line.</p>
 <h2>Step cavities</h2>{cav_table}
 <p class="small">psi: the stream function of the time-mean flow, integrated up from the tread; its extreme in a
 cavity is the discharge that recirculates there (negative: clockwise). Air held: cavity area times its mean air
