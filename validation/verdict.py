@@ -363,7 +363,14 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
                      f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
                      f"({fmt(times, 2)} times over).")
     elif c["pass"] + c["fail"]:
-        lines.append(f"Every one of the {c['pass']} scored checks passes.")
+        lines.append(f"Every one of the {c['pass']} scored checks passes"
+                     + (", the others lie within their own noise of the threshold." if c["noise"] else "."))
+    within = [m for m in checks(summary) if status(m) == "noise"]
+    if within:
+        lines.append(f"{len(within)} check(s) lie within their own noise of the threshold, so round-off decides their "
+                     "pass or fail and the report says neither: "
+                     + ", ".join(f"{m['benchmark']} {style.SOLVER_NAME.get(m['solver'], m['solver'])} {label(m)} "
+                                 f"{fmt(m.get('value'))} ± {fmt(band(m), 2)}" for m in within) + ".")
     reg = [r for r in diff_rows or [] if r["status"] == "regression"]
     if diff_rows is not None:
         if reg:
