@@ -614,7 +614,8 @@ def steadiness(run_dir, start: float, params: dict | None = None, thresholds: di
     for name, r in (("old", old), ("new", new)):
         p = to_passes(r["start"])
         noise = 0.5 * abs(to_passes(r["band"][0]) - to_passes(r["band"][1])) if name == "new" else None
-        out[name] = {"steady_start": r["start"], "steady_passes": p, "steady_passes_noise": noise,
+        out[name] = {"steady_start": r["start"], "steady_start_band": r["band"] if name == "new" else None,
+                     "steady_passes": p, "steady_passes_noise": noise,
                      "state": M.state(p, thresholds.get("passes"), "min", noise)}
     sel = np.flatnonzero(t >= start - 1e-9)
     if sel.size >= 2:
