@@ -480,8 +480,8 @@ def flow_summary(fields, start: float, end: float | None = None, params: dict | 
 
 
 # issue 25 item 6: the noise of a time-mean metric, from the statistics window cut into this many
-# batches of consecutive samples (3: ten samples of 0.05 s each over the default profile's 1.0-2.5 s,
-# the fewest that give a scatter)
+# batches of consecutive samples (3: about ten samples of 0.05 s each over the default profile's
+# 1.0-2.5 s; two batches give a single difference, more batches fewer samples each)
 NOISE_BATCHES = 3
 
 
