@@ -566,7 +566,8 @@ def run_quantities(run, par: dict, start: float) -> dict:
         out["held_change_noise"] = steady["sigma_change"]
         out["steady_passes"] = to_passes(t0)
         # how far one standard deviation of every window's noise moves it, up or down
-        out["steady_passes_noise"] = 0.5 * abs(to_passes(steady["band"][0]) - to_passes(steady["band"][1]))
+        out["steady_passes_noise"] = (0.5 * abs(to_passes(steady["band"][0]) - to_passes(steady["band"][1]))
+                                      if math.isfinite(steady["sigma_change"]) else float("nan"))
         phases = run.info.get("mass_balance", {}).get("phases", {})
         res = [abs(b["residual"]) / max(abs(b["initial"]) + abs(b["inflow"]), 1e-300) for b in phases.values()]
         out["mass_residual"] = max(res) if res else float("nan")
