@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from sph.output import snapshots as run_snapshots  # noqa: E402
+from validation import metrics as M  # noqa: E402
 from validation import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
@@ -67,12 +68,13 @@ def _steps(ax, geom, **kw):
 
 def fig_flux(runs, bench, path) -> Path | None:
     """Item 3: the water fluxes in and out over 5-pass windows ending at each snapshot, per SPH
-    resolution, with the steady window (every later 5-pass window within 1 %) shaded."""
+    resolution, with the limit a window's imbalance must pass to be out of balance (1 % and
+    NOISE_K of its own standard deviations, SS.steady_window) and the steady window shaded."""
     sph = [r for r in _ok(runs, "sph") if r.run_dir is not None]
     if not sph:
         return None
     passes = SS.pass_time()
-    window = 5 * passes
+    window = SS.STEADY_WINDOW_PASSES * passes
     books = [(r, SS.ledger(r.run_dir)) for r in sph]
     fluxes = [(r, b, SS.window_fluxes(b["time"], b["water"]["mass_in"], b["water"]["mass_out"], window)) for r, b in books]
     if not any(np.isfinite(np.asarray(f["in"], float)).any() for _, _, f in fluxes):
@@ -84,21 +86,25 @@ def fig_flux(runs, bench, path) -> Path | None:
         axes[0].plot(t, f["in"], "-", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} in")
         axes[0].plot(t, f["out"], "--", color=COLOUR["sph"], alpha=a, label=f"{_label(r)} out")
         axes[1].plot(t, 100 * f["imbalance"], "-", color=COLOUR["sph"], alpha=a, label=_label(r))
-        t0 = SS.steady_start(t, w["mass_in"], w["mass_out"], window)
+        steady = SS.steady_window(t, w["mass_in"], w["mass_out"], window)
+        limit = SS.STEADY_TOLERANCE + SS.NOISE_K * steady["noise"]
+        axes[1].plot(t, 100 * limit, ":", color=COLOUR["sph"], alpha=a, lw=1, label=f"{_label(r)} out of balance above")
+        t0 = steady["start"]
         if math.isfinite(t0):   # the windows from t0 on: they end from t0 + window
             axes[1].axvspan(t0 + window, t[-1], color=COLOUR["sph"], alpha=0.08 * a)
     rho_q = 1000.0 * SS.regime()["q"]
     axes[0].axhline(rho_q, color="k", ls=":", lw=1, label="rho q of the inflow law")
     axes[0].set_ylabel(f"mean water flux over {window:.2f} s (kg/(m s))")
-    axes[1].axhline(1.0, color="k", ls=":", lw=1, label="1 %")
+    axes[1].axhline(100 * SS.STEADY_TOLERANCE, color="k", ls=":", lw=1, label=f"{100 * SS.STEADY_TOLERANCE:g} %")
     axes[1].set_ylabel("|in - out| / in (%)")
     for ax in axes:
         ax.set_xlabel("t (s), window end")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    fig.suptitle(f"Stepped spillway: flux balance over windows of 5 passes ({window:.2f} s); shaded: the "
-                 "window ends from which every window balances within 1 %", fontsize=10)
+    fig.suptitle(f"Stepped spillway: flux balance over windows of {SS.STEADY_WINDOW_PASSES:g} passes ({window:.2f} s)\n"
+                 f"dotted blue: {100 * SS.STEADY_TOLERANCE:g} % + {SS.NOISE_K:g} standard deviations of a window's own "
+                 "noise; shaded: the window ends from which no window is above it", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -282,6 +288,20 @@ def _fmt(v, digits=3):
     return "-" if not math.isfinite(v) else f"{v:.{digits}g}"
 
 
+def _pm(value, noise) -> str:
+    """'value ± noise' (noise one standard deviation), or the value alone where it has none."""
+    if noise is None or not math.isfinite(noise):
+        return _fmt(value)
+    return f"{_fmt(value)} ± {_fmt(noise)}"
+
+
+def _with_band(value, band) -> str:
+    """'value [lo, hi]' where a band is known."""
+    if not band or not all(b is not None and math.isfinite(b) for b in band) or band[0] == band[1] == value:
+        return _fmt(value)
+    return f"{_fmt(value)} [{_fmt(band[0])}, {_fmt(band[1])}]"
+
+
 def section(runs, bench, start, animation_name=None, variants=()) -> str:
     """The regime numbers, every run's window and flux balance and the cavities, as HTML."""
     g = SS.regime()
@@ -299,8 +319,10 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
         q = SS.run_quantities(r, par, start)
         s = q["summary"]
         rows.append([_label(r), f"{_fmt(q['window'][0])}-{_fmt(q['window'][1])}", _fmt(q["window_passes"]),
-                     _fmt(q.get("steady_start")), _fmt(q.get("steady_passes")),
-                     _fmt(100 * q.get("flux_imbalance", float("nan"))), _fmt(q.get("mass_residual"))])
+                     _with_band(q.get("steady_start"), q.get("steady_start_band")),
+                     _pm(q.get("steady_passes"), q.get("steady_passes_noise")),
+                     _pm(100 * q.get("flux_imbalance", float("nan")), 100 * q.get("flux_imbalance_noise", float("nan"))),
+                     _fmt(q.get("mass_residual"))])
         for c in s["cavities"]:
             cav_rows.append([_label(r), c["step"], f"({_fmt(c['centre'][0])}, {_fmt(c['centre'][1])})",
                              _fmt(1000 * c["psi"]), _fmt(100 * c["air_fraction"]), _fmt(1e4 * c["air_area"])])
@@ -320,8 +342,8 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
                         _fmt(SS.edge_profile_difference(b, a))])
     vs_table = html_table(["run", "against", "surface, mean |difference| / step height",
                        "velocity at step edges 1-4, relative L2"], vs_rows)
-    runs_table = html_table(["run", "window (s)", "passes in it", "steady from (s)", "steady passes",
-                         "|in - out| / in over the window (%)", "mass residual (relative, worst phase)"], rows)
+    runs_table = html_table(["run", "window (s)", "passes in it", "steady from (s) [band]", "steady passes ± noise",
+                         "|in - out| / in over the window ± noise (%)", "mass residual (relative, worst phase)"], rows)
     cav_table = html_table(["run", "cavity", "vortex centre (m)", "psi at the centre (l/(s m))", "air fraction (%)",
                         "air held (cm2 per m)"], cav_rows)
     strip_name = animation_name.rsplit("/", 1)[0] + "/animation_strip.png" if animation_name else None
@@ -337,8 +359,12 @@ def section(runs, bench, start, animation_name=None, variants=()) -> str:
 <p class="small">Every SPH resolution against the finest RANS twin and the twin's variants (the metrics above
 use the RANS twin); the last row compares the twin's two models with each other.</p>
 <h2>Windows and balances</h2>{runs_table}
-<p class="small">Steady from: the first time after which every window of 5 passes has flux in = flux out
-within 1 % (SPH ledgers). OpenFOAM: in - out from the change of the case's water volume over the window.</p>
+<p class="small">Steady from: the first time after which no window of {SS.STEADY_WINDOW_PASSES:g} passes is out of
+balance, |in - out| / in over {100 * SS.STEADY_TOLERANCE:g} % by more than {SS.NOISE_K:g} standard deviations of the
+window's own noise (the scatter of the water held over the run's windows; SPH ledgers); the band: the start with the
+limit one standard deviation higher and lower. ± noise: one standard deviation (a value within
+{M.NOISE_BAND:g} of them of its threshold is within noise: round-off decides it). OpenFOAM: in - out from the change
+of the case's water volume over the window, its noise from that volume's scatter about its line.</p>
 <h2>Step cavities</h2>{cav_table}
 <p class="small">psi: the stream function of the time-mean flow, integrated up from the tread; its extreme in a
 cavity is the discharge that recirculates there (negative: clockwise). Air held: cavity area times its mean air
