@@ -1,4 +1,4 @@
-"""The ``sph`` command: run, scenes, bench, export.
+"""The ``sph`` command: run, compile, scenes, bench, export.
 
 Errors a user can fix (a bad scene, a bad --set, a run folder in use or
 holding another run, a disk that cannot be written) print one line and exit
@@ -50,6 +50,21 @@ def cmd_run(args) -> int:
         print(f"{s['name']}: {record['particles']} particles, {record['steps']} steps, t = {record['time']:.6g} s, "
               f"{record['wall_time_s']:.1f} s wall, {record['pair_interactions_per_second']:.3g} pair interactions/s "
               f"-> {out}")
+    return 0
+
+
+def cmd_compile(args) -> int:
+    from . import interpolation, scene, simulation
+
+    try:
+        s = scene.load(args.scene, args.set or [])
+        record = simulation.Simulation(s).compile_kernels()
+    except (SceneError, ValueError) as e:
+        _fail(str(e))
+    except OSError as e:
+        _fail(os_reason(e))
+    record["interpolation_seconds"] = interpolation.compile_kernels()
+    print(json.dumps({"scene": s["name"], **record}))
     return 0
 
 
@@ -119,6 +134,11 @@ def main(argv=None) -> int:
                        help="replace the run already in --out (without it such a folder is refused)")
     r.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     r.set_defaults(func=cmd_run)
+    c = sub.add_parser("compile", help="compile a scene's kernels into Numba's cache without running it; "
+                                       "prints JSON")
+    c.add_argument("scene")
+    c.add_argument("--set", action="append", metavar="KEY.PATH=VALUE", help="override a scene value (repeatable)")
+    c.set_defaults(func=cmd_compile)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(func=cmd_scenes)
     b = sub.add_parser("bench", help="time the full step; prints JSON")

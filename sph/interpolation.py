@@ -289,3 +289,14 @@ def interpolate_to_points(
     ncell = np.maximum(1, np.ceil((hi - lo) / width).astype(np.int64))
     mode = NORMALISATIONS.index(normalisation)
     return _interpolate_kernel(points, positions, volume, values, water, float(h), kernel.sigma(d), lo, width, ncell, mode)
+
+
+def compile_kernels() -> float:
+    """Compile the interpolation kernel (or load it from Numba's cache) on a one-particle
+    input; its Numba types do not depend on the dimension or the normalisation, so this is
+    the one every later call uses.  Returns the seconds it took."""
+    import time
+    start = time.perf_counter()
+    one = np.zeros((1, 2))
+    interpolate_to_points(one, one, np.ones(1), np.ones(1), np.zeros((1, 1)), 1.0)
+    return round(time.perf_counter() - start, 2)

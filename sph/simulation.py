@@ -27,6 +27,7 @@ folder's lock and keeps one run in it (``sph.run_folder``, docs/run_folders.md).
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -285,11 +286,11 @@ class Simulation:
     def _signed_distance(self, pos):
         n = len(pos)
         z = np.ascontiguousarray(pos[:, 2]) if self.dim == 3 else None
-        out = [np.zeros(n) for _ in range(7)]
-        signed = np.zeros(n)
-        W = self.walls
-        walls.geometry(np.ascontiguousarray(pos[:, 0]), np.ascontiguousarray(pos[:, 1]), z, W, self.h,
-                       walls.Geometry(*out, signed))
+        # z-components None in 2D, as the step passes them: one compiled specialisation, not two
+        rn, nx, ny, sx, sy, signed = (np.zeros(n) for _ in range(6))
+        nz, sz = (np.zeros(n), np.zeros(n)) if self.dim == 3 else (None, None)
+        walls.geometry(np.ascontiguousarray(pos[:, 0]), np.ascontiguousarray(pos[:, 1]), z, self.walls, self.h,
+                       walls.Geometry(rn, nx, ny, nz, sx, sy, sz, signed))
         return signed
 
     @property
@@ -387,11 +388,8 @@ class Simulation:
                 limit = min(limit, every - self.step % every)
             initialise = self.needs_initial_rates
             self.needs_initial_rates = False
-            P = self.state.arrays()
             t, steps, status, bad, self.dt_ref = integrators.advance(
-                P, self.constants, integrators.terms(P, self.constants), self.walls, self.grid.group(),
-                self._neighbour_list(), self.openings_group, self.ledger, self.t, t_stop, limit, initialise,
-                self.dt_ref)
+                *self._step_arguments(t_stop, limit, initialise))
             self._grow_neighbour_list()
             self.t = t
             self.step += steps
@@ -403,6 +401,34 @@ class Simulation:
             if status == integrators.REACHED:
                 break
         return status, bad, done
+
+    def _step_arguments(self, t_stop: float, limit: int, initialise: bool) -> tuple:
+        """The arguments of ``integrators.advance`` for the current state, as ``advance`` passes them."""
+        P = self.state.arrays()
+        return (P, self.constants, integrators.terms(P, self.constants), self.walls, self.grid.group(),
+                self._neighbour_list(), self.openings_group, self.ledger, float(self.t), float(t_stop), int(limit),
+                bool(initialise), float(self.dt_ref))
+
+    def kernel_signature(self) -> str:
+        """A short hash of the Numba types the step is compiled for (``integrators.advance``'s
+        arguments): two simulations with the same signature share one compiled kernel set, so a
+        caller can compile each distinct set once (``compile_kernels``) before many runs fan out."""
+        types = tuple(numba.typeof(a) for a in self._step_arguments(0.0, 1, False))
+        return hashlib.sha1(repr(types).encode()).hexdigest()[:12]
+
+    def compile_kernels(self) -> dict:
+        """Compile the step's kernels for this scene's types, or load them from Numba's cache
+        (``SPH_NUMBA_CACHE``, else beside the sources), without taking a step: what ``sph
+        compile`` and the workflow's ``sph_kernels`` rule run once per kernel set, so that the
+        runs which follow load them instead of each compiling its own copy at the same time.
+        Returns the signature, the seconds it took and whether anything was compiled."""
+        start = wallclock.perf_counter()
+        before = integrators.advance.stats.cache_misses.copy()
+        types = tuple(numba.typeof(a) for a in self._step_arguments(0.0, 1, False))
+        integrators.advance.compile(types)
+        compiled = integrators.advance.stats.cache_misses != before
+        return {"signature": hashlib.sha1(repr(types).encode()).hexdigest()[:12],
+                "seconds": round(wallclock.perf_counter() - start, 2), "compiled": bool(compiled)}
 
     def evaluate_rates(self) -> None:
         """Both halves of the right-hand side (8)-(10) at the current state, without a step.

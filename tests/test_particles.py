@@ -23,6 +23,14 @@ def open_channel_2d():
     return scene.resolve(raw)
 
 
+def spillway_2d():
+    """The built-in stepped spillway, coarse (2,666 particles): LES, the wall layer, inflows and an
+    outflow, two phases. Its kernels are those test_scene steps the shipped scene with, so the 2D
+    tests that step here run on that test's xdist worker and load them instead of compiling a set
+    of their own (``Simulation.kernel_signature`` is the same: checked below)."""
+    return scene.load("stepped_spillway", ["particles.spacing=0.005"])
+
+
 def open_channel_3d():
     """open_channel with a periodic span of 3 r0 (three rows across: 2h = 2.6 r0 is the least)."""
     raw = copy.deepcopy(scene.load("open_channel", [f"particles.spacing={R0}"]))
@@ -40,7 +48,9 @@ def open_channel_3d():
     return scene.resolve(raw)
 
 
-SCENES = {"2d": open_channel_2d, "3d": open_channel_3d}
+SCENES = {"2d": spillway_2d, "3d": open_channel_3d}
+# the 2D kernels are the shipped spillway's (tests/test_scene.py): one xdist worker for both
+SPILLWAY = pytest.mark.xdist_group("stepped_spillway")
 OPTIONAL = [t for t in TERMS if t != "base"]
 
 
@@ -99,7 +109,7 @@ def test_an_unknown_term_is_an_error_that_lists_the_known_ones():
         particles.enabled_fields(("les", "turbulence"), 2)
 
 
-@pytest.mark.parametrize("dim", ["2d", "3d"])
+@pytest.mark.parametrize("dim", [pytest.param("2d", marks=SPILLWAY), "3d"])
 def test_the_state_of_a_scene_has_the_fields_of_its_terms(dim):
     """LES on, walls with the wall layer, open boundaries: nu_t, kind, u_b ... exist, w_b in 3D only."""
     sim = simulation.Simulation(SCENES[dim]())
@@ -110,8 +120,16 @@ def test_the_state_of_a_scene_has_the_fields_of_its_terms(dim):
     assert sim.nu_t is not None and sim.kind is not None
 
 
+def test_the_coarse_spillway_compiles_the_kernels_of_the_shipped_one():
+    """What lets the 2D tests here share test_scene's compiled kernels (a coarser spacing changes
+    no Numba type); a new field or option in one of the two would show here, not as a slow tier."""
+    shipped = simulation.Simulation(scene.load("stepped_spillway"))
+    assert simulation.Simulation(spillway_2d()).kernel_signature() == shipped.kernel_signature()
+    assert simulation.Simulation(open_channel_2d()).kernel_signature() != shipped.kernel_signature()
+
+
 # ------------------------------------------------------------------ sort
-@pytest.mark.parametrize("dim", ["2d", "3d"])
+@pytest.mark.parametrize("dim", [pytest.param("2d", marks=SPILLWAY), "3d"])
 def test_the_link_cell_sort_keeps_every_persistent_field_with_its_particle(dim):
     """The Numba sort permutes the persistent fields by cell: each of them, tagged with its
     particle's id, still carries that particle's tag afterwards, and the order did change."""
@@ -134,7 +152,7 @@ def test_the_link_cell_sort_keeps_every_persistent_field_with_its_particle(dim):
 
 
 @pytest.mark.full
-@pytest.mark.parametrize("dim", ["2d", "3d"])
+@pytest.mark.parametrize("dim", [pytest.param("2d", marks=SPILLWAY), "3d"])
 def test_a_step_after_a_scramble_keeps_mass_phase_kind_and_buffer_values_with_their_particle(dim):
     """A real step (sort, forces, buffers): masses set to a function of id, the buffer
     targets u_b, v_b, rho_b of the inflow particles and every kind stay with their particle;
@@ -159,7 +177,7 @@ def test_a_step_after_a_scramble_keeps_mass_phase_kind_and_buffer_values_with_th
     for name in ("u_b", "v_b", "rho_b") + (("w_b",) if dim == "3d" else ()):
         assert np.array_equal(after[name][inflow], before[name][inflow]), name
     for name in ("x", "y") + (("z",) if dim == "3d" else ()):
-        assert np.abs(after[name] - before[name]).max() < 0.1 * R0, name
+        assert np.abs(after[name] - before[name]).max() < 0.1 * sim.r0, name
 
 
 # ------------------------------------------------------------------ grow and compact
@@ -227,7 +245,7 @@ def test_removing_nobody_or_everybody():
 
 # ------------------------------------------------------------------ snapshot and resume
 # 3D compiles kernels of its own (every optional term on): in the full tier
-@pytest.mark.parametrize("dim", ["2d", pytest.param("3d", marks=pytest.mark.full)])
+@pytest.mark.parametrize("dim", [pytest.param("2d", marks=SPILLWAY), pytest.param("3d", marks=pytest.mark.full)])
 def test_a_snapshot_holds_every_persistent_field_with_units_and_long_name_and_load_restores_it(tmp_path, dim):
     sim = simulation.Simulation(SCENES[dim]())
     sim.advance(1.0, 3)

@@ -9,8 +9,9 @@ import xarray as xr
 from sph import cli, output, scene, simulation
 from validation.metrics import laminar_open_channel_startup
 
-# the tank's kernels, compiled once: one xdist worker
-pytestmark = pytest.mark.xdist_group("tank")
+# the tank and the laminar channel step with the shipped laminar_channel's kernels (the same
+# options: the wall layer, no LES, no diffusion): the worker of tests/test_scene's laminar_channel
+pytestmark = pytest.mark.xdist_group("laminar_channel")
 
 G = 9.81
 
@@ -25,13 +26,19 @@ def tank(end=0.3):
         "fluid": [{"phase": "water", "lo": [0, 0], "hi": [0.2, 0.1], "hydrostatic_surface": 0.1}],
         "walls": {"treatment": "wall_layer",
                   "geometry": [{"type": "polyline", "points": [[0, 0.2], [0, 0], [0.2, 0], [0.2, 0.2]]}]},
-        "physics": {"les": {"model": "smagorinsky", "C_S": 0.01}},
         "time": {"end": end, "output_interval": end},
     })
 
 
+def test_the_tank_compiles_the_laminar_channels_kernels():
+    """What lets the tank share the shipped laminar channel's compiled kernels."""
+    shipped = simulation.Simulation(scene.load("laminar_channel"))
+    assert simulation.Simulation(tank()).kernel_signature() == shipped.kernel_signature()
+
+
 def test_tank_at_rest_stays_at_rest():
-    """Hydrostatic start, the paper's wall layer, water viscosity with LES: over 0.3 s
+    """Hydrostatic start, the paper's wall layer, water viscosity (no LES: the tank shares the
+    laminar channel's compiled kernels, and LES is stepped in the scenes that use it): over 0.3 s
     (about 2000 steps) the largest speed stays below 5 % of sqrt(g H)."""
     sim = simulation.Simulation(tank())
     mass = sim.mass.sum()
@@ -183,3 +190,21 @@ def test_in_run_statistics_survive_an_interrupt(tmp_path, monkeypatch):
     assert a.u_mean.attrs["units"] == "m s-1" and "uv_mean" in a
     for var in ("u_mean", "u_rms", "uv_mean", "alpha_water_mean"):
         assert np.allclose(a[var].values, b[var].values, equal_nan=True), var
+
+
+def test_compile_kernels_compiles_what_the_step_then_uses(capsys):
+    """``compile_kernels`` (``sph compile``, the workflow's sph_kernels rule) compiles the step for
+    the scene's own Numba types without stepping: the step that follows adds no specialisation,
+    and a coarser spacing of the same scene has the same kernels."""
+    from sph import integrators
+
+    sim = simulation.Simulation(scene.load("laminar_channel", ["particles.spacing=0.004"]))
+    record = sim.compile_kernels()
+    assert record["signature"] == sim.kernel_signature() and sim.step == 0
+    compiled = set(integrators.advance.signatures)
+    sim.advance(1.0, 2)
+    assert set(integrators.advance.signatures) == compiled
+    assert simulation.Simulation(scene.load("laminar_channel")).kernel_signature() == record["signature"]
+    assert cli.main(["compile", "laminar_channel", "--set", "particles.spacing=0.004"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["signature"] == record["signature"] and printed["compiled"] is False

@@ -5,7 +5,7 @@ description: >
   analytic profile u(y) = (g sin(theta)/nu)(H y - y^2/2), H = 0.02 m.
   The viscous sums are corrected per particle (lattice_correction: local):
   with the lattice constant the rows, sliding past each other, make the bulk
-  ~2 % too viscous and the profile 1.28 % off at t = 0.3 s; local: 0.26 %.
+  too viscous (docs/findings/laminar_channel.md).
 dimension: 3
 domain:
   lo: [0.0, 0.0, 0.0]

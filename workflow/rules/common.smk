@@ -4,6 +4,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 RESULTS = config["results"]
 REPORT = config["report_dir"]
@@ -119,6 +120,22 @@ def sph_settings(wildcards):
         return settings
     settings["particles.spacing"] = b["sph"]["spacings"][_index(wildcards.res)]
     return settings
+
+
+def sph_runs_settings(wildcards):
+    """{label: settings} of every SPH run of a benchmark (its resolutions, then its variants)."""
+    b = wildcards.benchmark
+    return {res: sph_settings(SimpleNamespace(benchmark=b, res=res))
+            for res in resolutions(b, "sph") + variants(b, "sph")}
+
+
+def sph_kernels_input(wildcards):
+    """The benchmark's kernels.json for a run still to be made, nothing for a run that exists: so
+    an existing results folder (made before this rule existed, or after kernels.json, a temporary
+    file, was removed) does not rerun its runs for it. A run rerun for another reason (an edited
+    scene) compiles in its own process, as every run did before."""
+    run = Path(RESULTS) / wildcards.benchmark / "sph" / wildcards.res / "run"
+    return [] if run.exists() else [f"{RESULTS}/{wildcards.benchmark}/sph/kernels.json"]
 
 
 def foam_settings(wildcards):

@@ -145,6 +145,22 @@ def sph_runtime(wildcards, attempt):
     return _minutes(sph_seconds(scene, sph_threads_for(scene)), attempt)
 
 
+def _sph_run_scenes(benchmark):
+    b = BENCHMARKS[benchmark]
+    return [_scene(b["sph"]["scene"], tuple(_override_text(k, v) for k, v in settings.items()))
+            for settings in sph_runs_settings(SimpleNamespace(benchmark=benchmark)).values()]
+
+
+def sph_kernels_mem_mb(wildcards):
+    """sph_kernels builds each run's scene (one at a time) and compiles: the largest run's memory."""
+    return max(sph_mem_mb_for(scene) for scene in _sph_run_scenes(wildcards.benchmark))
+
+
+def sph_kernels_runtime(wildcards, attempt):
+    """A cold compile per kernel set (the runs of a benchmark share one or two) and each scene's set-up."""
+    return _minutes(SPH_START_S * len(_sph_run_scenes(wildcards.benchmark)), attempt)
+
+
 def sph_grid_mem_mb(wildcards):
     """The snapshots are read one at a time; the gridded fields (~12 per point) stay in memory."""
     scene = _sph_job_scene(wildcards)

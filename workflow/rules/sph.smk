@@ -4,9 +4,39 @@
 # next attempt resumes it from its last snapshot (workflow/scripts/sph_run.py).
 
 
+# Stage 0: compile each distinct kernel set of a benchmark's SPH runs once, before they fan out
+# (`Simulation.compile_kernels`: the Numba types of every run, one compile per distinct set, and
+# the interpolation kernel of sph_grid). The runs then load the kernels from Numba's cache instead of
+# each compiling its own copy at the same time, and their timed loops hold no compile. Its record:
+# the log (seconds per kernel set, compiled or found in the cache) and benchmarks/<b>/sph_kernels.tsv.
+rule sph_kernels:
+    input:
+        scene_file=sph_scene_file,
+    output:
+        # temporary: made again (a quick load from the cache when nothing changed) whenever runs are to be made
+        kernels=temp(f"{RESULTS}/{{benchmark}}/sph/kernels.json"),
+    log:
+        f"{RESULTS}/logs/{{benchmark}}/sph_kernels.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/{{benchmark}}/sph_kernels.tsv"
+    params:
+        scene=lambda w: BENCHMARKS[w.benchmark]["sph"]["scene"],
+        runs=sph_runs_settings,
+    # Numba compiles on one thread
+    threads: 1
+    resources:
+        mem_mb=sph_kernels_mem_mb,
+        runtime=sph_kernels_runtime,
+    conda:
+        "../envs/workbench.yaml"
+    script:
+        "../scripts/sph_kernels.py"
+
+
 rule sph_run:
     input:
         scene_file=sph_scene_file,
+        kernels=sph_kernels_input,
     output:
         run=directory(f"{RESULTS}/{{benchmark}}/sph/{{res}}/run"),
     log:

@@ -1,0 +1,47 @@
+"""Rule sph_kernels: compile each distinct kernel set of a benchmark's SPH runs once.
+
+Every run's scene (its resolution's or variant's settings) is built here in turn, coarse
+first; its ``Simulation.kernel_signature`` (the Numba types of the step) says whether an
+earlier run already has its kernels.  Each new signature is compiled, or loaded from Numba's
+cache (``Simulation.compile_kernels``), and so is the interpolation kernel of ``sph_grid``.
+The ``sph_run`` jobs wait for this one, so they load what it compiled instead of each
+compiling the same set beside the others, and no run's timed loop holds a compile.
+
+kernels.json: per run label its signature and particles; per signature the seconds it took
+and whether it was compiled or found in the cache.  A scene that cannot be built is logged
+and left to its run, which reports the error itself.
+"""
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from sph import interpolation, scene, simulation  # noqa: E402
+
+log = setup_logging(snakemake)  # noqa: F821
+p = snakemake.params  # noqa: F821
+start = time.perf_counter()
+runs, kernels = {}, {}
+for label, settings in p.runs.items():
+    overrides = [f"{k}={json.dumps(v) if isinstance(v, (list, dict, bool)) else v}" for k, v in settings.items()]
+    try:
+        sim = simulation.Simulation(scene.load(p.scene, overrides))
+    except Exception as err:        # the run itself reports a bad scene, with its own exit status
+        log.warning("%s: the scene cannot be built here (%s); its run compiles for itself", label, err)
+        runs[label] = {"error": str(err)}
+        continue
+    signature = sim.kernel_signature()
+    runs[label] = {"signature": signature, "particles": int(sim.n)}
+    if signature not in kernels:
+        kernels[signature] = sim.compile_kernels()
+        log.info("%s: kernel set %s, %.1f s (%s)", label, signature, kernels[signature]["seconds"],
+                 "compiled" if kernels[signature]["compiled"] else "from the cache")
+    del sim
+record = {"scene": p.scene, "runs": runs, "kernels": kernels,
+          "interpolation_seconds": interpolation.compile_kernels(),
+          "wall_time_s": round(time.perf_counter() - start, 2)}
+Path(snakemake.output.kernels).write_text(json.dumps(record, indent=1))  # noqa: F821
+log.info("%d runs, %d kernel sets, %.1f s", len(runs), len(kernels), record["wall_time_s"])
