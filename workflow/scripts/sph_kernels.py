@@ -7,10 +7,13 @@ cache (``Simulation.compile_kernels``), and so is the interpolation kernel of ``
 The ``sph_run`` jobs wait for this one, so they load what it compiled instead of each
 compiling the same set beside the others, and no run's timed loop holds a compile.
 
-kernels.json: per run label its signature and particles; per signature the seconds it took
-and whether it was compiled or found in the cache.  A scene that cannot be built is logged
+Two benchmarks can share a kernel set (the dam break and the dam break with an obstacle): a
+lock per signature (``results/<profile>/.kernel_locks/``) makes the second job wait for the
+first and load what it compiled.  kernels.json: per run label its signature and particles;
+per signature the seconds it took and whether it was compiled or found in the cache.  A scene that cannot be built is logged
 and left to its run, which reports the error itself.
 """
+import fcntl
 import json
 import sys
 import time
@@ -24,6 +27,8 @@ from sph import interpolation, scene, simulation  # noqa: E402
 log = setup_logging(snakemake)  # noqa: F821
 p = snakemake.params  # noqa: F821
 start = time.perf_counter()
+locks = Path(snakemake.output.kernels).parents[2] / ".kernel_locks"  # noqa: F821  (results/<profile>/)
+locks.mkdir(exist_ok=True)
 runs, kernels = {}, {}
 for label, settings in p.runs.items():
     overrides = [f"{k}={json.dumps(v) if isinstance(v, (list, dict, bool)) else v}" for k, v in settings.items()]
@@ -36,7 +41,9 @@ for label, settings in p.runs.items():
     signature = sim.kernel_signature()
     runs[label] = {"signature": signature, "particles": int(sim.n)}
     if signature not in kernels:
-        kernels[signature] = sim.compile_kernels()
+        with open(locks / f"{signature}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)     # another benchmark's job compiling the same set
+            kernels[signature] = sim.compile_kernels()
         log.info("%s: kernel set %s, %.1f s (%s)", label, signature, kernels[signature]["seconds"],
                  "compiled" if kernels[signature]["compiled"] else "from the cache")
     del sim
