@@ -308,7 +308,7 @@ benchmarks:
       - name: mass_drift
         kind: mass_drift
         threshold: 0.01
-        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.water_volume), the solver's conservation"
+        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.read.water_volume), the solver's conservation"
     trade_metric: front_vs_experiment_rel_rms
 
   dam_break_obstacle:
@@ -343,7 +343,7 @@ benchmarks:
       - name: mass_drift
         kind: mass_drift
         threshold: 0.01
-        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.water_volume), the solver's conservation"
+        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.read.water_volume), the solver's conservation"
     trade_metric: surface_distance_vs_openfoam_over_L
 
   stepped_spillway:

@@ -13,19 +13,10 @@ import pytest
 import xarray as xr
 from foamlib import FoamFile
 
-from validation import foam_run
-from validation.foam import (
-    CASE_NAMES,
-    FoamRunError,
-    OpenFOAMNotFound,
-    column_height,
-    main,
-    run_case,
-    sample_case,
-    surge_front,
-    water_volume,
-    write_netcdf,
-)
+from validation.foam import run as foam_run
+from validation.foam.cli import main
+from validation.foam.read import column_height, sample_case, surge_front, water_volume, write_netcdf
+from validation.foam.run import CASE_NAMES, FoamRunError, OpenFOAMNotFound, run_case
 
 requires_openfoam = pytest.mark.skipif(
     shutil.which("blockMesh") is None,

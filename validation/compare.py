@@ -145,7 +145,7 @@ def foam_statistics(fields: xr.Dataset, start: float) -> xr.Dataset:
 def foam_series(fields: xr.Dataset, params: dict) -> xr.Dataset:
     """Surge front and column height from the VOF alpha on the grid; water mass
     from the case's own water volume (sum of alpha.water * V over the cells,
-    ``validation.foam.water_volume``) where the reader gave it, else from
+    ``validation.foam.read.water_volume``) where the reader gave it, else from
     alpha integrated on the grid (which adds the interface's sampling error)."""
     if "alpha_water" not in fields or "time" not in fields.dims:
         return xr.Dataset()

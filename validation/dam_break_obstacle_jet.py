@@ -191,14 +191,14 @@ def _flat(d, prefix=""):
 def load_foam(case_dir, grid=GRID, cache=None) -> dict:
     """An interFoam run of the twin: alpha = 0.5 contours per written time on the grid."""
     import xarray as xr
-    from validation import foam
+    from validation.foam.read import sample_case
 
     case_dir = Path(case_dir)
     fields = None
     if cache is not None and Path(cache).exists():
         fields = xr.open_dataset(cache).load()
     if fields is None:
-        fields = foam.sample_case(case_dir, grid)
+        fields = sample_case(case_dir, grid)
         if cache is not None:
             Path(cache).parent.mkdir(parents=True, exist_ok=True)
             fields[["alpha_water"]].to_netcdf(cache)
@@ -410,11 +410,11 @@ def run_sph(scene, spacing, out, t_end=0.5, sets=(), threads=1):
 
 def run_foam(nx, ny, out, t_end=0.5):
     """The interFoam twin at nx x ny (skipped when a finished run is there); returns ``out``."""
-    from validation import foam
+    from validation.foam.run import run_case
 
     out = Path(out)
     if not (out / "foam_run.json").exists():
-        foam.run_case("dam_break_obstacle", out, {"nx": nx, "ny": ny, "endTime": t_end, "writeInterval": 0.02})
+        run_case("dam_break_obstacle", out, {"nx": nx, "ny": ny, "endTime": t_end, "writeInterval": 0.02})
     return out
 
 

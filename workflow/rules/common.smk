@@ -17,7 +17,7 @@ REPORT_CODE = ["validation/report.py", "validation/open_channel.py", "validation
                "validation/verdict.py", "validation/tables.py", "validation/templates/base.html",
                "validation/templates/macros.html", "validation/templates/index.html",
                "validation/templates/benchmark.html", "validation/templates/report.css"]
-FOAM_SAMPLE_CODE = ["validation/foam_read.py"]
+FOAM_SAMPLE_CODE = ["validation/foam/read.py"]
 
 
 def sph_scene_file(wildcards):
@@ -59,7 +59,7 @@ def _availability():
     import re
 
     listing, why_sph = _sph_scenes()
-    foam_module = Path("validation/foam.py").exists()
+    foam_module = Path("validation/foam/__main__.py").exists()
     result = {}
     for name, b in BENCHMARKS.items():
         if not b["enabled"]:
@@ -72,7 +72,7 @@ def _availability():
         if not sph_ok:
             notes.append(why_sph or f"SPH scene '{scene}' is not among `sph scenes` yet")
         if not foam_ok:
-            notes.append("validation/foam.py is missing" if not foam_module else f"foam_cases/{case}/Allrun does not exist yet")
+            notes.append("validation/foam/ is missing" if not foam_module else f"foam_cases/{case}/Allrun does not exist yet")
         result[name] = {"sph": sph_ok, "foam": foam_ok, "notes": notes}
     return result
 

@@ -1,5 +1,5 @@
 # Stage 2: run the OpenFOAM twin case of a benchmark at one resolution, and
-# sample it on the shared grid (validation/foam.py does both).
+# sample it on the shared grid (validation/foam/ does both).
 
 
 rule foam_run:

@@ -162,7 +162,7 @@ def sph_grid_mem_mb(wildcards):
 @lru_cache(maxsize=None)
 def _case_defaults(case):
     try:
-        from validation.foam_run import read_parameters
+        from validation.foam.run import read_parameters
 
         return read_parameters(f"foam_cases/{case}")
     except Exception:

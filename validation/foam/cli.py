@@ -1,14 +1,5 @@
 """The OpenFOAM twins of the benchmarks: run a case, sample it onto the grid.
 
-Python::
-
-    from validation.foam import run_case, sample_case, write_netcdf, surge_front, column_height, water_volume
-    record = run_case("dam_break", "results/foam/dam_break", {"nx": 160, "ny": 274})
-    ds = sample_case("results/foam/dam_break", {"x": [0, 0.584, 146], "y": [0, 1.0, 250]})
-    write_netcdf(ds, "results/foam/dam_break.nc")
-    x_front = surge_front(ds)
-    volume = water_volume("results/foam/dam_break")   # sum of alpha.water * V, over time
-
 Command line (for the workflow)::
 
     python -m validation.foam run CASE --out DIR [--set key=value ...] [--parallel N]
@@ -17,6 +8,16 @@ Command line (for the workflow)::
 
 ``run`` prints the run record (also in ``DIR/foam_run.json``); both first
 check that OpenFOAM is installed and say how to install it if not.
+
+The same from Python::
+
+    from validation.foam.run import run_case
+    from validation.foam.read import sample_case, write_netcdf, surge_front, column_height, water_volume
+    record = run_case("dam_break", "results/foam/dam_break", {"nx": 160, "ny": 274})
+    ds = sample_case("results/foam/dam_break", {"x": [0, 0.584, 146], "y": [0, 1.0, 250]})
+    write_netcdf(ds, "results/foam/dam_break.nc")
+    x_front = surge_front(ds)
+    volume = water_volume("results/foam/dam_break")   # sum of alpha.water * V, over time
 """
 from __future__ import annotations
 
@@ -24,38 +25,8 @@ import argparse
 import json
 import sys
 
-from validation.foam_read import (
-    INTERPOLATIONS,
-    column_height,
-    sample_case,
-    surge_front,
-    water_volume,
-    write_netcdf,
-)
-from validation.foam_run import (
-    CASE_NAMES,
-    FoamRunError,
-    OpenFOAMNotFound,
-    check_openfoam,
-    read_parameters,
-    run_case,
-    write_parameters,
-)
-
-__all__ = [
-    "CASE_NAMES",
-    "FoamRunError",
-    "OpenFOAMNotFound",
-    "check_openfoam",
-    "column_height",
-    "read_parameters",
-    "run_case",
-    "sample_case",
-    "surge_front",
-    "water_volume",
-    "write_netcdf",
-    "write_parameters",
-]
+from validation.foam.read import INTERPOLATIONS, sample_case, write_netcdf
+from validation.foam.run import CASE_NAMES, FoamRunError, OpenFOAMNotFound, check_openfoam, run_case
 
 
 def _value(text: str):
@@ -115,6 +86,3 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from foamlib import FoamCase, FoamFile
 
-CASES_DIR = Path(__file__).resolve().parent.parent / "foam_cases"
+CASES_DIR = Path(__file__).resolve().parents[2] / "foam_cases"
 CASE_NAMES = (
     "laminar_channel",
     "open_channel",

@@ -45,7 +45,7 @@ import numpy as np
 import xarray as xr
 from foamlib import FoamCase, FoamFile
 
-from validation.foam_run import (
+from validation.foam.run import (
     RECORD_NAME,
     FoamRunError,
     check_openfoam,
@@ -84,7 +84,7 @@ def _sample_dict(fields: list[str], points: np.ndarray, interpolation: str) -> s
     class       dictionary;
     object      {FUNCTION_NAME};
 }}
-// Written by validation.foam_read.sample_case: the shared sampling grid.
+// Written by validation.foam.read.sample_case: the shared sampling grid.
 functions
 {{
     {FUNCTION_NAME}
@@ -269,7 +269,7 @@ _VOLUME_DICT = f"""FoamFile
     class       dictionary;
     object      {VOLUME_NAME};
 }}
-// Written by validation.foam_read.water_volume: the integral of alpha.water over the cells.
+// Written by validation.foam.read.water_volume: the integral of alpha.water over the cells.
 functions
 {{
     {VOLUME_NAME}
