@@ -1,5 +1,5 @@
 """The regular sampling grid shared by the SPH interpolation, the in-run statistics
-and the OpenFOAM reader (also importable as ``validation.grid``).
+and the OpenFOAM reader (``validation.foam.read``).
 
 Both sides of every comparison are sampled at the same points, so a grid is
 one small, serialisable spec::

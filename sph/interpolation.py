@@ -1,7 +1,7 @@
 """Particles to grid: the SPH interpolation of the paper's eq. (18).
 
 A field A carried by particles b (mass m_b, density rho_b) is evaluated at
-fixed points r (the grid points of ``validation/grid.py``) by eqs. (3), (18)::
+fixed points r (the grid points of ``sph/grid.py``) by eqs. (3), (18)::
 
     A(r) = sum_b m_b A_b / rho_b W(r - r_b, h)
 

@@ -2,7 +2,7 @@
 
 Reads the snapshots a ``sph run`` wrote (``snapshots/snap_NNNNNN.nc``, dim
 ``particle``) and interpolates them with eq. (18) (``sph.interpolation``)
-onto the shared grid of ``validation/grid.py``.  The result has dims
+onto the shared grid of ``sph/grid.py``.  The result has dims
 ``("time", "x", "y"[, "z"])`` and the variables of the OpenFOAM reader: u v
 [w] p rho alpha_water, plus ``kernel_sum`` (sum m_b/rho_b W, a diagnostic
 of kernel truncation).  Time statistics (``sph.statistics``) come out as
@@ -19,7 +19,7 @@ import xarray as xr
 from sph.interpolation import interpolate_to_points
 from sph.statistics import StreamingStatistics
 from sph.output import snapshots as run_snapshots
-from validation.grid import AXES, grid_coords, grid_points
+from sph.grid import AXES, grid_coords, grid_points
 
 VELOCITY = ("u", "v", "w")
 UNITS = {

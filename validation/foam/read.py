@@ -1,6 +1,6 @@
 """Read an OpenFOAM result onto the shared sampling grid, as an xarray Dataset.
 
-The grid is the one the SPH interpolation uses (:mod:`validation.grid`), so
+The grid is the one the SPH interpolation uses (:mod:`sph.grid`), so
 both sides of a comparison are sampled at the same points.  The sampling is
 OpenFOAM's own: a ``sets`` function object with a ``cloud`` of the grid
 points, run by ``postProcess`` over the written times.  It finds the cell of
@@ -45,6 +45,7 @@ import numpy as np
 import xarray as xr
 from foamlib import FoamCase, FoamFile
 
+from sph.grid import grid_coords, grid_points
 from validation.foam.run import (
     RECORD_NAME,
     FoamRunError,
@@ -52,7 +53,6 @@ from validation.foam.run import (
     foam_environment,
     read_parameters,
 )
-from validation.grid import grid_coords, grid_points
 
 INTERPOLATIONS = ("cellPoint", "cell")
 FUNCTION_NAME = "sampleGrid"
