@@ -28,7 +28,7 @@ import sys
 from pathlib import Path
 
 from validation import metrics as M
-from validation import style
+from validation import vocabulary
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINES = ROOT / "validation" / "baselines"
@@ -69,8 +69,8 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
                           "value": _finite((r.get("metrics") or {}).get(m["name"]))} for r in mine]
                 metrics[key(b, m["name"], s)] = {
                     "benchmark": b, "metric": m["name"], "solver": s, "kind": m["kind"],
-                    "label": m.get("label") or style.metric_label(m["kind"], None, m["name"]),
-                    "against": m.get("against") or style.against(m["kind"]),
+                    "label": m.get("label") or vocabulary.metric_label(m["kind"], None, m["name"]),
+                    "against": m.get("against") or vocabulary.against(m["kind"]),
                     "value": _finite(m.get(s)), "threshold": m.get("threshold"), "sense": m.get("sense", "max"),
                     "pass": m.get(f"{s}_pass"), "reference": m.get("reference"),
                     # one standard deviation of the value over round-off (validation.metrics.state), or None
@@ -135,7 +135,7 @@ def _reference_uncertainty(m: dict, solver: str, spread: list, disc: dict) -> di
     out = None
     if spread:
         out = {"value": max(spread), "what": "the reference's own spread (other data scored on this metric)"}
-    if (m.get("against") or style.against(m.get("kind", ""))) == "twin" and solver == "sph":
+    if (m.get("against") or vocabulary.against(m.get("kind", ""))) == "twin" and solver == "sph":
         d = disc.get("foam") or {}
         if d.get("runs") and m.get("solution") and d.get("quantity") == m.get("solution"):
             rows = d["runs"]

@@ -60,7 +60,7 @@ import xarray as xr
 from validation import metrics as M
 from validation import open_channel as OC
 from validation import stepped_spillway as SS
-from validation import style
+from validation import vocabulary
 from validation import surface as S
 
 SPACE = ("x", "y", "z")
@@ -716,10 +716,10 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
     summary = []
     for m in bench["metrics"]:
         row = {"name": m["name"], "kind": m["kind"], "reference": KINDS[m["kind"]][1],
-               "label": style.metric_label(m["kind"], m.get("options"), m["name"]),
+               "label": vocabulary.metric_label(m["kind"], m.get("options"), m["name"]),
                # what a solver's discretisation error is measured on, where this metric's kind has one
                "solution": SOLUTIONS[m["kind"]][0] if m["kind"] in SOLUTIONS else None,
-               "against": style.against(m["kind"], m.get("options")),
+               "against": vocabulary.against(m["kind"], m.get("options")),
                "threshold": m.get("threshold"), "sense": m.get("sense", "max"), "source": m["source"]}
         for solver in ("sph", "foam"):
             fin = finest_ok(runs, solver)

@@ -32,7 +32,8 @@ from validation import metrics as M  # noqa: E402
 from validation import surface as S  # noqa: E402
 
 from validation import style  # noqa: E402
-from validation.style import SOLVER_NAME  # noqa: E402
+from validation import vocabulary  # noqa: E402
+from validation.vocabulary import SOLVER_NAME  # noqa: E402
 COLOUR = style.SOLVER_COLOUR
 PEER_COLOUR = style.OTHER
 ROOT = Path(__file__).resolve().parents[1]
@@ -290,7 +291,7 @@ def fig_model_error(record: dict, path) -> Path | None:
     fig, ax = plt.subplots(figsize=(8, 4.4))
     any_point = False
     for solver in ("sph", "foam"):
-        if solver == "foam" and style.against(me["kind"]) == "twin":
+        if solver == "foam" and vocabulary.against(me["kind"]) == "twin":
             continue  # the twin's runs against its own finest run are its discretisation error (fig_trade), not a model error
         rs = [r for r in record["runs"] if r["solver"] == solver and _finite(r["metrics"].get(name)) and _finite(r["size"])]
         if not rs:
@@ -657,7 +658,7 @@ def _wrap(name: str) -> str:
 
 def _mlabel(m: dict) -> str:
     """A check's words without the '(–)' of a dimensionless norm."""
-    return (m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("name") or m.get("metric"))).removesuffix(" (–)")
+    return (m.get("label") or vocabulary.metric_label(m.get("kind", ""), None, m.get("name") or m.get("metric"))).removesuffix(" (–)")
 
 
 def flat_record(obj, prefix="") -> str:
@@ -763,7 +764,7 @@ def summary_rows(record, link=False, changes=None) -> list[list]:
             t = (r or {}).get("solver_time_s", m.get(f"{s}_cost_s"))
             if m.get(f"{s}_cost_s") is not None:
                 cost.append(f"{SOLVER_NAME[s]} {_fmt(t)} s ({_fmt(m.get(f'{s}_size'))})")
-        against_foam = style.against(m["kind"]) == "twin"
+        against_foam = vocabulary.against(m["kind"]) == "twin"
         cells = []
         for s in ("sph", "foam"):
             change = changes.get(key(b, m["name"], s))
@@ -1079,7 +1080,7 @@ def _matrix_cell(row, s) -> dict:
         return {"html": f'<a href="{page}"><span class="cell-main">not scored</span></a>', "class": "none"}
     main = {"pass": "pass", "fail": "FAIL", "noise": "pass"}[c["status"]]
     within = f' · {c["noise"]} within noise' if c.get("noise") else ""
-    groups = " · ".join(f"{style.AGAINST_LABEL[g].split(' (')[0]} {v['passed']}/{v['scored']}"
+    groups = " · ".join(f"{vocabulary.AGAINST_LABEL[g].split(' (')[0]} {v['passed']}/{v['scored']}"
                         for g, v in c["groups"].items())
     return {"html": f'<a href="{page}"><span class="cell-main">{main} {c["passed"]}/{c["scored"]}{within}</span>'
                     f'<span class="cell-groups">{html.escape(groups)}</span></a>',

@@ -23,10 +23,10 @@ from validation import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
 from validation import style  # noqa: E402
+from validation.vocabulary import SOLVER_NAME as NAME  # noqa: E402
 
 # the report's palette (validation/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
 COLOUR = {**style.SOLVER_COLOUR, "variant": style.OTHER[0]}
-NAME = style.SOLVER_NAME
 WATER, AIR = style.PHASE_COLOUR["water"], style.PHASE_COLOUR["air"]
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 from validation import metrics as M
-from validation import style
+from validation import vocabulary
 
 SOLVERS = ("sph", "foam")
 # a statistics window shorter than this many eddy turnovers H/u* is flagged (a turbulent channel's
@@ -85,13 +85,13 @@ def band(m: dict) -> float | None:
 
 def label(m: dict) -> str:
     """A check's words without the '(–)' of a dimensionless norm."""
-    return (m.get("label") or style.metric_label(m.get("kind", ""), None, m.get("metric"))).removesuffix(" (–)")
+    return (m.get("label") or vocabulary.metric_label(m.get("kind", ""), None, m.get("metric"))).removesuffix(" (–)")
 
 
 def matrix(summary: dict) -> list[dict]:
     """One row per benchmark: {benchmark, title, page, cells: {solver: cell}}; a cell holds
     status (fail if any check fails, else noise if any is within its noise of the threshold, else
-    pass; none when nothing is scored), counts, and per ``style.AGAINST`` group its own status."""
+    pass; none when nothing is scored), counts, and per ``validation.vocabulary.AGAINST`` group its own status."""
     rows = []
     for b, info in summary.get("benchmarks", {}).items():
         cells = {}
@@ -101,7 +101,7 @@ def matrix(summary: dict) -> list[dict]:
             n_fail = sum(status(m) == "fail" for m in scored)
             n_noise = sum(status(m) == "noise" for m in scored)
             groups = {}
-            for g in style.AGAINST:
+            for g in vocabulary.AGAINST:
                 gm = [m for m in scored if (m.get("against") or "theory") == g]
                 if gm:
                     f = sum(status(m) == "fail" for m in gm)
@@ -153,7 +153,7 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
     out, fails = [], {}
     regressed = {r["key"]: r for r in diff_rows or [] if r["status"] == "regression"}
     for m in checks(summary, benchmark):
-        b, s, name = m["benchmark"], m["solver"], style.SOLVER_NAME.get(m["solver"], m["solver"])
+        b, s, name = m["benchmark"], m["solver"], vocabulary.SOLVER_NAME.get(m["solver"], m["solver"])
         k = f"{b}/{m['metric']}/{s}"
         sense = "≤" if m.get("sense", "max") == "max" else "≥"
         if k in regressed:
@@ -193,19 +193,19 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
         for s, w in (info.get("windows") or {}).items():
             if _finite(w.get("turnovers")) and w["turnovers"] < MIN_TURNOVERS:
                 out.append({"benchmark": b, "solver": s, "kind": "window", "metric": None,
-                            "text": f"{style.SOLVER_NAME.get(s, s)}: the statistics window is {fmt(w['length_s'])} s "
+                            "text": f"{vocabulary.SOLVER_NAME.get(s, s)}: the statistics window is {fmt(w['length_s'])} s "
                                     f"= {fmt(w['turnovers'], 2)} H/u* ({fmt(w['start'])}-{fmt(w['end'])} s; "
                                     f"H/u* = {fmt(w['turnover_s'])} s), short of {MIN_TURNOVERS:g} H/u*: its "
                                     "means and RMS are not converged statistics"})
         for (s, res), (ratio, _) in timing_outliers(summary, b).items():
             out.append({"benchmark": b, "solver": s, "kind": "timing", "metric": None, "res": res, "ratio": ratio,
-                        "text": f"{style.SOLVER_NAME.get(s, s)} {res}: its solver time per particle step is "
+                        "text": f"{vocabulary.SOLVER_NAME.get(s, s)} {res}: its solver time per particle step is "
                                 f"{fmt(ratio, 2)} times that of its other runs (Numba compiling the kernels inside "
                                 "the timed loop, the first run of a profile): the cost table and the trade figures "
                                 "use its time estimated from its siblings' (along their time against particle steps, marked *)"})
     for f in fails.values():
         m = f.pop("m")
-        who = " and ".join(style.SOLVER_NAME.get(x, x) for x in f["solvers"])
+        who = " and ".join(vocabulary.SOLVER_NAME.get(x, x) for x in f["solvers"])
         f["text"] = (f"{who} {'fail' if len(f['solvers']) > 1 else 'fails'} {label(m)}: "
                      f"{', '.join(f.pop('values'))} against {f.pop('sense')} {fmt(m['threshold'])}")
     order = {"regression": 0, "fail": 1, "noise": 2, "window": 3, "grows": 4, "reference": 5, "timing": 6}
@@ -336,7 +336,7 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
     lines = []
     # what the checks were scored against, each solver's share passing
     groups = []
-    for g in style.AGAINST:
+    for g in vocabulary.AGAINST:
         per = {}
         for m in checks(summary):
             if (m.get("against") or "theory") == g and status(m) != "none":
@@ -344,8 +344,8 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
                 n[0] += status(m) == "pass"
                 n[1] += 1
         if per:
-            groups.append(f"against {style.AGAINST_LABEL[g]} " + ", ".join(
-                f"{style.SOLVER_NAME[s]} {per[s][0]} of {per[s][1]}" for s in SOLVERS if s in per))
+            groups.append(f"against {vocabulary.AGAINST_LABEL[g]} " + ", ".join(
+                f"{vocabulary.SOLVER_NAME[s]} {per[s][0]} of {per[s][1]}" for s in SOLVERS if s in per))
     if groups:
         lines.append("Checks passing " + "; ".join(groups) + ".")
     fails = [m for m in checks(summary) if status(m) == "fail" and _finite(m.get("value")) and _finite(m["threshold"])
@@ -356,10 +356,10 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
             return r if m.get("sense", "max") == "max" else 1 / r
         worst = max(fails, key=miss)
         times = miss(worst)
-        lines.append(f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
+        lines.append(f"The widest miss: {vocabulary.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
                      f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
                      f"({times:.0f} times over)." if times >= 10 else
-                     f"The widest miss: {style.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
+                     f"The widest miss: {vocabulary.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
                      f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
                      f"({fmt(times, 2)} times over).")
     elif c["pass"] + c["fail"]:
@@ -369,13 +369,13 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
     if within:
         lines.append(f"{len(within)} check(s) lie within their own noise of the threshold, so round-off decides their "
                      "pass or fail and the report says neither: "
-                     + ", ".join(f"{m['benchmark']} {style.SOLVER_NAME.get(m['solver'], m['solver'])} {label(m)} "
+                     + ", ".join(f"{m['benchmark']} {vocabulary.SOLVER_NAME.get(m['solver'], m['solver'])} {label(m)} "
                                  f"{fmt(m.get('value'))} ± {fmt(band(m), 2)}" for m in within) + ".")
     reg = [r for r in diff_rows or [] if r["status"] == "regression"]
     if diff_rows is not None:
         if reg:
             lines.append(f"{len(reg)} check(s) passed in the stored baseline and do not now: "
-                         + ", ".join(f"{r['benchmark']} {style.SOLVER_NAME.get(r['solver'], r['solver'])} "
+                         + ", ".join(f"{r['benchmark']} {vocabulary.SOLVER_NAME.get(r['solver'], r['solver'])} "
                                      f"{label(summary['metrics'].get(r['key'], {'metric': r['metric']})).removesuffix(' (–)')}"
                                      for r in reg)
                          + ".")

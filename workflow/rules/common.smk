@@ -13,7 +13,7 @@ GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.p
 COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/open_channel.py", "validation/surface.py",
                 "validation/stepped_spillway.py"]
 REPORT_CODE = ["validation/report.py", "validation/open_channel.py", "validation/stepped_spillway.py",
-               "validation/stepped_spillway_figures.py", "validation/turbulent_channel.py", "validation/style.py",
+               "validation/stepped_spillway_figures.py", "validation/turbulent_channel.py", "validation/style.py", "validation/vocabulary.py",
                "validation/verdict.py", "validation/tables.py", "validation/templates/base.html",
                "validation/templates/macros.html", "validation/templates/index.html",
                "validation/templates/benchmark.html", "validation/templates/report.css"]
