@@ -356,7 +356,7 @@ benchmarks:
       profiles exist, the interFoam twin is the reference. Compared over the window
       t >= statistics.start: the time-mean surface, the velocity normal to the
       pseudo-bottom at the step edges, the cavities' recirculation and air, the flux
-      balance (validation/stepped_spillway.py).
+      balance (validation/benchmarks/stepped_spillway.py).
     parameters: {L: 0.05, g: 9.81}
     sph:
       scene: stepped_spillway
@@ -406,9 +406,9 @@ benchmarks:
         threshold: 0.01
         source: >
           issue 9: flux in = flux out within 1 % over the statistics window; with its noise (the scatter of
-          the water held over the run's 5-pass windows, validation/stepped_spillway.py): within 2 of them of
+          the water held over the run's 5-pass windows, validation/benchmarks/stepped_spillway.py): within 2 of them of
           the threshold it is neither pass nor fail (issue 25 item 6)
-      # the steady window from the run's own noise (validation.stepped_spillway.steady_window): issue 9's
+      # the steady window from the run's own noise (validation.benchmarks.stepped_spillway.steady_window): issue 9's
       # hard 1 % for every 5-pass window was decided by round-off (docs/findings/stepped_spillway.md)
       - name: steady_passes
         kind: spillway_steady_passes

@@ -32,7 +32,7 @@ benchmarks:
     grid: {x: [0.0, 0.1, 40], y: [0.0, 0.02, 40]}
   turbulent_channel:
     # 10 H/u* (125 s) of spin-up, then 10 H/u* of statistics (issue 12 item 4). Not a stationary
-    # state at H/8 (lid, LES, 275 s; validation.turbulent_channel): the bulk velocity rose 4 % to
+    # state at H/8 (lid, LES, 275 s; validation.benchmarks.turbulent_channel): the bulk velocity rose 4 % to
     # ~130 s, then fell 6 % by 275 s as the bed's wall layer gained particles (256 -> 387).
     # Cost at H/28 (87,808 particles, the isotropic lattice of the paper's 28 rows), measured: dt
     # 5.33e-4 s, 0.246 s a step on one thread, 461 s per simulated s, 1.6 h per H/u*: 250 s is ~32 h
@@ -88,6 +88,6 @@ dam_break_study:
   stability_spacing: 0.00365
   stability_rows: full
   stability_max_wall: 1800.0   # real air (c0_air = 338 m/s) at L/40: ~300k steps of 6100 particles
-  # real air at 1/1000 robust? (validation/air_robustness.py, issue 9 item 6): 18 rows, ~3 h on one thread
+  # real air at 1/1000 robust? (validation/benchmarks/air_robustness.py, issue 9 item 6): 18 rows, ~3 h on one thread
   air_robustness: true
   t_end: 1.0

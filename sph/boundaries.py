@@ -234,7 +234,7 @@ def _wall_forces(P, z, C, W, apx, slip, layer, implicit):
     is felt by the particle near the wall alone, no neighbour feels it back, so it adds
     momentum wherever the wall rows feel a mean tangential pressure force: in
     turbulent_channel the rows above drag the bed's rows forward through the pressure
-    term, and its correction feeds them (``validation.turbulent_channel.bed_forces``;
+    term, and its correction feeds them (``validation.benchmarks.turbulent_channel.bed_forces``;
     docs/findings/turbulent_channel.md).  Along a flat bed the tangential pressure
     gradient of a channel has no mean, and the correction exists for walls along gravity
     (a tank's side walls: the first row sinks without it), so a channel may switch it off.

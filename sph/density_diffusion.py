@@ -47,7 +47,7 @@ density floor (``physics.density_floor: true``)
     ``density_floor: [water]`` floors the listed phases only: trapped air
     must expand back after a compression, which a floor at rho_0 forbids
     (it only ratchets up, until the trapped air leaves its density band:
-    validation/dam_break_stability, docs/findings/dam_break_obstacle.md).
+    validation/benchmarks/dam_break_stability, docs/findings/dam_break_obstacle.md).
 """
 from collections import namedtuple
 

@@ -409,7 +409,7 @@ class Simulation:
 
         The link-cell sort, the wall geometry, the density rate and the accelerations are left
         in the state (``drho``, ``ax`` ...), as the solver applies them: for diagnostics that
-        need the solver's own forces (``validation.turbulent_channel.bed_forces``).
+        need the solver's own forces (``validation.benchmarks.turbulent_channel.bed_forces``).
         """
         P, C, W = self.state.arrays(), self.constants, self.walls
         NL = self._neighbour_list()

@@ -48,7 +48,7 @@ the gradient-deficit correction acts there.  The wall-layer model's
 v_n(r_n) = -r_n div_t integrates continuity from v_n = 0 on a face below the
 particle; past a sharp edge there is no face below it, and imposing it with
 the radial normal turns the flow round the edge instead of letting it
-separate.  In dam_break_obstacle (validation/dam_break_obstacle_jet.py) the
+separate.  In dam_break_obstacle (validation/benchmarks/dam_break_obstacle_jet.py) the
 jet ran along the obstacle's top and down its back with ``faces`` and
 separates as interFoam's with ``exact``; of its two parts the wall layer is
 what matters (docs/findings/dam_break_obstacle.md).  ``faces`` stays the default because

@@ -1,4 +1,4 @@
-"""The real-air robustness rows (validation/air_robustness.py): every row is a scene that loads."""
+"""The real-air robustness rows (validation/benchmarks/air_robustness.py): every row is a scene that loads."""
 import json
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 import xarray as xr
 
 from sph import scene
-from validation import air_robustness as AR
+from validation.benchmarks import air_robustness as AR
 
 
 def test_every_row_loads_and_changes_what_it_says():
@@ -77,7 +77,7 @@ def test_the_headline_and_table_count_the_rows_that_reached_the_end(tmp_path):
 
 @pytest.mark.full
 def test_run_keeps_an_ended_row_and_resumes_an_interrupted_one(tmp_path):
-    """validation.air_robustness.run to a short end: the row runs; run again it is kept (same
+    """validation.benchmarks.air_robustness.run to a short end: the row runs; run again it is kept (same
     scene, ended); marked interrupted it is resumed from its last snapshot to the same end."""
     name = "obstacle_0.0146"
     logs = []

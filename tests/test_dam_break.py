@@ -187,7 +187,7 @@ def test_bad_option_is_refused():
 
 
 def test_front_errors_against_the_band():
-    from validation import dam_break as D
+    from validation.benchmarks import dam_break_front as D
 
     T, lo, hi = D.experiment_band()
     tf, lf = D.scaling()
@@ -201,7 +201,8 @@ def test_front_errors_against_the_band():
 
 def test_stability_rows_summary_and_report_entry(tmp_path):
     """The table's rows cover issue 5's settings; summary, HTML and the report index's link from fake rows."""
-    from validation import dam_break as D, dam_break_stability as S, report as R
+    from validation import report as R
+    from validation.benchmarks import dam_break as D, dam_break_stability as S
 
     assert [S.air_c0(r) for r in (20, 100, 1000)] == [47.9, 107.0, 338.5]
     full = S.rows(0.0073, "full")
@@ -235,8 +236,8 @@ def test_stability_rows_summary_and_report_entry(tmp_path):
     assert any("1/1000" in line for line in entry["summary"])
     # the page: without the real-air rows it says how to run them, with them it shows their table
     D.write_page(record, [], tmp_path / "study.html", result)
-    assert "validation.air_robustness run" in (tmp_path / "study.html").read_text()
-    from validation import air_robustness as AR
+    assert "validation.benchmarks.air_robustness run" in (tmp_path / "study.html").read_text()
+    from validation.benchmarks import air_robustness as AR
 
     air_rows = [{"name": "obstacle_filled_0.0146", "scene": AR.OBSTACLE, "what": "filled", "status": "finished",
                  "message": "", "time": 1.0, "end": 1.0, "steps": 1, "particles": 1, "wall_time_s": 1.0,
@@ -256,7 +257,7 @@ def test_outlines_leave_out_the_times_no_run_reached(tmp_path):
     """A run that stopped at 0.1 s draws one panel, not eight with seven empty; none at all, no figure."""
     import matplotlib.image
 
-    from validation import dam_break as D
+    from validation.benchmarks import dam_break as D
 
     x = np.linspace(0.0, 0.1, 20)
     snap = {"x": x, "y": 0.5 * x, "phase": np.zeros(20, dtype=int)}

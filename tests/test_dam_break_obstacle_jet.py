@@ -1,8 +1,8 @@
-"""The jet measures of validation/dam_break_obstacle_jet.py on shapes whose answers are known."""
+"""The jet measures of validation/benchmarks/dam_break_obstacle_jet.py on shapes whose answers are known."""
 import numpy as np
 import xarray as xr
 
-from validation import dam_break_obstacle_jet as J
+from validation.benchmarks import dam_break_obstacle_jet as J
 
 CX, CY = J.CORNER
 

@@ -175,11 +175,11 @@ def test_open_channel_outlet_carries_the_inlet_profile(runs):
 
 @requires_openfoam
 def test_open_channel_metrics_of_the_twin(runs):
-    """validation.open_channel on the sampled twin (10 x 10 grid, cellPoint): the
+    """validation.benchmarks.open_channel on the sampled twin (10 x 10 grid, cellPoint): the
     mid-length profile (measured 0.152 %), the fluxes on the grid columns next to
     inlet and outlet (midpoint rule; in vs out 0.038 %, against rho0 q 0.10 % and
     0.14 %), depth H by construction; tolerances about twice the measured."""
-    from validation.open_channel import foam_quantities
+    from validation.benchmarks.open_channel import foam_quantities
     from validation.compare import foam_statistics
 
     _, ds = runs("open_channel")

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sph import integrators, scene, simulation, walls
-from validation.dam_break import L
+from validation.benchmarks.dam_break_front import L
 
 COARSE = "particles.spacing=0.0146"      # L/10: 10 x 20 particles
 

@@ -1,5 +1,5 @@
 """The stepped_spillway scene (sph/scenes/stepped_spillway.yaml) and its regime numbers
-(validation/stepped_spillway.py): the twin's geometry, no particle inside a step, the log-law
+(validation/benchmarks/stepped_spillway.py): the twin's geometry, no particle inside a step, the log-law
 inflow, a clipped fluid block, and water and air balanced separately through the same openings."""
 import json
 import math
@@ -9,7 +9,7 @@ import pytest
 
 from sph import output, particles, scene, simulation
 from sph.particles import FLUID, INFLOW
-from validation import stepped_spillway as SS
+from validation.benchmarks import stepped_spillway as SS
 
 TH = math.radians(15.0)
 H = 0.05

@@ -318,11 +318,11 @@ def test_without_the_tangential_correction_the_wall_rows_feel_the_pressure_pairs
 
 
 def test_the_window_statistics_split_a_history_into_halves_and_score_them():
-    """validation.turbulent_channel.window_halves: a synthetic history whose rows sit on the log law
+    """validation.benchmarks.turbulent_channel.window_halves: a synthetic history whose rows sit on the log law
     with Nezu & Nakagawa's RMS in the first half and 10 % above the log law with half the RMS in the
     second scores 0 / 0.1 on the log law and 0 / 0.5 on the RMS, the whole window in between."""
     from validation import metrics
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
 
     y = (np.arange(20) + 0.5) * 0.005
     nn = metrics.nezu_nakagawa_rms(y / H)
@@ -365,11 +365,11 @@ def _running_averages(y, times, t0, signal):
 
 
 def test_the_twins_window_splits_its_running_averages_into_halves(tmp_path):
-    """validation.turbulent_channel.foam_window_halves: running averages of a flow on the log law
+    """validation.benchmarks.turbulent_channel.foam_window_halves: running averages of a flow on the log law
     whose u fluctuates with Nezu & Nakagawa's RMS in the first half and is 10 % faster and steady in
     the second recover each half (log law 0 / 0.1, u RMS 0 / 1) from the whole and the first."""
     from validation import metrics
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
 
     y = (np.arange(20) + 0.5) * 0.005
     nn = metrics.nezu_nakagawa_rms(y / H)
@@ -404,7 +404,7 @@ def test_the_twins_window_splits_its_running_averages_into_halves(tmp_path):
 
 def test_the_twins_friction_velocity_is_read_from_its_pressure_gradient(tmp_path):
     """foam_u_star: u* = sqrt(G H) with G the mean printed gradient over the window's steps."""
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
 
     log = tmp_path / "log.pimpleFoam"
     log.write_text("Time = 1\nPressure gradient source: uncorrected Ubar = 0.16, pressure gradient = 0.1\n"
@@ -416,13 +416,13 @@ def test_the_twins_friction_velocity_is_read_from_its_pressure_gradient(tmp_path
 
 
 def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window(tmp_path):
-    """validation.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
+    """validation.benchmarks.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
     noise of 1 u*): two figures, the window's table with both halves and its length in H/u*."""
     import json
 
     import xarray as xr
 
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
 
     run = tmp_path / "run"
     (run / "snapshots").mkdir(parents=True)
@@ -450,14 +450,14 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
 
 
 def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
-    """validation.turbulent_channel.plane_stress: one pair across y = Y, the upper particle lagging
+    """validation.benchmarks.turbulent_channel.plane_stress: one pair across y = Y, the upper particle lagging
     by s, carries m^2 (2 p / rho^2) |F| s downwards per bed area (F from sph/kernel.py), and moving
     faster drags the lower one along by the solver's own viscous pair; a lattice at uniform
     pressure carries nothing (its pairs cancel); the Reynolds part is -rho <u'v'>."""
     import xarray as xr
 
     from sph import kernel, viscosity
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
 
     r0, h, p, rho, m, s = 0.01, 0.013, 50.0, 1000.0, 1e-3, 0.004
     box = (0.4, 0.1)

@@ -26,14 +26,14 @@ front_vs_experiment        surge front Z(T) against the digitised experiment
 front_vs_foam              SPH surge front against the finest OpenFOAM run's
 surface_distance_vs_foam   mean distance of the 0.5 surfaces (over L) against the finest OpenFOAM run
 mass_drift                 max |m(t) - m(0)| / m(0)
-open_channel_u_profile     time-mean u(y) at x = L/2 against u(y) (open_channel; validation/open_channel.py)
+open_channel_u_profile     time-mean u(y) at x = L/2 against u(y) (open_channel; validation/benchmarks/open_channel.py)
 open_channel_depth         max over x of |depth(x) - H| / H (SPH: the particles; OpenFOAM: 0, rigid lid)
 open_channel_flux          mass flux in vs out, or in / out vs rho0 q (options which: in_vs_out,
                            in_vs_analytic, out_vs_analytic; method: endpoints or fit of the ledgers)
 open_channel_mass_balance  |initial + inflow - outflow - final| / initial (run.json; SPH only)
 open_channel_number_density  number density within h of the inlet vs at L/2, |ratio - 1| (SPH only)
 spillway_surface_vs_foam   time-mean surface height along the chute and tail, mean |difference| / L
-                           against the finest OpenFOAM run (stepped_spillway; validation/stepped_spillway.py),
+                           against the finest OpenFOAM run (stepped_spillway; validation/benchmarks/stepped_spillway.py),
                            with its noise over batches of the window (stepped_spillway.batch_noise)
 spillway_edge_velocity_vs_foam  time-mean velocity along the pseudo-bottom normal to it at the step
                            edges (options edges: [1, 2, 3, 4]), relative L2 against the finest OpenFOAM
@@ -58,8 +58,8 @@ import numpy as np
 import xarray as xr
 
 from validation import metrics as M
-from validation import open_channel as OC
-from validation import stepped_spillway as SS
+from validation.benchmarks import open_channel as OC
+from validation.benchmarks import stepped_spillway as SS
 from validation import vocabulary
 from validation import surface as S
 
@@ -80,7 +80,7 @@ class Run:
     cost: dict = field(default_factory=dict)  # snakemake benchmark record
     ok: bool = True
     run_dir: Path | None = None  # SPH: the run folder (snapshots, run.json)
-    cache: dict = field(default_factory=dict)  # quantities metrics share (validation.open_channel)
+    cache: dict = field(default_factory=dict)  # quantities metrics share (validation.benchmarks.open_channel)
 
     @property
     def size(self) -> float:
@@ -295,7 +295,7 @@ def m_rms_intensity(run, par, opt, ctx):
 # Fronts are compared for 0 < T <= 2.7 (T = t sqrt(2g/L)), where the experiment reaches
 # Z = 3 (digitisation a: Z = 3.000 at T = 2.701): later a front that runs ahead has reached
 # the far wall (Z = 4) and the comparison measures the tank, not the front.  T = 0 (Z = 1
-# for every method, the initial condition) is left out.  validation/dam_break.py cuts the
+# for every method, the initial condition) is left out.  validation/benchmarks/dam_break.py cuts the
 # same way.
 FRONT_T_MAX = 2.7
 

@@ -284,7 +284,7 @@ def passes(value, threshold, sense="max") -> bool | None:
 
 # A metric may carry its own noise: one standard deviation of its value over runs that differ only
 # at round-off (a cold Numba cache against a cached one, another machine), measured from the run's
-# own statistics (e.g. validation.stepped_spillway.steady_window).  A value within NOISE_BAND of
+# own statistics (e.g. validation.benchmarks.stepped_spillway.steady_window).  A value within NOISE_BAND of
 # them of its threshold is "within noise": its pass or fail is decided by round-off, and the report
 # says so instead of either (issue 25 item 6).  2: a rerun's value lands on the other side of the
 # threshold with a chance of 2.3 % or more inside the band (one-sided Gaussian), less outside it.

@@ -408,7 +408,7 @@ def fig_open_channel(record, bench, runs, path) -> Path | None:
     (the snapshots' mass_in / mass_out ledgers) against rho0 q."""
     if not any(m["kind"].startswith("open_channel_") for m in bench["metrics"]):
         return None
-    from validation import open_channel as OC
+    from validation.benchmarks import open_channel as OC
 
     par = bench.get("parameters", {})
     H, L = par["depth"], par.get("L", 0.1)
@@ -552,7 +552,7 @@ def _obstacles(record) -> list[tuple]:
             if box and len(box) >= 4:
                 out.append((box[0], box[2], box[1] - box[0], box[3] - box[2]))
     if not out and record.get("benchmark") == "dam_break_obstacle":
-        from validation.dam_break_obstacle_jet import OBSTACLE  # (x0, x1, height) of the published case
+        from validation.benchmarks.dam_break_obstacle_jet import OBSTACLE  # (x0, x1, height) of the published case
         out.append((OBSTACLE[0], 0.0, OBSTACLE[1] - OBSTACLE[0], OBSTACLE[2]))
     return out
 

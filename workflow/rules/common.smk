@@ -10,10 +10,10 @@ REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
 # the library code a stage runs: a change to it re-runs the stage (not the solvers)
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
-COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/open_channel.py", "validation/surface.py",
-                "validation/stepped_spillway.py"]
-REPORT_CODE = ["validation/report.py", "validation/open_channel.py", "validation/stepped_spillway.py",
-               "validation/stepped_spillway_figures.py", "validation/turbulent_channel.py", "validation/style.py", "validation/vocabulary.py",
+COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/benchmarks/open_channel.py", "validation/surface.py",
+                "validation/benchmarks/stepped_spillway.py"]
+REPORT_CODE = ["validation/report.py", "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
+               "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py", "validation/style.py", "validation/vocabulary.py",
                "validation/verdict.py", "validation/tables.py", "validation/templates/base.html",
                "validation/templates/macros.html", "validation/templates/index.html",
                "validation/templates/benchmark.html", "validation/templates/report.css"]
@@ -196,7 +196,7 @@ def dam_break_study_report_inputs(wildcards=None):
 
 
 def air_robustness_input(wildcards=None):
-    """{"air": the rows' summary} where the profile runs validation/air_robustness.py, else {}."""
+    """{"air": the rows' summary} where the profile runs validation/benchmarks/air_robustness.py, else {}."""
     if not DAM_BREAK_STUDY.get("air_robustness", False):
         return {}
     return {"air": f"{RESULTS}/dam_break_study/air_robustness.json"}

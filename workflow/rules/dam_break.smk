@@ -11,13 +11,13 @@ rule dam_break_stability:
     benchmark:
         f"{RESULTS}/benchmarks/dam_break_study/stability.tsv"
     input:
-        code=["validation/dam_break_stability.py", "validation/dam_break.py"],
+        code=["validation/benchmarks/dam_break_stability.py", "validation/benchmarks/dam_break_front.py"],
     params:
         spacing=DAM_BREAK_STUDY.get("stability_spacing", 0.0073),
         rows=DAM_BREAK_STUDY.get("stability_rows", "default"),
         max_wall=DAM_BREAK_STUDY.get("stability_max_wall", 240.0),
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
-    # the rows run on one Numba thread (validation.dam_break_stability.ROW_THREADS)
+    # the rows run on one Numba thread (validation.benchmarks.dam_break_stability.ROW_THREADS)
     threads: 1
     resources:
         mem_mb=study_mem_mb,
@@ -30,7 +30,7 @@ rule dam_break_stability:
 
 rule air_robustness:
     """Real air (1/1000): the obstacle case and the spillway at two resolutions and from two perturbed
-    starts (validation/air_robustness.py, issue 9 item 6); only where dam_break_study.air_robustness
+    starts (validation/benchmarks/air_robustness.py, issue 9 item 6); only where dam_break_study.air_robustness
     is on (hours on one thread). Its rows keep their run folders: a rerun keeps the rows that ended
     and resumes an interrupted one."""
     output:
@@ -40,7 +40,7 @@ rule air_robustness:
     benchmark:
         f"{RESULTS}/benchmarks/dam_break_study/air_robustness.tsv"
     input:
-        code=["validation/air_robustness.py"],
+        code=["validation/benchmarks/air_robustness.py"],
     params:
         # the rows' run folders beside the summary: results/<profile>/dam_break_study/air_robustness/
         runs=lambda w, output: str(Path(output.json).with_suffix("")),
@@ -56,7 +56,7 @@ rule air_robustness:
 
 
 rule dam_break_gate:
-    """The release by a lifted gate against the instant release (validation/dam_break_gate.py)."""
+    """The release by a lifted gate against the instant release (validation/benchmarks/dam_break_gate.py)."""
     output:
         json=f"{RESULTS}/dam_break_study/gate.json",
     log:
@@ -64,7 +64,7 @@ rule dam_break_gate:
     benchmark:
         f"{RESULTS}/benchmarks/dam_break_study/gate.tsv"
     input:
-        code=["validation/dam_break_gate.py", "validation/dam_break.py"],
+        code=["validation/benchmarks/dam_break_gate.py", "validation/benchmarks/dam_break_front.py"],
     params:
         spacing=DAM_BREAK_STUDY.get("gate_spacing", 0.0073),
         speeds=DAM_BREAK_STUDY.get("gate_speeds", []),
@@ -87,12 +87,13 @@ rule dam_break_study:
         foam_obstacle=_finest_foam_fields("dam_break_obstacle"),
         stability=rules.dam_break_stability.output.json,
         gate=rules.dam_break_gate.output.json,
-        # the obstacle's jet from the benchmark's own runs (validation/dam_break_obstacle_jet.py)
+        # the obstacle's jet from the benchmark's own runs (validation/benchmarks/dam_break_obstacle_jet.py)
         obstacle_sph_runs=solver_outputs("dam_break_obstacle", "sph", "run"),
         obstacle_sph_fields=solver_outputs("dam_break_obstacle", "sph", "fields.nc"),
         obstacle_foam_cases=solver_outputs("dam_break_obstacle", "foam", "case"),
         obstacle_foam_fields=solver_outputs("dam_break_obstacle", "foam", "fields.nc"),
-        code=["validation/dam_break.py", "validation/dam_break_obstacle_jet.py"],
+        code=["validation/benchmarks/dam_break.py", "validation/benchmarks/dam_break_front.py",
+              "validation/benchmarks/dam_break_obstacle_jet.py"],
     output:
         page=f"{REPORT}/dam_break_study.html",
         figures=directory(f"{REPORT}/dam_break_study_figures"),

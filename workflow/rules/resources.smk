@@ -221,7 +221,7 @@ def _study_scene(name, spacing, t_end):
 def stability_runtime(wildcards, attempt):
     """Every distinct row is capped at stability_max_wall s; then the option-cost bench (~2 min)."""
     try:
-        from validation import dam_break_stability as S
+        from validation.benchmarks import dam_break_stability as S
 
         rows = S.rows(float(DAM_BREAK_STUDY.get("stability_spacing", 0.0073)),
                       str(DAM_BREAK_STUDY.get("stability_rows", "default")))
@@ -232,7 +232,7 @@ def stability_runtime(wildcards, attempt):
     return int(max(RUNTIME_FLOOR, math.ceil(1.25 * seconds / 60.0)) * attempt)
 
 
-# validation/air_robustness.py's rows to 1 s, measured on this machine (one thread each, two to four
+# validation/benchmarks/air_robustness.py's rows to 1 s, measured on this machine (one thread each, two to four
 # runs at a time, issue 9 notes): the obstacle rows 60-1,720 s (air filling the tank at L/20:
 # 1,110-1,720 s), the spillway at 6 mm 550-850 s, at 4 mm 2,460 s; 18 rows ~11,000 s in all
 AIR_ROBUSTNESS_S = 11_000.0
@@ -247,7 +247,7 @@ def air_robustness_runtime(wildcards, attempt):
 def air_robustness_mem_mb(wildcards=None):
     """The largest row's scene (the spillway at 4 mm), + 500 for the summary."""
     try:
-        from validation import air_robustness as A
+        from validation.benchmarks import air_robustness as A
 
         scenes = [_scene(r["scene"], tuple(r["overrides"])) for r in A.rows()]
     except Exception:

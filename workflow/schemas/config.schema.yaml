@@ -16,7 +16,7 @@ properties:
     description: "true: a failed or blown-up run fails its rule; false: the report shows it as failed"
   dam_break_study:
     type: object
-    description: "the dam-break study page (validation/dam_break.py) and stability table (validation/dam_break_stability.py)"
+    description: "the dam-break study page (validation/benchmarks/dam_break.py) and stability table (validation/benchmarks/dam_break_stability.py)"
     required: [enabled]
     additionalProperties: false
     properties:
@@ -25,11 +25,11 @@ properties:
       obstacle_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the two obstacle runs (water only, water + air); default: spacing"}
       stability_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the stability table's rows"}
       t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of every study run"}
-      stability_rows: {enum: [quick, default, full], description: "stability table rows (validation/dam_break_stability.py): quick (smoke: a few rows to 0.3 s), default (fewer rows, for L/10), full (every row, L/40 included; ~12 min on one thread at L/20)"}
+      stability_rows: {enum: [quick, default, full], description: "stability table rows (validation/benchmarks/dam_break_stability.py): quick (smoke: a few rows to 0.3 s), default (fewer rows, for L/10), full (every row, L/40 included; ~12 min on one thread at L/20)"}
       stability_max_wall: {type: number, exclusiveMinimum: 0, description: "wall-time cap (s) of one stability row; a capped row reads 'too slow'"}
-      gate_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the gate study (validation/dam_break_gate.py): the instant release beside dam_break_gate at each gate speed"}
+      gate_spacing: {type: number, exclusiveMinimum: 0, description: "r0 (m) of the gate study (validation/benchmarks/dam_break_gate.py): the instant release beside dam_break_gate at each gate speed"}
       gate_speeds: {type: array, items: {type: number, exclusiveMinimum: 0}, description: "gate lifting speeds (m/s) of the gate study; empty: no gate study"}
-      air_robustness: {type: boolean, description: "run validation/air_robustness.py's rows (real air at 1/1000: the obstacle case and the stepped spillway at two resolutions and two perturbed starts; hours on one thread) and show them on the study page; default false"}
+      air_robustness: {type: boolean, description: "run validation/benchmarks/air_robustness.py's rows (real air at 1/1000: the obstacle case and the stepped spillway at two resolutions and two perturbed starts; hours on one thread) and show them on the study page; default false"}
       air_robustness_t_end: {type: number, exclusiveMinimum: 0, description: "end time (s) of the air_robustness rows (default 1.0, as issue 9 asks)"}
   benchmarks:
     type: object

@@ -19,7 +19,7 @@ foam_info = next((r.get("foam_info") for r in records if r.get("foam_info")), {}
 vers = R.versions(foam_info)
 studies, study_pages = [], []
 if "study_page" in sm.input.keys():  # the dam-break study (workflow/rules/dam_break.smk)
-    from validation import dam_break as D
+    from validation.benchmarks import dam_break as D
 
     studies.append(D.report_entry(json.loads(Path(sm.input.study_json).read_text()),
                                   json.loads(Path(sm.input.study_stability).read_text()),

@@ -44,7 +44,7 @@ for make in (
         figures.append(f)
 extra_html, extra_figures = "", []
 if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation and tables
-    from validation import stepped_spillway_figures as SF
+    from validation.benchmarks import stepped_spillway_figures as SF
     try:
         from validation.compare import load_variants
         more, extra_html = SF.page(record, bench, runs, fig_dir, load_variants(inputs, bench))
@@ -52,7 +52,7 @@ if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation a
     except Exception:
         log.exception("stepped_spillway figures failed")
 if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's halves, from the particles
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
     try:
         dirs = [Path(inputs["sph_runs"][int(r.res[1:])]) for r in runs if r.solver == "sph" and r.ok]
         labels = [None] * len(dirs)

@@ -21,10 +21,10 @@ or runs them first:
 
 Command::
 
-    python -m validation.dam_break_obstacle_jet measure --out DIR \\
+    python -m validation.benchmarks.dam_break_obstacle_jet measure --out DIR \\
         --sph 'water L/20=/tmp/jet/sph/w20' ... --foam 'VOF 92x100=/tmp/jet/foam/n92' ... \\
         [--reference 'VOF 92x100'] [--group 'label prefix=panel title' ...]
-    python -m validation.dam_break_obstacle_jet run --out DIR [--spacings 0.0146,0.0073,0.00365]
+    python -m validation.benchmarks.dam_break_obstacle_jet run --out DIR [--spacings 0.0146,0.0073,0.00365]
         [--meshes 46x50,69x75,92x100] [--t-end 0.5] [--set key=value ...]
 
 ``measure`` writes DIR/jet.json and DIR/figures/jet_{outlines,surface_distance,tip}.png;
@@ -461,7 +461,7 @@ def _pairs(items):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m validation.dam_break_obstacle_jet", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.dam_break_obstacle_jet", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("measure", help="measure runs already made")
     m.add_argument("--out", required=True)

@@ -18,7 +18,7 @@ pressure term and c0_air from ``air_c0``):
 For every row: stable to 1 s, or the diagnostic that stopped it (step,
 time, particle, value), or "too slow" when the row's wall-time cap ran out
 first (the time step reached is given); the front errors against the
-experimental band up to T = 2.7 (``validation.dam_break.front_errors``);
+experimental band up to T = 2.7 (``validation.benchmarks.dam_break_front.front_errors``);
 steps, wall time and the cost per particle step.  Separately, the cost of
 each option per step on the bench block (``sph.bench``'s periodic lattice, 2D).
 
@@ -28,7 +28,7 @@ default profile at r0 = L/20 and config/paper.yaml's at L/40), ``default``
 only at 1/20) and ``quick`` (the smoke
 profile: a few rows to 0.3 s).  Each row is capped at ``--max-wall``.
 
-    python -m validation.dam_break_stability --out DIR [--spacing 0.0146] [--rows default|full|quick] [--max-wall 60]
+    python -m validation.benchmarks.dam_break_stability --out DIR [--spacing 0.0146] [--rows default|full|quick] [--max-wall 60]
 
 writes DIR/stability.json (with an HTML table under "html").
 """
@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.dam_break import L, front_errors, run_case
+from validation.benchmarks.dam_break_front import L, front_errors, run_case
 
 # the largest speed as the scenes take it (c0 = 24 m/s = 10 u_max): sqrt(2 g H), the free-fall
 # speed from the column height H = 2L, 2.39 m/s.  (Ritter's dry-bed front speed 2 sqrt(g H) would
@@ -256,7 +256,7 @@ def study(spacing=0.0146, which="default", t_end=1.0, log=print, max_wall=MAX_WA
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m validation.dam_break_stability", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.dam_break_stability", description=__doc__.splitlines()[0])
     p.add_argument("--out", required=True)
     p.add_argument("--spacing", type=float, default=0.0146)
     p.add_argument("--t-end", type=float, default=1.0)

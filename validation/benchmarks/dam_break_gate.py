@@ -7,7 +7,7 @@ takes time: water leaves only through the growing gap under it.  The scene
 ``dam_break_gate`` lifts a 0.02 m plate in front of the column at a speed V
 (a moving wall as geometry, ``sph.walls.move_boxes``); this study runs it at
 several V beside the instant release and scores every front on the same
-metric (``validation.dam_break.front_errors``: relative RMS and largest
+metric (``validation.benchmarks.dam_break_front.front_errors``: relative RMS and largest
 excess over the experiment's band, up to T = 2.7).
 
 The gate speed of the Koshizuka experiment is not reported.  Laboratory gates
@@ -19,7 +19,7 @@ motion solver or overset), which this project does not set up.
 What the sweep found (how much of the front's lead the gate explains, at
 two resolutions): docs/findings/dam_break.md.
 
-    python -m validation.dam_break_gate --out DIR [--spacing 0.0073] [--speeds 0.75 1.5 3 6]
+    python -m validation.benchmarks.dam_break_gate --out DIR [--spacing 0.0073] [--speeds 0.75 1.5 3 6]
 
 writes DIR/gate.json and DIR/gate_fronts.png.
 """
@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.dam_break import L, front_errors, run_case, scaling, experiment_band, T_MAX
+from validation.benchmarks.dam_break_front import L, T_MAX, experiment_band, front_errors, run_case, scaling
 
 SPEEDS = (0.75, 1.5, 3.0, 6.0)   # m/s
 
@@ -87,7 +87,7 @@ def figure(result: dict, path) -> Path:
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m validation.dam_break_gate", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.dam_break_gate", description=__doc__.splitlines()[0])
     p.add_argument("--out", required=True)
     p.add_argument("--spacing", type=float, default=0.0073)
     p.add_argument("--speeds", type=float, nargs="+", default=list(SPEEDS))

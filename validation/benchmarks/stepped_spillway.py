@@ -591,7 +591,7 @@ def steadiness(run_dir, start: float, params: dict | None = None, thresholds: di
     """One SPH run folder's steady window and flux balance by issue 9's hard rule (k = 0) and by
     ``steady_window`` (k = NOISE_K), each metric with its noise and its verdict state
     (``validation.metrics.state``) against ``thresholds`` {flux, passes} (config
-    ``stepped_spillway.metrics``): what ``python -m validation.stepped_spillway steady`` prints."""
+    ``stepped_spillway.metrics``): what ``python -m validation.benchmarks.stepped_spillway steady`` prints."""
     from validation import metrics as M
 
     thresholds = thresholds or {}
@@ -636,13 +636,13 @@ def _main(argv=None) -> int:
 
     import yaml
 
-    p = argparse.ArgumentParser(prog="python -m validation.stepped_spillway",
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.stepped_spillway",
                                 description="The regime numbers (no arguments), or `steady RUN_DIR...`: each SPH "
                                             "run's steady window and flux balance, issue 9's hard rule and "
                                             "steady_window's, with their noise and verdicts (JSON lines).")
     p.add_argument("command", nargs="?", choices=("regime", "steady"), default="regime")
     p.add_argument("runs", nargs="*")
-    p.add_argument("--config", default=str(Path(__file__).resolve().parents[1] / "config" / "config.yaml"),
+    p.add_argument("--config", default=str(Path(__file__).resolve().parents[2] / "config" / "config.yaml"),
                    help="the profile whose statistics.start and thresholds are used (default config/config.yaml)")
     a = p.parse_args(argv)
     if a.command == "regime":

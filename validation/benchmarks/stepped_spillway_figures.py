@@ -2,7 +2,7 @@
 
 Everything here reads the runs the workflow already made (``validation.compare.Run``:
 gridded fields, the SPH run folders with their snapshots and ledgers) and the numbers of
-``validation.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
+``validation.benchmarks.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
 fig_dir)`` returns (figures, html) for ``validation.report.benchmark_page``.
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import metrics as M  # noqa: E402
-from validation import stepped_spillway as SS  # noqa: E402
+from validation.benchmarks import stepped_spillway as SS  # noqa: E402
 from validation.tables import html_table  # noqa: E402
 
 from validation import style  # noqa: E402

@@ -1,6 +1,6 @@
 """Real air (1/1000) robust? Two resolutions and two perturbed starts, obstacle case and spillway (issue 9 item 6).
 
-The rows of the dam-break stability table at 1/1000 (``validation.dam_break_stability``) and the
+The rows of the dam-break stability table at 1/1000 (``validation.benchmarks.dam_break_stability``) and the
 stepped spillway at 1/1000 stopped early from some starts (docs/findings/dam_break_obstacle.md,
 docs/findings/stepped_spillway.md).  Each row here is one run with air at 1/1000,
 gamma 1.4 (Colagrossi & Landrini 2003) and the case's c0_air, and particle shifting on
@@ -16,8 +16,8 @@ reached, steps, wall time, particles, the mass balance per phase (run.json), and
 snapshots the air's density range (1st-99th percentile and extremes), its largest speed and
 the water's density range.
 
-    python -m validation.air_robustness run --out DIR [--only NAME ...] [--t-end 1.0]
-    python -m validation.air_robustness summary DIR [--json OUT]
+    python -m validation.benchmarks.air_robustness run --out DIR [--only NAME ...] [--t-end 1.0]
+    python -m validation.benchmarks.air_robustness summary DIR [--json OUT]
 
 ``run`` writes DIR/NAME/ (snapshots and run.json, as ``sph run``) per row; ``summary`` reads
 them (also the rows made by ``sph run SCENE --out DIR/NAME`` with the row's overrides, printed
@@ -37,7 +37,7 @@ from sph.output import snapshots as run_snapshots
 
 OBSTACLE, SPILLWAY = "dam_break_obstacle_air", "stepped_spillway"
 # air at 1/1000 as an ideal gas (gamma 1.4), each case's c0_air: the obstacle case's from
-# validation.dam_break_stability.air_c0 (338.5 m/s), the spillway's 5 sqrt(1000 / 0.05) = 707 m/s
+# validation.benchmarks.dam_break_stability.air_c0 (338.5 m/s), the spillway's 5 sqrt(1000 / 0.05) = 707 m/s
 # (sph/scenes/stepped_spillway.yaml: u_max sqrt((rho_w / rho_air) / eps_air), eps_air = 5 %)
 AIR = {OBSTACLE: ["phases.air.rho0=1", "phases.air.c0=338.5", "phases.air.gamma=1.4",
                   "physics.density_floor=[water]"],
@@ -215,7 +215,7 @@ def _print(result: list[dict]) -> None:
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m validation.air_robustness", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.air_robustness", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run")
     r.add_argument("--out", required=True)

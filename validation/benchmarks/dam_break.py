@@ -15,14 +15,14 @@ one resolution:
 
 Command (the workflow's rule ``dam_break_study`` runs it):
 
-    python -m validation.dam_break study --out DIR --spacing 0.00365 \
+    python -m validation.benchmarks.dam_break study --out DIR --spacing 0.00365 \
         [--foam-dam-break fields.nc] [--foam-obstacle fields.nc]
 
 writes DIR/study.json, DIR/figures/*.png and DIR/dam_break_study.html.
 
-The front is the largest x of water particles within ``FRONT_BAND`` of the
-lowest water particle (the toe on the floor, not a droplet above it), as in
-``validation.gridding.particle_series``.
+The runs and their fronts are ``validation.benchmarks.dam_break_front``'s; the
+study page also shows the stability table (``dam_break_stability``), the gate
+study (``dam_break_gate``) and the real-air rows (``air_robustness``).
 """
 from __future__ import annotations
 
@@ -30,16 +30,24 @@ import argparse
 import html
 import json
 import math
-import time
 from pathlib import Path
 
 import numpy as np
 
-L = 0.146            # column width (m), Koshizuka et al. (1995)
-G = 9.81
-FRONT_BAND = 0.02    # m above the lowest water particle: the toe (as the workflow config's front_band)
-T_MAX = 2.7          # compare up to T = 2.7, where the experiment reaches Z = 3
-REFERENCE = Path(__file__).parent / "reference_data" / "dam_break"
+from validation.benchmarks import air_robustness as A
+from validation.benchmarks import dam_break_stability as DS
+from validation.benchmarks.dam_break_front import (
+    L,
+    REFERENCE,
+    T_MAX,
+    experiment_band,
+    front_errors,
+    read_table,
+    run_case,
+    scaling,
+)
+from validation.tables import TEMPLATES
+
 OUTLINE_TIMES = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
 # published numerical fronts of the same geometry (reference_data README), drawn beside the runs
 PEERS = {
@@ -53,102 +61,6 @@ TREATMENTS = {
     "free_slip": ["walls.treatment=free_slip", "physics.artificial_viscosity={alpha: 0.1}"],
     "repulsive": ["walls.treatment=repulsive"],
 }
-
-
-def scaling(L=L, g=G):
-    """(factor t -> T, factor x -> Z): T = t sqrt(2g/L), Z = x/L."""
-    return math.sqrt(2.0 * g / L), 1.0 / L
-
-
-def _read(path: Path) -> np.ndarray:
-    if path.suffix == ".csv":
-        return np.genfromtxt(path, delimiter=",", skip_header=1)
-    return np.genfromtxt(path, comments="#")
-
-
-def experiment_band(reference=REFERENCE):
-    """(T, Z_lo, Z_hi) at the digitisation-a times: the band of the two digitisations."""
-    a = _read(Path(reference) / "koshizuka_1995_surge_front_digitised_a.csv")
-    b = _read(Path(reference) / "koshizuka_1995_surge_front_digitised_b.dat")
-    T = a[:, 0]
-    zb = np.interp(T, b[:, 0], b[:, 1])
-    return T, np.minimum(a[:, 1], zb), np.maximum(a[:, 1], zb)
-
-
-def front_errors(t, x_front, reference=REFERENCE, T_max=T_MAX) -> dict:
-    """Front Z(T) against the band at the experiment's times 0 < T <= T_max.
-
-    ``excess``: how far Z lies outside the band (0 inside), in units of L;
-    ``rel``: (Z - band middle) / band middle.  Also T where Z first reaches 3
-    (experiment: 2.70).
-    """
-    tf, lf = scaling()
-    T, Z = np.asarray(t) * tf, np.asarray(x_front) * lf
-    Te, lo, hi = experiment_band(reference)
-    sel = (Te > 0) & (Te <= T_max + 0.01) & (Te <= T.max())  # the experiment reaches Z = 3 at T = 2.701
-    Zs = np.interp(Te[sel], T, Z)
-    excess = np.maximum(np.maximum(Zs - hi[sel], lo[sel] - Zs), 0.0)
-    mid = 0.5 * (lo[sel] + hi[sel])
-    rel = (Zs - mid) / mid
-    above = np.nonzero(Z >= 3.0)[0]
-    T3 = float(np.interp(3.0, Z[above[0] - 1:above[0] + 1], T[above[0] - 1:above[0] + 1])) if len(above) and above[0] > 0 else float("nan")
-    return {
-        "T": Te[sel].tolist(), "Z_sph": Zs.tolist(), "Z_lo": lo[sel].tolist(), "Z_hi": hi[sel].tolist(),
-        "max_excess_over_L": float(excess.max()) if excess.size else float("nan"),
-        "rms_excess_over_L": float(np.sqrt(np.mean(excess**2))) if excess.size else float("nan"),
-        "max_rel_error": float(rel[np.argmax(np.abs(rel))]) if rel.size else float("nan"),
-        "rms_rel_error": float(np.sqrt(np.mean(rel**2))) if rel.size else float("nan"),
-        "inside_band": bool(excess.size and excess.max() == 0.0),
-        "T_at_Z3": T3, "T_at_Z3_experiment": 2.70,
-    }
-
-
-def run_case(name: str, overrides=(), t_end=1.0, every=0.02, keep=(), log=print, max_wall=None) -> dict:
-    """Run a scene in-process; the front, column height and mass every ``every`` s, particles at ``keep``.
-
-    ``max_wall``: stop after this many seconds of wall time (status "too_slow",
-    with the time step reached), so that a run whose time step shrinks cannot
-    hold up the workflow.
-    """
-    from sph import callbacks, scene, simulation
-
-    sim = simulation.Simulation(scene.load(name, list(overrides)))
-    # every particle's own mass, by identifier: a float sum would change with the order the sort leaves
-    n0, m0 = sim.n, sim.mass[np.argsort(sim.pid)].copy()
-    times = np.round(np.arange(every, t_end + 1e-9, every), 10)
-    keep = {round(t, 10) for t in keep}
-    rows, snaps = [(0.0, L, 2 * L)], {}
-
-    def probe(sim, t):
-        water = sim.phase == 0
-        x, y = sim.x[water], sim.y[water]
-        toe = y <= y.min() + FRONT_BAND
-        near = x <= sim.r0
-        rows.append((sim.t, float(x[toe].max()), float(y[near].max()) if near.any() else float("nan")))
-        if round(float(t), 10) in keep:
-            snaps[round(float(t), 10)] = {"x": sim.x.copy(), "y": sim.y.copy(), "phase": sim.phase.copy()}
-
-    attached = [callbacks.Sampler(times, probe)]
-    if max_wall is not None:
-        attached.append(callbacks.WallTimeCap(max_wall))
-    t0 = time.perf_counter()
-    loop = simulation.run_loop(sim, float(times[-1]), attached)
-    if loop.status == "interrupted":
-        raise KeyboardInterrupt(loop.message)   # a study or table stops as a whole
-    status = {"finished": "stable"}.get(loop.status, loop.status)
-    message = f"stable to {t_end:g} s" if status == "stable" else loop.message
-    wall = time.perf_counter() - t0
-    arr = np.array(rows)
-    out = {
-        "scene": name, "overrides": list(overrides), "status": status, "message": message,
-        "t_reached": float(sim.t), "steps": int(sim.step), "particles": int(sim.n),
-        "wall_time_s": wall, "cost_us_per_particle_step": 1e6 * wall / max(sim.step * sim.n, 1),
-        "mass_exact": bool(sim.n == n0 and np.array_equal(sim.mass[np.argsort(sim.pid)], m0)),
-        "t": arr[:, 0], "front_x": arr[:, 1], "column_height": arr[:, 2], "snapshots": snaps,
-        "phases": list(sim.phases), "spacing": float(sim.r0),
-    }
-    log(f"{name} {' '.join(overrides)}: {message} ({wall:.0f} s wall, {sim.step} steps, {sim.n} particles)")
-    return out
 
 
 # --------------------------------------------------------------------- figures
@@ -198,7 +110,7 @@ def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
     for (label, name), colour in zip(PEERS.items(), style.OTHER[:2]):  # published numerical fronts
         curve = Path(reference) / name
         if curve.exists():
-            data = _read(curve)
+            data = read_table(curve)
             ax.plot(data[:, 0], data[:, 1], "-.", color=colour, lw=1.2, label=label)
     for i, (label, r) in enumerate(runs.items()):
         c = treatment_colour(label, i)
@@ -342,12 +254,12 @@ def _fmt(v):
     return str(v)
 
 
-# the report's one stylesheet (validation/templates/report.css), as every other page
-CSS = (Path(__file__).resolve().parent / "templates" / "report.css").read_text()
+# the report's one stylesheet (report.css beside the templates), as every other page
+CSS = (TEMPLATES / "report.css").read_text()
 
 
 def write_page(record: dict, figures: list[str], path, stability: dict | None = None, air: dict | None = None):
-    """The study page; ``air``: validation.air_robustness's rows (the workflow's air_robustness rule),
+    """The study page; ``air``: validation.benchmarks.air_robustness's rows (the workflow's air_robustness rule),
     or None where the profile does not run them (the page says how to)."""
     rows = [{"treatment": k, **{q: v for q, v in r.items() if not isinstance(v, list)}}
             for k, r in record["front_errors"].items()]
@@ -357,7 +269,7 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>dam-break study</title><style>{CSS}</style></head><body>",
              "<p class='nav'><a href='index.html'>&larr; index</a></p><h1>Dam breaks: wall treatments, outlines, trapped air</h1>",
              f"<p>In-process runs at r0 = {record['spacing']:g} m, the obstacle cases at "
-             f"{record.get('obstacle_spacing', record['spacing']):g} m (validation/dam_break.py). Front errors against the band "
+             f"{record.get('obstacle_spacing', record['spacing']):g} m (validation/benchmarks/dam_break.py). Front errors against the band "
              f"of the two digitisations of Koshizuka et al. (1995), 0 &lt; T &le; {T_MAX}; excess = distance outside the band "
              "in units of L; rel = (Z - band middle)/band middle.</p>",
              "<h2>Front errors</h2>", _table(rows, ["treatment", "max_excess_over_L", "rms_excess_over_L", "max_rel_error",
@@ -370,21 +282,17 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
         g = record["gate"]
         parts += [f"<h2>Release by a lifted gate</h2><p>The instant release beside the column released by lifting a "
                   f"0.02 m plate at each speed (scene dam_break_gate, r0 = {g['spacing']:g} m, "
-                  "validation/dam_break_gate.py); explained = 1 - rms error / the instant release's. The Koshizuka "
+                  "validation/benchmarks/dam_break_gate.py); explained = 1 - rms error / the instant release's. The Koshizuka "
                   "gate speed is not reported; laboratory gates move at 0.2-2.5 m/s (Ye et al. 2021).</p>",
                   _table(g["rows"], ["release", "clear_time_s", "rms_rel_error", "max_excess_over_L", "T_at_Z3",
                                      "rms_error_explained", "status", "wall_time_s"])]
     if stability:
-        from validation import dam_break_stability as DS
-
         # rendered again from the rows (the stored "html" may predate the report's table macro)
         parts.append("<h2>Stability at the extremes</h2>"
                      + (DS.table_html(stability) if stability.get("rows") else stability.get("html", "")))
     if air:
         parts.append("<h2>Real air (1/1000): two resolutions, two perturbed starts</h2>")
-        from validation import air_robustness as A
-
-        parts += [f"<p>validation/air_robustness.py, every row to {air['t_end']:g} s: air at 1/1000 as an ideal gas "
+        parts += [f"<p>validation/benchmarks/air_robustness.py, every row to {air['t_end']:g} s: air at 1/1000 as an ideal gas "
                   "(gamma 1.4), with and without particle shifting (physics.shifting); the obstacle case also with "
                   "its air filling the tank; the spillway with its outflow's density: zero_gradient. "
                   + "; ".join(f"{html.escape(k)}: {html.escape(v)}" for k, v in air["headline"].items()) + ".</p>",
@@ -392,7 +300,7 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
     else:
         parts.append("<p class='small'>Real air (1/1000) at two resolutions and two perturbed starts: not run in this "
                      "profile (hours on one thread): <code>dam_break_study.air_robustness: true</code> "
-                     "(the paper profile) or <code>python -m validation.air_robustness run --out DIR</code>.</p>")
+                     "(the paper profile) or <code>python -m validation.benchmarks.air_robustness run --out DIR</code>.</p>")
     if figures:
         parts.append("<h2>Figures</h2>")
     parts += [f"<figure><img src='{html.escape(f)}' alt='{html.escape(Path(f).stem)}'><figcaption><b>Figure {i}. "
@@ -458,7 +366,7 @@ def study(out, spacing, foam_dam_break=None, foam_obstacle=None, t_end=1.0, log=
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m validation.dam_break", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.dam_break", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     st = sub.add_parser("study", help="wall treatments, outlines and trapped air at one resolution")
     st.add_argument("--out", required=True)
@@ -467,7 +375,7 @@ def main(argv=None):
     st.add_argument("--t-end", type=float, default=1.0)
     st.add_argument("--foam-dam-break")
     st.add_argument("--foam-obstacle")
-    st.add_argument("--stability", help="stability.json of validation.dam_break_stability, shown on the page")
+    st.add_argument("--stability", help="stability.json of validation.benchmarks.dam_break_stability, shown on the page")
     a = p.parse_args(argv)
     res = study(a.out, a.spacing, a.foam_dam_break, a.foam_obstacle, a.t_end, obstacle_spacing=a.obstacle_spacing)
     stab = json.loads(Path(a.stability).read_text()) if a.stability and Path(a.stability).exists() else None

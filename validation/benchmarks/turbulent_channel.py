@@ -29,7 +29,7 @@ With ``--stress`` too, the momentum flux across the planes y = k r0 between the 
 (``stress_budget``): the part the particle pairs' pressure forces carry and the resolved
 Reynolds stress -rho <u'v'>, beside the equilibrium rho u*^2 (1 - y/H).
 
-    python -m validation.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
+    python -m validation.benchmarks.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
                                            [--window T0 T1 [--stress]]
 """
 from __future__ import annotations
@@ -520,7 +520,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             "u' / v' / w' vs Nezu & Nakagawa, rel. L2"]
     table = html_table(head, rows)
     text = (f"<h2>Straight from the particles: history and the window's two halves</h2>"
-            f"<p>validation/turbulent_channel.py: rows of particles binned by r0 in y, no kernel interpolation "
+            f"<p>validation/benchmarks/turbulent_channel.py: rows of particles binned by r0 in y, no kernel interpolation "
             f"(the grid's RMS above is the interpolated field's, which the kernel smooths). The window "
             f"{start:g}-{end:g} s is {(end - start) * u_star / 0.1:.2f} H/u* (H/u* = {0.1 / u_star:g} s; issue 12 "
             f"asks for at least 10); the same numbers over its two halves show whether the average has "
@@ -555,7 +555,7 @@ def _stress_section(records, start, end, u_star) -> str:
             "-rho u'v' (Pa)"]
     return ("<h3>Who carries the shear stress near the bed</h3><p>The streamwise momentum that crosses "
             "the planes y = k r0 between the first rows, per bed area, averaged over the window "
-            "(<code>python -m validation.turbulent_channel RUN --window T0 T1 --stress</code>): the part the "
+            "(<code>python -m validation.benchmarks.turbulent_channel RUN --window T0 T1 --stress</code>): the part the "
             "particle pairs' pressure term carries, the viscous pairs' (molecular + Smagorinsky), and the "
             "resolved Reynolds stress of the particles' velocities. At equilibrium they sum to "
             "rho u*^2 (1 - y/H); a bulk velocity that still rises or falls shifts that. In a resolved LES the "
