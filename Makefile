@@ -23,7 +23,7 @@ smoke: $(SETUP)
 
 # the last run's results/$(PROFILE)/summary.json becomes validation/baselines/$(PROFILE).json (commit it)
 baseline: $(SETUP)
-	$(PY) -m validation.baseline refresh $(PROFILE)
+	$(PY) -m validation.scoring.baseline refresh $(PROFILE)
 
 # the fast tier (every module, every built-in scene stepped) on all cores; tests that share
 # compiled kernels are kept on one worker (xdist_group); the long physics runs are marked full

@@ -261,7 +261,7 @@ benchmarks:
       #     aspect ratio (Martin & Moyce 1952, Fig. 3, columns 1.125 and 2.25 in wide), via PySPH.
       # Every front metric stops at T = 2.7, where the experiment reaches Z = 3 (later a front that
       # runs ahead has reached the far wall at Z = 4), and leaves out T = 0 (Z = 1 for all).
-      # Scored on this metric (validation.compare.reference_scores; the dam-break page lists them):
+      # Scored on this metric (validation.scoring.compare.reference_scores; the dam-break page lists them):
       # MPS 0.160, SOLA-VOF 0.179; digitisation b 0.005; Martin & Moyce 0.051 (2.25 in), 0.076
       # (1.125 in). The two published methods agree with each other to 0.02 (SOLA-VOF against
       # MPS at the MPS times 0.020, MPS against SOLA-VOF at its times 0.019, 0 < T <= 2.7).

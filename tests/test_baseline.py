@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from validation import baseline as B
+from validation.scoring import baseline as B
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -80,9 +80,9 @@ def test_refresh_copies_the_summary_and_a_missing_baseline_does_not_fail(tmp_pat
 
 
 def test_ci_smoke_checks_the_baseline_and_the_smoke_baseline_is_a_summary():
-    assert "python -m validation.baseline check smoke" in (ROOT / "scripts" / "ci_smoke.sh").read_text()
+    assert "python -m validation.scoring.baseline check smoke" in (ROOT / "scripts" / "ci_smoke.sh").read_text()
     stored = B.load(B.baseline_path("smoke"))
-    assert stored is not None, "validation/baselines/smoke.json: python -m validation.baseline refresh smoke"
+    assert stored is not None, "validation/baselines/smoke.json: python -m validation.scoring.baseline refresh smoke"
     assert stored["profile"] == "smoke" and stored["metrics"] and "git_commit" in stored
 
 

@@ -1,4 +1,4 @@
-"""validation.compare: the front metric's window, the published peers and the reference's
+"""validation.scoring.compare: the front metric's window, the published peers and the reference's
 spread scored on the project's own metric, and the discretisation error kept apart from
 the model error."""
 import math
@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from validation import compare as C
+from validation.scoring import compare as C
 from validation import metrics as M
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -180,7 +180,7 @@ def test_open_channel_metrics_of_the_twin(runs):
     inlet and outlet (midpoint rule; in vs out 0.038 %, against rho0 q 0.10 % and
     0.14 %), depth H by construction; tolerances about twice the measured."""
     from validation.benchmarks.open_channel import foam_quantities
-    from validation.compare import foam_statistics
+    from validation.scoring.compare import foam_statistics
 
     _, ds = runs("open_channel")
     par = {"depth": 0.02, "nu": 5e-3, "slope_deg": 15.0, "g": 9.81, "rho0": 1000.0, "L": 0.1}
@@ -357,7 +357,7 @@ def test_two_ranks_give_the_fields_of_one_within_solver_tolerance(tmp_path):
 def test_foam_mass_series_uses_the_case_volume_not_the_grid():
     """compare.foam_series takes the water mass from water_volume when the
     reader gave it; a coarse grid over a smeared interface would drift."""
-    from validation.compare import foam_series
+    from validation.scoring.compare import foam_series
 
     x = y = (np.arange(4) + 0.5) * 0.25
     t = np.array([0.0, 0.5])
@@ -491,7 +491,7 @@ def test_open_channel_metrics_read_the_snapshot_contract(tmp_path):
     the scene will write them, run.json with its mass ledger, the config's metrics."""
     import yaml
 
-    from validation.compare import evaluate, load_runs
+    from validation.scoring.compare import evaluate, load_runs
 
     run_dir = tmp_path / "run"
     (run_dir / "snapshots").mkdir(parents=True)

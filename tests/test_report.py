@@ -118,7 +118,7 @@ def full_report(tmp_path, monkeypatch):
     """A synthetic report as the workflow writes it, figures included; every axis label drawn is kept."""
     import matplotlib.figure
 
-    from validation import baseline as B
+    from validation.scoring import baseline as B
 
     labels = []
     save = matplotlib.figure.Figure.savefig

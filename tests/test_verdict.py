@@ -1,12 +1,12 @@
-"""The verdict the index leads with (validation.verdict), read from a small synthetic summary: every
+"""The verdict the index leads with (validation.scoring.verdict), read from a small synthetic summary: every
 number and every flag comes from the summary, none is typed."""
 import copy
 import math
 
 import pytest
 
-from validation import baseline as B
-from validation import verdict as V
+from validation.scoring import baseline as B
+from validation.scoring import verdict as V
 
 
 def _runs(solver, values, times, metric, dxs=(0.02, 0.014, 0.01)):

@@ -1,10 +1,10 @@
 """The validation report: figures, a page per benchmark, the index and the PDF.
 
-Reads what ``validation.compare`` wrote (``metrics.json``) and the run's
-``summary.json`` (``validation.baseline``), plus the gridded data. The pages are
+Reads what ``validation.scoring.compare`` wrote (``metrics.json``) and the run's
+``summary.json`` (``validation.scoring.baseline``), plus the gridded data. The pages are
 Jinja2 templates (``validation/templates/``) with one stylesheet and one table
 macro; the index's verdict, findings, flags and cost table are read from the
-summary alone (``validation.verdict``); colours and metric words come from
+summary alone (``validation.scoring.verdict``); colours and metric words come from
 ``validation.style``. The PDF is those pages typeset by WeasyPrint with the
 stylesheet's print rules: contents, each page from a new page, the machine
 records in an appendix.
@@ -13,10 +13,7 @@ from __future__ import annotations
 
 import html
 import json
-import os
-import platform
 import re
-import subprocess
 from pathlib import Path
 
 import matplotlib
@@ -36,44 +33,6 @@ from validation import vocabulary  # noqa: E402
 from validation.vocabulary import SOLVER_NAME  # noqa: E402
 COLOUR = style.SOLVER_COLOUR
 PEER_COLOUR = style.OTHER
-ROOT = Path(__file__).resolve().parents[1]
-
-
-# ------------------------------------------------------------------ provenance
-
-def _cmd(args) -> str:
-    try:
-        out = subprocess.run(args, capture_output=True, text=True, timeout=20, cwd=ROOT)
-        return out.stdout.strip() if out.returncode == 0 else ""
-    except (OSError, subprocess.TimeoutExpired):
-        return ""
-
-
-def openfoam_version(foam_info: dict | None = None) -> str:
-    for key in ("openfoam_version", "foam_version", "version"):
-        if foam_info and foam_info.get(key):
-            return str(foam_info[key])
-    if os.environ.get("WM_PROJECT_VERSION"):
-        return os.environ["WM_PROJECT_VERSION"]
-    deb = _cmd(["dpkg-query", "-W", "-f=${Version}", "openfoam"])
-    return f"Debian openfoam {deb}" if deb else "unknown"
-
-
-def versions(foam_info: dict | None = None) -> dict:
-    """Versions of what made the results: code commit, Python packages, OpenFOAM."""
-    import importlib.metadata as md
-
-    out = {"python": platform.python_version(), "platform": platform.platform()}
-    for pkg in ("sph-les-workbench", "numpy", "numba", "xarray", "netCDF4", "matplotlib", "meshio", "foamlib", "snakemake"):
-        try:
-            out[pkg] = md.version(pkg)
-        except md.PackageNotFoundError:
-            out[pkg] = "not installed"
-    commit = _cmd(["git", "rev-parse", "--short", "HEAD"])
-    dirty = _cmd(["git", "status", "--porcelain", "--untracked-files=no"])
-    out["git_commit"] = (commit + ("+uncommitted changes" if dirty else "")) if commit else "unknown"
-    out["openfoam"] = openfoam_version(foam_info)
-    return out
 
 
 # ------------------------------------------------------------------ figures
@@ -111,7 +70,7 @@ def _log_axes(ax, which="xy"):
 
 
 def _trade_axes(ax_model, ax_disc, row, show_threshold=True):
-    """One solver's row of validation.verdict.trade on a model-error and a discretisation-error axis."""
+    """One solver's row of validation.scoring.verdict.trade on a model-error and a discretisation-error axis."""
     s = row["solver"]
     col = COLOUR[s]
     if ax_model is not None and row["model"] and not row["reference_is_this_solver"]:
@@ -140,11 +99,11 @@ def _threshold_band(ax, threshold):
 
 
 def fig_trade(record: dict, path) -> Path | None:
-    """The speed-accuracy trade as the index's table reads it (validation.verdict.trade): the model
+    """The speed-accuracy trade as the index's table reads it (validation.scoring.verdict.trade): the model
     error (the trade metric against the reference) and the discretisation error (against the solver's
     own converged solution) of every run against the solver's own wall time, start-up apart."""
-    from validation import baseline as B
-    from validation import verdict as V
+    from validation.scoring import baseline as B
+    from validation.scoring import verdict as V
 
     rows = V.trade(B.build([record], "page", {}))
     if not any(r["model"] or r["discretisation"] for r in rows):
@@ -182,7 +141,7 @@ def fig_headline(summary: dict, path) -> Path | None:
     """The index's headline: every check against theory, experiment or the twin at the finest run of
     each solver, as score / threshold on one axis (left of 1 passes), with the reference's own
     uncertainty where known; read from summary.json alone."""
-    from validation import verdict as V
+    from validation.scoring import verdict as V
 
     rows = {}
     for m in V.checks(summary):
@@ -241,7 +200,7 @@ def fig_headline(summary: dict, path) -> Path | None:
 def fig_index_trade(summary: dict, path) -> Path | None:
     """Every benchmark's trade metric (solid) and discretisation error (dashed) against solver time,
     one panel a benchmark, both solvers (from summary.json)."""
-    from validation import verdict as V
+    from validation.scoring import verdict as V
 
     rows = V.trade(summary)
     names = [b for b in summary.get("benchmarks", {}) if any((r["model"] or r["discretisation"]) for r in rows
@@ -454,7 +413,7 @@ def fig_front(record, bench, series: dict, reference_data, path) -> Path | None:
     """Surge front Z = x/L against T = t sqrt(2g/L): the experiment with its spread as a band
     (two digitisations; other experiments), the published numerical fronts, SPH and OpenFOAM,
     each labelled with its score on the front metric (0 < T <= 2.7)."""
-    from validation.compare import FRONT_T_MAX, read_curve
+    from validation.scoring.compare import FRONT_T_MAX, read_curve
 
     kinds = {m["kind"] for m in bench["metrics"]}
     if not kinds & {"front_vs_experiment", "front_vs_foam"}:
@@ -634,7 +593,7 @@ def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
 #
 # Pages from Jinja2 templates (validation/templates/): one stylesheet (report.css), one table
 # macro (macros.html: a <thead> that WeasyPrint repeats on every page a table spans); the
-# index reads summary.json alone (validation.verdict).
+# index reads summary.json alone (validation.scoring.verdict).
 
 from validation.tables import TEMPLATES, env as _env, html_table  # noqa: E402,F401
 
@@ -749,7 +708,7 @@ SUMMARY_HEAD = ["benchmark", "check (against; norm)", "SPH", "SPH verdict", "Ope
 
 def summary_rows(record, link=False, changes=None) -> list[list]:
     """Rows of the summary table (cells for the table macro); ``changes``: baseline diff rows by key."""
-    from validation.baseline import key
+    from validation.scoring.baseline import key
 
     changes = changes or {}
     runs = {(r["solver"], r["res"]): r for r in record.get("runs", [])}
@@ -829,7 +788,7 @@ DISC_HEAD = ["solver", "resolution", "dx (m)", "particles / cells", "solver time
 
 def discretisation_rows(record: dict, estimated: dict | None = None) -> tuple[list, list]:
     """The discretisation table; ``estimated``: {(solver, res): time} of runs whose solver time the trade
-    estimates (validation.verdict: Numba compiling inside the timed loop), shown beside the record's."""
+    estimates (validation.scoring.verdict: Numba compiling inside the timed loop), shown beside the record's."""
     disc = record.get("discretisation") or {}
     estimated = estimated or {}
     rows = []
@@ -882,8 +841,8 @@ def _reach_cell(reach, estimated=()) -> dict:
 
 
 def trade_rows(trade: list[dict], link=False) -> list[list]:
-    """The "cost to reach" table's rows from validation.verdict.trade."""
-    from validation.verdict import percent
+    """The "cost to reach" table's rows from validation.scoring.verdict.trade."""
+    from validation.scoring.verdict import percent
 
     rows = []
     for t in trade:
@@ -968,9 +927,9 @@ def figure_entries(figures, figure_dir_name, start=1, vof=False) -> list[dict]:
 
 
 def _record_summary(record: dict, baseline: dict | None = None):
-    """The summary of one benchmark (validation.baseline.build) and its diff against the baseline,
+    """The summary of one benchmark (validation.scoring.baseline.build) and its diff against the baseline,
     the same reading the index makes of summary.json."""
-    from validation import baseline as B
+    from validation.scoring import baseline as B
 
     s = B.build([record], "page", record.get("versions", {}))
     rows = None
@@ -985,7 +944,7 @@ def benchmark_page(record: dict, bench: dict, figures: list[Path], out_path, fig
     """One benchmark's page; ``extra_html`` (a benchmark's own tables) goes after the figures, and
     ``extra_figures`` (that section's figures) after it, numbered on; ``baseline``: the profile's stored
     baseline, for the lead box's regressions."""
-    from validation import verdict as V
+    from validation.scoring import verdict as V
 
     summary, diff_rows = _record_summary(record, baseline)
     b = record["benchmark"]
@@ -1042,7 +1001,7 @@ def _percent(rel) -> str:
 
 def baseline_section(profile: str, summary: dict | None, baseline: dict | None, rows: list[dict]) -> str:
     """What changed against validation/baselines/<profile>.json, and how to refresh it."""
-    refresh = f"python -m validation.baseline refresh {profile}"
+    refresh = f"python -m validation.scoring.baseline refresh {profile}"
     if summary is None:
         return ""
     if baseline is None:
@@ -1088,7 +1047,7 @@ def _matrix_cell(row, s) -> dict:
 
 
 def count_line(summary: dict, diff_rows) -> str:
-    from validation import verdict as V
+    from validation.scoring import verdict as V
 
     c = V.counts(summary)
     per = c["per_solver"]
@@ -1112,8 +1071,8 @@ def index_page(records: list[dict], skipped: dict, disabled: list[str], profile:
     ``summary`` (summary.json) alone; without one it is built from ``records``.
     ``overview``: the headline figure (model error against each benchmark's reference), ``trade_figure``
     the errors against solver time, both relative to the index."""
-    from validation import baseline as B
-    from validation import verdict as V
+    from validation.scoring import baseline as B
+    from validation.scoring import verdict as V
 
     if summary is None:
         summary = B.build(records, profile, vers)

@@ -2,7 +2,7 @@
 
 The laminar layer of ``laminar_channel`` (H = 0.02 m, nu = 5e-3 m2/s, 15 degree
 slope) between an inflow at x = 0, where the analytic profile and depth are
-imposed, and an outflow at x = L.  What is measured (``validation.compare``
+imposed, and an outflow at x = L.  What is measured (``validation.scoring.compare``
 turns each into a metric kind ``open_channel_*``):
 
 ===============  ===========================================  ==========================================
@@ -165,7 +165,7 @@ def foam_quantities(fields: xr.Dataset, statistics: xr.Dataset, par: dict) -> di
 
 
 def quantities(run, par: dict, start: float) -> dict:
-    """The quantities of a ``validation.compare.Run``, computed once and kept on it."""
+    """The quantities of a ``validation.scoring.compare.Run``, computed once and kept on it."""
     if "open_channel" not in run.cache:
         if run.solver == "sph":
             run.cache["open_channel"] = sph_quantities(run.run_dir, run.info, par, start)

@@ -533,7 +533,7 @@ def pass_time(params: dict | None = None) -> float:
 
 
 def run_quantities(run, par: dict, start: float) -> dict:
-    """What the metrics of one ``validation.compare.Run`` need, computed once and kept on it:
+    """What the metrics of one ``validation.scoring.compare.Run`` need, computed once and kept on it:
     the flow summary over t >= start, and the flux balance over the same window (SPH: the
     water ledgers; OpenFOAM: in - out = rho dV/dt from the case's water volume, against rho q),
     each with its own noise (``<name>_noise``, one standard deviation; issue 25 item 6)."""

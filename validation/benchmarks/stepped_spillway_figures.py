@@ -1,6 +1,6 @@
 """The stepped_spillway page: figures, the animation and the regime / cavity tables.
 
-Everything here reads the runs the workflow already made (``validation.compare.Run``:
+Everything here reads the runs the workflow already made (``validation.scoring.compare.Run``:
 gridded fields, the SPH run folders with their snapshots and ledgers) and the numbers of
 ``validation.benchmarks.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
 fig_dir)`` returns (figures, html) for ``validation.report.benchmark_page``.
@@ -373,7 +373,7 @@ fraction.</p>{anim}"""
 
 def page(record, bench, runs, fig_dir, variants=()) -> tuple[list[Path], str]:
     """(figures, extra HTML) of the stepped_spillway page; ``variants``: the twin's other models
-    (``validation.compare.load_variants``)."""
+    (``validation.scoring.compare.load_variants``)."""
     fig_dir = Path(fig_dir)
     start = float(bench.get("statistics", {}).get("start", 0.0))
     figures = []

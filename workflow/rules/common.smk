@@ -10,11 +10,11 @@ REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
 # the library code a stage runs: a change to it re-runs the stage (not the solvers)
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
-COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/benchmarks/open_channel.py", "validation/surface.py",
+COMPARE_CODE = ["validation/scoring/compare.py", "validation/metrics.py", "validation/benchmarks/open_channel.py", "validation/surface.py",
                 "validation/benchmarks/stepped_spillway.py"]
 REPORT_CODE = ["validation/report.py", "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
                "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py", "validation/style.py", "validation/vocabulary.py",
-               "validation/verdict.py", "validation/tables.py", "validation/templates/base.html",
+               "validation/scoring/verdict.py", "validation/tables.py", "validation/templates/base.html",
                "validation/templates/macros.html", "validation/templates/index.html",
                "validation/templates/benchmark.html", "validation/templates/report.css"]
 FOAM_SAMPLE_CODE = ["validation/foam/read.py"]

@@ -1,5 +1,5 @@
 # Stage 5: a page per benchmark with its figures, the run's summary.json
-# (every metric, threshold, pass, cost, commit, versions: validation/baseline.py),
+# (every metric, threshold, pass, cost, commit, versions: validation/scoring/baseline.py),
 # then the index (summary table, change against validation/baselines/<profile>.json)
 # and the PDF with the same content.
 
@@ -40,7 +40,7 @@ rule report_page:
 rule summary:
     input:
         metrics=expand(f"{RESULTS}/{{benchmark}}/metrics.json", benchmark=RUNNABLE),
-        code=["validation/baseline.py"],
+        code=["validation/scoring/baseline.py"],
     output:
         summary=f"{RESULTS}/summary.json",
     log:
@@ -67,7 +67,7 @@ rule report_index:
         metrics=expand(f"{RESULTS}/{{benchmark}}/metrics.json", benchmark=RUNNABLE),
         pages=expand(f"{REPORT}/{{benchmark}}.html", benchmark=RUNNABLE),
         figures=expand(f"{REPORT}/{{benchmark}}_figures", benchmark=RUNNABLE),
-        code=REPORT_CODE + ["validation/baseline.py"],
+        code=REPORT_CODE + ["validation/scoring/baseline.py"],
     output:
         index=report(f"{REPORT}/index.html", category="index", caption="../report/index.rst"),
         figures=directory(f"{REPORT}/index_figures"),

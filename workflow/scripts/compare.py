@@ -5,8 +5,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
-from validation.compare import dump, evaluate, load_runs, provenance  # noqa: E402
-from validation.report import versions  # noqa: E402
+from validation.scoring.compare import dump, evaluate, load_runs, provenance  # noqa: E402
+from validation.scoring.versions import versions  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 sm = snakemake  # noqa: F821

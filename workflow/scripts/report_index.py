@@ -6,8 +6,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
-from validation import baseline as B  # noqa: E402
+from validation.scoring import baseline as B  # noqa: E402
 from validation import report as R  # noqa: E402
+from validation.scoring.versions import versions  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 sm = snakemake  # noqa: F821
@@ -16,7 +17,7 @@ available = sm.params.available
 skipped = {b: a["notes"] for b, a in available.items() if b not in sm.params.runnable}
 disabled = [b for b, cfg in sm.params.benchmarks.items() if not cfg["enabled"]]
 foam_info = next((r.get("foam_info") for r in records if r.get("foam_info")), {})
-vers = R.versions(foam_info)
+vers = versions(foam_info)
 studies, study_pages = [], []
 if "study_page" in sm.input.keys():  # the dam-break study (workflow/rules/dam_break.smk)
     from validation.benchmarks import dam_break as D

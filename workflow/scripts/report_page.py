@@ -6,7 +6,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
-from validation.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
+from validation.scoring.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
 from validation import report as R  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
@@ -46,7 +46,7 @@ extra_html, extra_figures = "", []
 if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation and tables
     from validation.benchmarks import stepped_spillway_figures as SF
     try:
-        from validation.compare import load_variants
+        from validation.scoring.compare import load_variants
         more, extra_html = SF.page(record, bench, runs, fig_dir, load_variants(inputs, bench))
         figures += more
     except Exception:
@@ -82,7 +82,7 @@ if not figures and not extra_figures:  # keep the directory non-empty for snakem
     (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
 baseline = None
 if "baseline" in sm.input.keys():  # the lead box names a regression against the stored baseline
-    from validation import baseline as B
+    from validation.scoring import baseline as B
     baseline = B.load(sm.input.baseline)
 R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline,
                  extra_figures=extra_figures)

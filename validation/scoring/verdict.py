@@ -1,4 +1,4 @@
-"""What the report says first, read from ``summary.json`` (``validation.baseline.build``) alone.
+"""What the report says first, read from ``summary.json`` (``validation.scoring.baseline.build``) alone.
 
 - ``matrix``: benchmark x solver, each cell pass / FAIL / within noise / not scored against
   theory, experiment, the twin (the other solver) and the balances;
@@ -16,7 +16,7 @@
 - ``findings``: three to five sentences built from the above.
 
 Nothing here is typed by hand: every number and every verdict comes from the summary
-(and the baseline's diff rows, ``validation.baseline.diff``).
+(and the baseline's diff rows, ``validation.scoring.baseline.diff``).
 """
 from __future__ import annotations
 

@@ -97,7 +97,7 @@ class Run:
     @property
     def solver_time(self) -> float:
         """The solver's own time, start-up apart: SPH, run.json's time-stepping loop (no import or
-        scene set-up; Numba compiles inside it when its cache is cold, see validation.verdict);
+        scene set-up; Numba compiles inside it when its cache is cold, see validation.scoring.verdict);
         OpenFOAM, the solver log's last ExecutionTime (no blockMesh, setFields, decomposition; its
         ClockTime counts whole seconds, 0 for the smallest cases), else its ClockTime, else the
         Allrun's wall time. Else the job's wall time."""

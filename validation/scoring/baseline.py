@@ -10,9 +10,9 @@ smoke run (``scripts/ci_smoke.sh``) fails when a metric crosses its threshold
 the wrong way: it passed in the baseline and does not now (fails, or can no
 longer be computed).
 
-    python -m validation.baseline check smoke     # the change; exit 1 on a regression
-    python -m validation.baseline diff smoke      # the same, never fails
-    python -m validation.baseline refresh smoke   # results/smoke/summary.json -> validation/baselines/smoke.json
+    python -m validation.scoring.baseline check smoke     # the change; exit 1 on a regression
+    python -m validation.scoring.baseline diff smoke      # the same, never fails
+    python -m validation.scoring.baseline refresh smoke   # results/smoke/summary.json -> validation/baselines/smoke.json
 
 (``make baseline PROFILE=smoke`` runs the refresh); commit the refreshed file
 with the change that moved the numbers, saying why.
@@ -30,7 +30,7 @@ from pathlib import Path
 from validation import metrics as M
 from validation import vocabulary
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BASELINES = ROOT / "validation" / "baselines"
 SOLVERS = ("sph", "foam")
 # a relative change below this is shown as unchanged (runs on another machine differ in round-off)
@@ -228,7 +228,7 @@ def check(summary: dict, baseline: dict | None, out=sys.stdout) -> int:
     """Print the change; 1 if any metric crossed its threshold the wrong way, else 0."""
     if baseline is None:
         print("baseline: none for this profile; nothing to compare (create one with "
-              "`python -m validation.baseline refresh PROFILE`)", file=out)
+              "`python -m validation.scoring.baseline refresh PROFILE`)", file=out)
         return 0
     rows = diff(summary, baseline)
     counts = {s: sum(r["status"] == s for r in rows)
@@ -257,7 +257,7 @@ def refresh(summary_file, baseline_file) -> Path:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m validation.baseline", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.scoring.baseline", description=__doc__.splitlines()[0])
     p.add_argument("command", choices=("check", "diff", "refresh"))
     p.add_argument("profile", help="smoke, default, paper")
     p.add_argument("--summary", help="the run's summary (default results/PROFILE/summary.json)")
