@@ -14,7 +14,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from validation import report  # noqa: E402
+from validation.report import figures as report  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -201,7 +201,7 @@ def test_front_errors_against_the_band():
 
 def test_stability_rows_summary_and_report_entry(tmp_path):
     """The table's rows cover issue 5's settings; summary, HTML and the report index's link from fake rows."""
-    from validation import report as R
+    from validation.report import figures as R
     from validation.benchmarks import dam_break as D, dam_break_stability as S
 
     assert [S.air_c0(r) for r in (20, 100, 1000)] == [47.9, 107.0, 338.5]

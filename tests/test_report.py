@@ -7,7 +7,7 @@ import pytest
 import xarray as xr
 
 from validation import metrics as M
-from validation import report as R
+from validation.report import figures as R
 
 METRIC = {"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "reference": "analytic u(y)", "threshold": 0.05,
           "sense": "max", "source": "project choice", "sph": 0.0123, "foam": 0.0045, "sph_pass": True, "foam_pass": True,

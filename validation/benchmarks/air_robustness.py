@@ -182,7 +182,7 @@ def headline(result: list[dict]) -> dict:
 
 def html_table(result: list[dict]) -> str:
     """The rows as an HTML table (the dam-break study page)."""
-    from validation.tables import html_table as table
+    from validation.report.tables import html_table as table
 
     head = ["row", "what", "status", "t reached (s)", "steps", "wall (s)", "particles",
             "air rho/rho0: min [1st, 99th pct] max", "air |v| max (m/s)", "water rho/rho0", "mass residual (kg/m)"]

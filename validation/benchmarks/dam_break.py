@@ -46,7 +46,7 @@ from validation.benchmarks.dam_break_front import (
     run_case,
     scaling,
 )
-from validation.tables import TEMPLATES
+from validation.report.tables import TEMPLATES
 
 OUTLINE_TIMES = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
 # published numerical fronts of the same geometry (reference_data README), drawn beside the runs
@@ -82,7 +82,7 @@ def _alpha(foam, t):
 def treatment_colour(label: str, i: int = 0):
     """One colour per wall treatment in every study figure: wall_layer (the scene's default) SPH blue, the
     others SPH variants in the palette's others after the published methods' two (never OpenFOAM orange)."""
-    from validation import style
+    from validation.report import style
 
     order = ("wall_layer", "free_slip", "repulsive")
     k = next((i for i, name in enumerate(order) if label.startswith(name)), None)
@@ -105,7 +105,7 @@ def fig_fronts(runs: dict, foam, path, reference=REFERENCE):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     ax.fill_between(Te, lo, hi, color="0.75", label="Koshizuka et al. (1995), two digitisations")
     ax.plot(Te, 0.5 * (lo + hi), "ks", ms=4)
-    from validation import style
+    from validation.report import style
 
     for (label, name), colour in zip(PEERS.items(), style.OTHER[:2]):  # published numerical fronts
         curve = Path(reference) / name
@@ -151,7 +151,7 @@ def fig_outlines(runs: dict, foam, path, times=OUTLINE_TIMES, obstacle=False):
     cols = min(4, len(times))
     rows = math.ceil(len(times) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.3 * rows), squeeze=False)
-    from validation import style
+    from validation.report import style
 
     # the wall treatments are SPH variants, each its colour of fig_fronts (wall_layer SPH blue, never orange)
     for k, t in enumerate(times):
@@ -242,7 +242,7 @@ FIGURE_TITLES = {
 
 
 def _table(rows, keys):
-    from validation.tables import html_table
+    from validation.report.tables import html_table
 
     return html_table([HEADINGS.get(k, k.replace("_", " ")) for k in keys],
                       [[_fmt(r.get(k)) for k in keys] for r in rows])

@@ -68,7 +68,7 @@ def figure(result: dict, path) -> Path:
     Te, lo, hi = experiment_band()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.fill_between(Te, lo, hi, color="0.75", label="Koshizuka et al. (1995), two digitisations")
-    from validation import style as palette
+    from validation.report import style as palette
 
     gates = iter(palette.OTHER[2:])  # the instant release SPH blue; each gate speed an SPH variant (never orange)
     for label, s in result["series"].items():

@@ -294,7 +294,7 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
     if not times or not cols:
         return None
     fig, axes = plt.subplots(len(times), len(cols), figsize=(3.6 * len(cols), 2.9 * len(times)), squeeze=False)
-    from validation import style
+    from validation.report import style
 
     sph_groups = [t for t in cols if not t.startswith("VOF")]
     for i, t in enumerate(times):
@@ -334,7 +334,7 @@ def fig_surface_distance(record, reference, path, groups):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2))
     styles = ["-", "--", ":", "-."]
     cols = _groups([k for k in record if k != reference], groups)
-    from validation import style
+    from validation.report import style
 
     sph_groups = [t for t in cols if not t.startswith("VOF")]
     for title, labels in cols.items():
@@ -370,7 +370,7 @@ def fig_tip(record, path, groups):
     fig, axes = plt.subplots(1, len(panels), figsize=(4.4 * len(panels), 4.0))
     styles = ["-", "--", ":", "-."]
     cols = _groups(list(record), groups)
-    from validation import style
+    from validation.report import style
 
     sph_groups = [t for t in cols if not t.startswith("VOF")]
     for title, labels in cols.items():

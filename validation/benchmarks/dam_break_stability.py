@@ -154,7 +154,7 @@ COLUMNS = ("setting", "value", "result", "t reached (s)", "front max excess / L"
 
 
 def table_html(result: dict) -> str:
-    from validation.tables import html_table
+    from validation.report.tables import html_table
 
     body = []
     for r in result["rows"]:

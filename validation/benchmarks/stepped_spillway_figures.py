@@ -20,9 +20,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import metrics as M  # noqa: E402
 from validation.benchmarks import stepped_spillway as SS  # noqa: E402
-from validation.tables import html_table  # noqa: E402
+from validation.report.tables import html_table  # noqa: E402
 
-from validation import style  # noqa: E402
+from validation.report import style  # noqa: E402
 from validation.vocabulary import SOLVER_NAME as NAME  # noqa: E402
 
 # the report's palette (validation/style.py): SPH blue, OpenFOAM orange, a variant of the twin green

@@ -392,7 +392,7 @@ def fig_history(records: list[dict], path, u_star=U_STAR) -> Path | None:
     records = [r for r in records if r["history"]]
     if not records:
         return None
-    from validation import style
+    from validation.report import style
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     # the resolutions in shades of SPH blue (finest darkest), the scene's variants in the palette's others
@@ -442,7 +442,7 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
     nn = metrics.nezu_nakagawa_rms(eta)
     for comp, ls in zip("uvw", ("-", "--", ":")):
         b.plot(nn[comp], eta, "k", ls=ls, lw=1, label=f"Nezu & Nakagawa {comp}'" if comp == "u" else None)
-    from validation import style
+    from validation.report import style
 
     plain = [r for r in records if not r.get("label")]
     for k, r in enumerate(records):
@@ -481,7 +481,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
     case, log: its log.pimpleFoam, start: its averageStart; end and depth, default the SPH window's
     end and 0.1 m), whose window and halves
     (``foam_window_halves``, u* from ``foam_u_star``) join the table."""
-    from validation.tables import html_table
+    from validation.report.tables import html_table
 
     records = []
     for k, d in enumerate(run_dirs):
@@ -535,7 +535,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
 
 def _stress_section(records, start, end, u_star) -> str:
     """The page's table of ``stress_budget`` for each SPH run over the window."""
-    from validation.tables import html_table
+    from validation.report.tables import html_table
 
     rows = []
     for r in records:

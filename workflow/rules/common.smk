@@ -12,11 +12,11 @@ BENCHMARKS = config["benchmarks"]
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
 COMPARE_CODE = ["validation/scoring/compare.py", "validation/metrics.py", "validation/benchmarks/open_channel.py", "validation/surface.py",
                 "validation/benchmarks/stepped_spillway.py"]
-REPORT_CODE = ["validation/report.py", "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
-               "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py", "validation/style.py", "validation/vocabulary.py",
-               "validation/scoring/verdict.py", "validation/tables.py", "validation/templates/base.html",
-               "validation/templates/macros.html", "validation/templates/index.html",
-               "validation/templates/benchmark.html", "validation/templates/report.css"]
+REPORT_CODE = ["validation/report/figures.py", "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
+               "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py", "validation/report/style.py", "validation/vocabulary.py",
+               "validation/scoring/verdict.py", "validation/report/tables.py", "validation/report/templates/base.html",
+               "validation/report/templates/macros.html", "validation/report/templates/index.html",
+               "validation/report/templates/benchmark.html", "validation/report/templates/report.css"]
 FOAM_SAMPLE_CODE = ["validation/foam/read.py"]
 
 

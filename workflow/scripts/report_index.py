@@ -7,7 +7,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
 from validation.scoring import baseline as B  # noqa: E402
-from validation import report as R  # noqa: E402
+from validation.report import figures as R  # noqa: E402
 from validation.scoring.versions import versions  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821

@@ -7,7 +7,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
 from validation.scoring.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
-from validation import report as R  # noqa: E402
+from validation.report import figures as R  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 sm = snakemake  # noqa: F821

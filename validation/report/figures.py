@@ -28,7 +28,7 @@ from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import metrics as M  # noqa: E402
 from validation import surface as S  # noqa: E402
 
-from validation import style  # noqa: E402
+from validation.report import style  # noqa: E402
 from validation import vocabulary  # noqa: E402
 from validation.vocabulary import SOLVER_NAME  # noqa: E402
 COLOUR = style.SOLVER_COLOUR
@@ -595,7 +595,7 @@ def fig_snapshots(record, bench, run_dir, foam_fields, path) -> Path | None:
 # macro (macros.html: a <thead> that WeasyPrint repeats on every page a table spans); the
 # index reads summary.json alone (validation.scoring.verdict).
 
-from validation.tables import TEMPLATES, env as _env, html_table  # noqa: E402,F401
+from validation.report.tables import TEMPLATES, env as _env, html_table  # noqa: E402,F401
 
 
 def stylesheet() -> str:
