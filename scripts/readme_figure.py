@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Render the README's picture, docs/img/dam_break_snapshots.png, with the workflow's own
-snapshot figure (``validation.report.fig_snapshots``) from one SPH run of dam_break:
+snapshot figure (``validation.report.figures.fig_snapshots``) from one SPH run of dam_break:
 
     .venv/bin/sph run dam_break --out runs/db20 --set particles.spacing=0.0073
     .venv/bin/python scripts/readme_figure.py runs/db20 docs/img/dam_break_snapshots.png
@@ -14,7 +14,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from validation.report import figures as report  # noqa: E402
+from validation.report import figures  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -23,7 +23,7 @@ def main(argv=None) -> int:
         print(__doc__, file=sys.stderr)
         return 2
     run_dir, out = args
-    report.fig_snapshots({"benchmark": "dam_break"}, {"snapshot_times": [0.2, 0.4, 0.6]}, run_dir, None, out)
+    figures.fig_snapshots({"benchmark": "dam_break"}, {"snapshot_times": [0.2, 0.4, 0.6]}, run_dir, None, out)
     return 0
 
 

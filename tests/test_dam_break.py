@@ -201,7 +201,7 @@ def test_front_errors_against_the_band():
 
 def test_stability_rows_summary_and_report_entry(tmp_path):
     """The table's rows cover issue 5's settings; summary, HTML and the report index's link from fake rows."""
-    from validation.report import figures as R
+    from validation.report import pages as P
     from validation.benchmarks import dam_break as D, dam_break_stability as S
 
     assert [S.air_c0(r) for r in (20, 100, 1000)] == [47.9, 107.0, 338.5]
@@ -231,7 +231,7 @@ def test_stability_rows_summary_and_report_entry(tmp_path):
               "trapped_air": [{"t": 0.4, "sph_trapped_air_area_m2": 1e-3, "vof_trapped_air_area_m2": 2e-3}],
               "runs": {"dam_break wall_layer": {**row, "status": "stable", "cost_us_per_particle_step": 1.0}}}
     entry = D.report_entry(record, result, "dam_break_study.html")
-    R.index_page([], {}, [], "smoke", {"sph": "test"}, tmp_path / "index.html", [entry])
+    P.index_page([], {}, [], "smoke", {"sph": "test"}, tmp_path / "index.html", [entry])
     assert '<a href="dam_break_study.html">' in (tmp_path / "index.html").read_text()
     assert any("1/1000" in line for line in entry["summary"])
     # the page: without the real-air rows it says how to run them, with them it shows their table

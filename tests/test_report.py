@@ -7,7 +7,9 @@ import pytest
 import xarray as xr
 
 from validation import metrics as M
-from validation.report import figures as R
+from validation.report import figures as F
+from validation.report import pages as P
+from validation.report import pdf as PDF
 
 METRIC = {"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "reference": "analytic u(y)", "threshold": 0.05,
           "sense": "max", "source": "project choice", "sph": 0.0123, "foam": 0.0045, "sph_pass": True, "foam_pass": True,
@@ -39,13 +41,13 @@ def report_dir(tmp_path):
     record = _record()
     bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
              "sph": {"scene": "laminar_channel"}}
-    R.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
-    R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
+    P.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
+    P.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
     return tmp_path
 
 
 def test_pdf_html_is_every_page_in_order_with_links_inside_the_document(report_dir):
-    text = R.pdf_html([report_dir / "index.html", report_dir / "laminar_channel.html"])
+    text = PDF.pdf_html([report_dir / "index.html", report_dir / "laminar_channel.html"])
     assert text.index('id="page-index"') < text.index('id="page-laminar_channel"')
     assert 'href="#page-laminar_channel"' in text and 'href="#page-index"' in text
     assert 'href="laminar_channel.html"' not in text
@@ -54,7 +56,7 @@ def test_pdf_html_is_every_page_in_order_with_links_inside_the_document(report_d
 
 def test_pdf_is_the_html_typeset(report_dir, tmp_path):
     out = tmp_path / "report.pdf"
-    pages = R.write_pdf([report_dir / "index.html", report_dir / "laminar_channel.html"], out)
+    pages = PDF.write_pdf([report_dir / "index.html", report_dir / "laminar_channel.html"], out)
     assert pages >= 2 and out.read_bytes().startswith(b"%PDF")
     if shutil.which("pdftotext") is None:
         pytest.skip("pdftotext (poppler-utils) absent: the PDF's text is not read back")
@@ -72,9 +74,9 @@ def test_every_table_of_the_pdf_fits_the_text_width(tmp_path):
     weasyprint = pytest.importorskip("weasyprint")
     record = _record()
     record["summary"][0]["name"] = "surface_distance_vs_foam_rel_l2_" * 6
-    R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
+    P.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
     pages = [tmp_path / "index.html"]
-    document = weasyprint.HTML(string=R.pdf_html(pages), base_url=str(tmp_path)).render()
+    document = weasyprint.HTML(string=PDF.pdf_html(pages), base_url=str(tmp_path)).render()
 
     def tables(box):
         if type(box).__name__ == "TableBox":
@@ -97,11 +99,11 @@ def test_snapshot_figure_draws_no_empty_axes(tmp_path):
     record = {"benchmark": "turbulent_channel"}
     fields = xr.Dataset({"u": (("time", "x", "y"), np.zeros((1, 4, 4)))},
                         coords={"time": [0.5], "x": np.linspace(0, 1, 4), "y": np.linspace(0, 1, 4)})
-    assert R.fig_snapshots(record, bench, None, fields, tmp_path / "s.png") is None
+    assert F.fig_snapshots(record, bench, None, fields, tmp_path / "s.png") is None
     x, y = np.linspace(0, 1, 20), np.linspace(0, 0.5, 10)
     alpha = (y[None, None, :] < 0.25).astype(float) * np.ones((1, 20, 1))
     vof = xr.Dataset({"alpha_water": (("time", "x", "y"), alpha)}, coords={"time": [1.0], "x": x, "y": y})
-    out = R.fig_snapshots(record, {"snapshot_times": [1.0]}, None, vof, tmp_path / "s.png")
+    out = F.fig_snapshots(record, {"snapshot_times": [1.0]}, None, vof, tmp_path / "s.png")
     assert out is not None and out.exists()
 
 
@@ -136,16 +138,16 @@ def full_report(tmp_path, monkeypatch):
     figs = tmp_path / "laminar_channel_figures"
     figs.mkdir()
     stats = {("sph", "r0"): _stats(0.9), ("sph", "r1"): _stats(0.97), ("foam", "r0"): _stats(0.99), ("foam", "r1"): _stats(1.0)}
-    made = [R.fig_trade(record, figs / "trade.png"), R.fig_model_error(record, figs / "model_error.png"),
-            R.fig_profiles(record, bench, stats, figs / "profiles.png")]
+    made = [F.fig_trade(record, figs / "trade.png"), F.fig_model_error(record, figs / "model_error.png"),
+            F.fig_profiles(record, bench, stats, figs / "profiles.png")]
     assert all(f is not None for f in made)
-    R.benchmark_page(record, bench, made, tmp_path / "laminar_channel.html", figs.name)
+    P.benchmark_page(record, bench, made, tmp_path / "laminar_channel.html", figs.name)
     summary = B.build([record], "smoke", {"git_commit": "abc"})
     idx = tmp_path / "index_figures"
     idx.mkdir()
-    head, trade = R.fig_headline(summary, idx / "headline.png"), R.fig_index_trade(summary, idx / "trade.png")
+    head, trade = F.fig_headline(summary, idx / "headline.png"), F.fig_index_trade(summary, idx / "trade.png")
     assert head is not None and trade is not None
-    R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html", summary=summary,
+    P.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html", summary=summary,
                  overview=f"{idx.name}/{head.name}", trade_figure=f"{idx.name}/{trade.name}")
     return tmp_path, labels, record
 
@@ -178,8 +180,8 @@ def test_a_fail_is_in_the_lead_box_and_on_the_index(tmp_path):
     record["summary"][0].update(sph=0.08, sph_pass=False)
     bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
              "sph": {"scene": "laminar_channel"}}
-    R.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
-    R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
+    P.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
+    P.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
     page = (tmp_path / "laminar_channel.html").read_text()
     lead = page[page.index('class="lead"'):page.index("</div>")]
     assert "SPH fails" in lead and "0.08" in lead
@@ -196,8 +198,8 @@ def test_a_check_within_its_noise_is_said_so_on_the_page_and_the_index_not_faile
         record = _record()
         record["summary"][0].update(sph=0.06, sph_pass=False, sph_noise=noise,
                                     sph_state=M.state(0.06, 0.05, "max", noise))
-        R.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
-        R.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
+        P.benchmark_page(record, bench, [], tmp_path / "laminar_channel.html", "laminar_channel_figures")
+        P.index_page([record], {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html")
         page = (tmp_path / "laminar_channel.html").read_text()
         lead = page[page.index('class="lead"'):page.index("</div>")]
         index = (tmp_path / "index.html").read_text()
@@ -213,7 +215,7 @@ def test_a_check_within_its_noise_is_said_so_on_the_page_and_the_index_not_faile
 
 
 def test_the_pdf_has_contents_a_section_per_page_and_the_records_in_an_appendix(report_dir):
-    text = R.pdf_html([report_dir / "index.html", report_dir / "laminar_channel.html"])
+    text = PDF.pdf_html([report_dir / "index.html", report_dir / "laminar_channel.html"])
     assert text.index('id="contents"') < text.index('id="page-index"') < text.index('id="appendix"')
     appendix = text[text.index('id="appendix"'):]
     assert "Resolved SPH scene" in appendix and "Resolved SPH scene" not in text[:text.index('id="appendix"')]
@@ -254,8 +256,8 @@ def test_no_figure_runs_past_its_pdf_page(tmp_path):
     plt.close(fig)
     bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
              "sph": {"scene": "laminar_channel"}}
-    R.benchmark_page(record, bench, [figs / "profiles.png"], tmp_path / "laminar_channel.html", figs.name)
-    document = weasyprint.HTML(string=R.pdf_html([tmp_path / "laminar_channel.html"]), base_url=str(tmp_path)).render()
+    P.benchmark_page(record, bench, [figs / "profiles.png"], tmp_path / "laminar_channel.html", figs.name)
+    document = weasyprint.HTML(string=PDF.pdf_html([tmp_path / "laminar_channel.html"]), base_url=str(tmp_path)).render()
 
     def boxes(box, *names):
         if type(box).__name__ in names:

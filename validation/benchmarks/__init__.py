@@ -1,6 +1,6 @@
 """What is particular to one benchmark: its own quantities, studies, figures and tables.
 
-The workflow's generic stages score every benchmark alike (``validation.scoring.compare``,
+The workflow's generic stages score and draw every benchmark alike (``validation.scoring``,
 ``validation.report``); a module here adds what one benchmark needs beyond them:
 
 - ``open_channel``: the inflow/outflow channel's quantities from the SPH run itself;

@@ -46,7 +46,7 @@ from validation.benchmarks.dam_break_front import (
     run_case,
     scaling,
 )
-from validation.report.tables import TEMPLATES
+from validation.report.tables import stylesheet
 
 OUTLINE_TIMES = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
 # published numerical fronts of the same geometry (reference_data README), drawn beside the runs
@@ -254,8 +254,8 @@ def _fmt(v):
     return str(v)
 
 
-# the report's one stylesheet (report.css beside the templates), as every other page
-CSS = (TEMPLATES / "report.css").read_text()
+# the report's one stylesheet, as every other page
+CSS = stylesheet()
 
 
 def write_page(record: dict, figures: list[str], path, stability: dict | None = None, air: dict | None = None):
@@ -313,7 +313,7 @@ def write_page(record: dict, figures: list[str], path, stability: dict | None = 
 
 
 def report_entry(record: dict, stability: dict | None, page: str) -> dict:
-    """The study as the report index lists it (``validation.report``: "studies"); the PDF typesets
+    """The study as the report index lists it (``validation.report.pages.index_page``: "studies"); the PDF typesets
     the study's page itself."""
     summary = []
     for k, fe in record["front_errors"].items():

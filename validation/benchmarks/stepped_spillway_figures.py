@@ -3,7 +3,7 @@
 Everything here reads the runs the workflow already made (``validation.scoring.compare.Run``:
 gridded fields, the SPH run folders with their snapshots and ledgers) and the numbers of
 ``validation.benchmarks.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
-fig_dir)`` returns (figures, html) for ``validation.report.benchmark_page``.
+fig_dir)`` returns (figures, html) for ``validation.report.pages.benchmark_page``.
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ from validation.report.tables import html_table  # noqa: E402
 from validation.report import style  # noqa: E402
 from validation.vocabulary import SOLVER_NAME as NAME  # noqa: E402
 
-# the report's palette (validation/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
+# the report's palette (validation/report/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
 COLOUR = {**style.SOLVER_COLOUR, "variant": style.OTHER[0]}
 WATER, AIR = style.PHASE_COLOUR["water"], style.PHASE_COLOUR["air"]
 

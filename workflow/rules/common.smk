@@ -10,13 +10,16 @@ REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
 # the library code a stage runs: a change to it re-runs the stage (not the solvers)
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
-COMPARE_CODE = ["validation/scoring/compare.py", "validation/metrics.py", "validation/benchmarks/open_channel.py", "validation/surface.py",
-                "validation/benchmarks/stepped_spillway.py"]
-REPORT_CODE = ["validation/report/figures.py", "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
-               "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py", "validation/report/style.py", "validation/vocabulary.py",
-               "validation/scoring/verdict.py", "validation/report/tables.py", "validation/report/templates/base.html",
-               "validation/report/templates/macros.html", "validation/report/templates/index.html",
-               "validation/report/templates/benchmark.html", "validation/report/templates/report.css"]
+COMPARE_CODE = ["validation/scoring/compare.py", "validation/metrics.py", "validation/surface.py", "validation/vocabulary.py",
+                "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py"]
+REPORT_CODE = ["validation/report/figures.py", "validation/report/pages.py", "validation/report/pdf.py",
+               "validation/report/text.py", "validation/report/style.py", "validation/report/tables.py",
+               "validation/vocabulary.py", "validation/scoring/verdict.py",
+               "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
+               "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py",
+               "validation/report/templates/base.html", "validation/report/templates/macros.html",
+               "validation/report/templates/index.html", "validation/report/templates/benchmark.html",
+               "validation/report/templates/report.css"]
 FOAM_SAMPLE_CODE = ["validation/foam/read.py"]
 
 

@@ -7,7 +7,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
 from validation.scoring import baseline as B  # noqa: E402
-from validation.report import figures as R  # noqa: E402
+from validation.report import figures as F  # noqa: E402
+from validation.report import pages as P  # noqa: E402
+from validation.report import pdf as PDF  # noqa: E402
 from validation.scoring.versions import versions  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
@@ -32,17 +34,17 @@ fig_dir = Path(sm.output.figures)
 fig_dir.mkdir(parents=True, exist_ok=True)
 if summary is None:  # the index reads summary.json; without one (never in the workflow) built from the records
     summary = B.build(records, sm.params.profile, vers)
-headline = R.fig_headline(summary, fig_dir / "model_error_vs_reference.png")
-trade = R.fig_index_trade(summary, fig_dir / "error_vs_solver_time.png")
+headline = F.fig_headline(summary, fig_dir / "model_error_vs_reference.png")
+trade = F.fig_index_trade(summary, fig_dir / "error_vs_solver_time.png")
 if headline is None and trade is None:  # keep the directory non-empty
     (fig_dir / "README.txt").write_text("no figure: no benchmark has a scored check or a finished run\n")
 Path(sm.output.index).parent.mkdir(parents=True, exist_ok=True)
-R.index_page(records, skipped, disabled, sm.params.profile, vers, sm.output.index, studies, summary=summary,
+P.index_page(records, skipped, disabled, sm.params.profile, vers, sm.output.index, studies, summary=summary,
              baseline=baseline, overview=f"{fig_dir.name}/{headline.name}" if headline else None,
              trade_figure=f"{fig_dir.name}/{trade.name}" if trade else None)
 Path(sm.output.pdf).parent.mkdir(parents=True, exist_ok=True)
 # the PDF is the HTML: the index, every benchmark's page, the studies, typeset for A4
-n_pages = R.write_pdf([sm.output.index, *sm.input.pages, *study_pages], sm.output.pdf)
+n_pages = PDF.write_pdf([sm.output.index, *sm.input.pages, *study_pages], sm.output.pdf)
 if summary is not None and baseline is not None:
     bad = B.regressions(B.diff(summary, baseline))
     log.info("baseline: %d regression(s) %s", len(bad), [r["key"] for r in bad])

@@ -7,7 +7,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
 from validation.scoring.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
-from validation.report import figures as R  # noqa: E402
+from validation.report import figures as F  # noqa: E402
+from validation.report import pages as P  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 sm = snakemake  # noqa: F821
@@ -28,12 +29,12 @@ foam_fields = foam_fin.fields if foam_fin is not None and foam_fin.ok else None
 
 figures = []
 for make in (
-    lambda: R.fig_trade(record, fig_dir / "trade.png"),
-    lambda: R.fig_model_error(record, fig_dir / "model_error.png"),
-    lambda: R.fig_profiles(record, bench, stats, fig_dir / "profiles.png"),
-    lambda: R.fig_front(record, bench, series, sm.params.reference_data, fig_dir / "front.png"),
-    lambda: R.fig_open_channel(record, bench, runs, fig_dir / "open_channel.png"),
-    lambda: R.fig_snapshots(record, bench, sph_dir, foam_fields, fig_dir / "snapshots.png"),
+    lambda: F.fig_trade(record, fig_dir / "trade.png"),
+    lambda: F.fig_model_error(record, fig_dir / "model_error.png"),
+    lambda: F.fig_profiles(record, bench, stats, fig_dir / "profiles.png"),
+    lambda: F.fig_front(record, bench, series, sm.params.reference_data, fig_dir / "front.png"),
+    lambda: F.fig_open_channel(record, bench, runs, fig_dir / "open_channel.png"),
+    lambda: F.fig_snapshots(record, bench, sph_dir, foam_fields, fig_dir / "snapshots.png"),
 ):
     try:
         f = make()
@@ -84,6 +85,6 @@ baseline = None
 if "baseline" in sm.input.keys():  # the lead box names a regression against the stored baseline
     from validation.scoring import baseline as B
     baseline = B.load(sm.input.baseline)
-R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline,
+P.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline,
                  extra_figures=extra_figures)
 log.info("page %s with %d figures", sm.output.page, len(figures))
