@@ -202,3 +202,22 @@ def test_the_check_finds_a_cycle_through_an_import_inside_a_function(tmp_path):
     graph, _ = import_graph(tmp_path)
     assert cycles(graph) == [["validation.a", "validation.b", "validation.a"]]
     assert graph["validation.b"]["validation.a"] == 2
+
+
+def test_docs_layout_lists_every_validation_module_and_no_other():
+    """docs/layout.md's tree (one line a module) is the code's: a module added, moved or removed
+    shows here until the page says so."""
+    listed, stack = set(), []
+    for line in (ROOT / "docs" / "layout.md").read_text().splitlines():
+        if not line.startswith("    ") or not line.strip():
+            continue
+        depth = (len(line) - len(line.lstrip()) - 4) // 2
+        entry = line.split()[0]
+        del stack[depth:]
+        if entry.endswith("/"):
+            stack.append(entry.rstrip("/"))
+        elif entry.endswith(".py"):
+            listed.add("/".join(stack + [entry]))
+    code = {str(p.relative_to(ROOT)) for p in (ROOT / "validation").rglob("*.py")
+            if p.name not in ("__init__.py", "__main__.py")}
+    assert listed == code, {"not in docs/layout.md": sorted(code - listed), "not in the code": sorted(listed - code)}
