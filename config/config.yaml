@@ -261,7 +261,7 @@ benchmarks:
       #     aspect ratio (Martin & Moyce 1952, Fig. 3, columns 1.125 and 2.25 in wide), via PySPH.
       # Every front metric stops at T = 2.7, where the experiment reaches Z = 3 (later a front that
       # runs ahead has reached the far wall at Z = 4), and leaves out T = 0 (Z = 1 for all).
-      # Scored on this metric (validation.compare.reference_scores; the dam-break page lists them):
+      # Scored on this metric (validation.scoring.compare.reference_scores; the dam-break page lists them):
       # MPS 0.160, SOLA-VOF 0.179; digitisation b 0.005; Martin & Moyce 0.051 (2.25 in), 0.076
       # (1.125 in). The two published methods agree with each other to 0.02 (SOLA-VOF against
       # MPS at the MPS times 0.020, MPS against SOLA-VOF at its times 0.019, 0 < T <= 2.7).
@@ -308,7 +308,7 @@ benchmarks:
       - name: mass_drift
         kind: mass_drift
         threshold: 0.01
-        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.water_volume), the solver's conservation"
+        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.read.water_volume), the solver's conservation"
     trade_metric: front_vs_experiment_rel_rms
 
   dam_break_obstacle:
@@ -343,7 +343,7 @@ benchmarks:
       - name: mass_drift
         kind: mass_drift
         threshold: 0.01
-        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.water_volume), the solver's conservation"
+        source: "project choice, 1%: SPH mass is exact by construction; for OpenFOAM this is the case's own sum of alpha.water * cell volume (validation.foam.read.water_volume), the solver's conservation"
     trade_metric: surface_distance_vs_openfoam_over_L
 
   stepped_spillway:
@@ -356,7 +356,7 @@ benchmarks:
       profiles exist, the interFoam twin is the reference. Compared over the window
       t >= statistics.start: the time-mean surface, the velocity normal to the
       pseudo-bottom at the step edges, the cavities' recirculation and air, the flux
-      balance (validation/stepped_spillway.py).
+      balance (validation/benchmarks/stepped_spillway.py).
     parameters: {L: 0.05, g: 9.81}
     sph:
       scene: stepped_spillway
@@ -406,9 +406,9 @@ benchmarks:
         threshold: 0.01
         source: >
           issue 9: flux in = flux out within 1 % over the statistics window; with its noise (the scatter of
-          the water held over the run's 5-pass windows, validation/stepped_spillway.py): within 2 of them of
+          the water held over the run's 5-pass windows, validation/benchmarks/stepped_spillway.py): within 2 of them of
           the threshold it is neither pass nor fail (issue 25 item 6)
-      # the steady window from the run's own noise (validation.stepped_spillway.steady_window): issue 9's
+      # the steady window from the run's own noise (validation.benchmarks.stepped_spillway.steady_window): issue 9's
       # hard 1 % for every 5-pass window was decided by round-off (docs/findings/stepped_spillway.md)
       - name: steady_passes
         kind: spillway_steady_passes

@@ -11,14 +11,17 @@ REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
 # the library code a stage runs: a change to it re-runs the stage (not the solvers)
 GRID_CODE = ["sph/interpolation.py", "sph/statistics.py", "validation/gridding.py"]
-COMPARE_CODE = ["validation/compare.py", "validation/metrics.py", "validation/open_channel.py", "validation/surface.py",
-                "validation/stepped_spillway.py"]
-REPORT_CODE = ["validation/report.py", "validation/open_channel.py", "validation/stepped_spillway.py",
-               "validation/stepped_spillway_figures.py", "validation/turbulent_channel.py", "validation/style.py",
-               "validation/verdict.py", "validation/tables.py", "validation/templates/base.html",
-               "validation/templates/macros.html", "validation/templates/index.html",
-               "validation/templates/benchmark.html", "validation/templates/report.css"]
-FOAM_SAMPLE_CODE = ["validation/foam_read.py"]
+COMPARE_CODE = ["validation/scoring/compare.py", "validation/metrics.py", "validation/surface.py", "validation/vocabulary.py",
+                "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py"]
+REPORT_CODE = ["validation/report/figures.py", "validation/report/pages.py", "validation/report/pdf.py",
+               "validation/report/text.py", "validation/report/style.py", "validation/report/tables.py",
+               "validation/vocabulary.py", "validation/scoring/verdict.py",
+               "validation/benchmarks/open_channel.py", "validation/benchmarks/stepped_spillway.py",
+               "validation/benchmarks/stepped_spillway_figures.py", "validation/benchmarks/turbulent_channel.py",
+               "validation/report/templates/base.html", "validation/report/templates/macros.html",
+               "validation/report/templates/index.html", "validation/report/templates/benchmark.html",
+               "validation/report/templates/report.css"]
+FOAM_SAMPLE_CODE = ["validation/foam/read.py"]
 
 
 def sph_scene_file(wildcards):
@@ -60,7 +63,7 @@ def _availability():
     import re
 
     listing, why_sph = _sph_scenes()
-    foam_module = Path("validation/foam.py").exists()
+    foam_module = Path("validation/foam/__main__.py").exists()
     result = {}
     for name, b in BENCHMARKS.items():
         if not b["enabled"]:
@@ -73,7 +76,7 @@ def _availability():
         if not sph_ok:
             notes.append(why_sph or f"SPH scene '{scene}' is not among `sph scenes` yet")
         if not foam_ok:
-            notes.append("validation/foam.py is missing" if not foam_module else f"foam_cases/{case}/Allrun does not exist yet")
+            notes.append("validation/foam/ is missing" if not foam_module else f"foam_cases/{case}/Allrun does not exist yet")
         result[name] = {"sph": sph_ok, "foam": foam_ok, "notes": notes}
     return result
 
@@ -213,7 +216,7 @@ def dam_break_study_report_inputs(wildcards=None):
 
 
 def air_robustness_input(wildcards=None):
-    """{"air": the rows' summary} where the profile runs validation/air_robustness.py, else {}."""
+    """{"air": the rows' summary} where the profile runs validation/benchmarks/air_robustness.py, else {}."""
     if not DAM_BREAK_STUDY.get("air_robustness", False):
         return {}
     return {"air": f"{RESULTS}/dam_break_study/air_robustness.json"}

@@ -6,8 +6,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
-from validation.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
-from validation import report as R  # noqa: E402
+from validation.scoring.compare import foam_statistics, foam_series, load_runs, finest_ok  # noqa: E402,F401
+from validation.report import figures as F  # noqa: E402
+from validation.report import pages as P  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 sm = snakemake  # noqa: F821
@@ -28,12 +29,12 @@ foam_fields = foam_fin.fields if foam_fin is not None and foam_fin.ok else None
 
 figures = []
 for make in (
-    lambda: R.fig_trade(record, fig_dir / "trade.png"),
-    lambda: R.fig_model_error(record, fig_dir / "model_error.png"),
-    lambda: R.fig_profiles(record, bench, stats, fig_dir / "profiles.png"),
-    lambda: R.fig_front(record, bench, series, sm.params.reference_data, fig_dir / "front.png"),
-    lambda: R.fig_open_channel(record, bench, runs, fig_dir / "open_channel.png"),
-    lambda: R.fig_snapshots(record, bench, sph_dir, foam_fields, fig_dir / "snapshots.png"),
+    lambda: F.fig_trade(record, fig_dir / "trade.png"),
+    lambda: F.fig_model_error(record, fig_dir / "model_error.png"),
+    lambda: F.fig_profiles(record, bench, stats, fig_dir / "profiles.png"),
+    lambda: F.fig_front(record, bench, series, sm.params.reference_data, fig_dir / "front.png"),
+    lambda: F.fig_open_channel(record, bench, runs, fig_dir / "open_channel.png"),
+    lambda: F.fig_snapshots(record, bench, sph_dir, foam_fields, fig_dir / "snapshots.png"),
 ):
     try:
         f = make()
@@ -44,15 +45,15 @@ for make in (
         figures.append(f)
 extra_html, extra_figures = "", []
 if sm.wildcards.benchmark == "stepped_spillway":  # its own figures, animation and tables
-    from validation import stepped_spillway_figures as SF
+    from validation.benchmarks import stepped_spillway_figures as SF
     try:
-        from validation.compare import load_variants
+        from validation.scoring.compare import load_variants
         more, extra_html = SF.page(record, bench, runs, fig_dir, load_variants(inputs, bench))
         figures += more
     except Exception:
         log.exception("stepped_spillway figures failed")
 if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's halves, from the particles
-    from validation import turbulent_channel as TC
+    from validation.benchmarks import turbulent_channel as TC
     try:
         dirs = [Path(inputs["sph_runs"][int(r.res[1:])]) for r in runs if r.solver == "sph" and r.ok]
         labels = [None] * len(dirs)
@@ -82,8 +83,8 @@ if not figures and not extra_figures:  # keep the directory non-empty for snakem
     (fig_dir / "README.txt").write_text("no figures: no run produced data\n")
 baseline = None
 if "baseline" in sm.input.keys():  # the lead box names a regression against the stored baseline
-    from validation import baseline as B
+    from validation.scoring import baseline as B
     baseline = B.load(sm.input.baseline)
-R.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline,
+P.benchmark_page(record, bench, figures, sm.output.page, fig_dir.name, extra_html=extra_html, baseline=baseline,
                  extra_figures=extra_figures)
 log.info("page %s with %d figures", sm.output.page, len(figures))

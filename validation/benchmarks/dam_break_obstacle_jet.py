@@ -21,10 +21,10 @@ or runs them first:
 
 Command::
 
-    python -m validation.dam_break_obstacle_jet measure --out DIR \\
+    python -m validation.benchmarks.dam_break_obstacle_jet measure --out DIR \\
         --sph 'water L/20=/tmp/jet/sph/w20' ... --foam 'VOF 92x100=/tmp/jet/foam/n92' ... \\
         [--reference 'VOF 92x100'] [--group 'label prefix=panel title' ...]
-    python -m validation.dam_break_obstacle_jet run --out DIR [--spacings 0.0146,0.0073,0.00365]
+    python -m validation.benchmarks.dam_break_obstacle_jet run --out DIR [--spacings 0.0146,0.0073,0.00365]
         [--meshes 46x50,69x75,92x100] [--t-end 0.5] [--set key=value ...]
 
 ``measure`` writes DIR/jet.json and DIR/figures/jet_{outlines,surface_distance,tip}.png;
@@ -191,14 +191,14 @@ def _flat(d, prefix=""):
 def load_foam(case_dir, grid=GRID, cache=None) -> dict:
     """An interFoam run of the twin: alpha = 0.5 contours per written time on the grid."""
     import xarray as xr
-    from validation import foam
+    from validation.foam.read import sample_case
 
     case_dir = Path(case_dir)
     fields = None
     if cache is not None and Path(cache).exists():
         fields = xr.open_dataset(cache).load()
     if fields is None:
-        fields = foam.sample_case(case_dir, grid)
+        fields = sample_case(case_dir, grid)
         if cache is not None:
             Path(cache).parent.mkdir(parents=True, exist_ok=True)
             fields[["alpha_water"]].to_netcdf(cache)
@@ -294,7 +294,7 @@ def fig_outlines(runs, reference, path, groups, times=OUTLINE_TIMES, particles_o
     if not times or not cols:
         return None
     fig, axes = plt.subplots(len(times), len(cols), figsize=(3.6 * len(cols), 2.9 * len(times)), squeeze=False)
-    from validation import style
+    from validation.report import style
 
     sph_groups = [t for t in cols if not t.startswith("VOF")]
     for i, t in enumerate(times):
@@ -334,7 +334,7 @@ def fig_surface_distance(record, reference, path, groups):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2))
     styles = ["-", "--", ":", "-."]
     cols = _groups([k for k in record if k != reference], groups)
-    from validation import style
+    from validation.report import style
 
     sph_groups = [t for t in cols if not t.startswith("VOF")]
     for title, labels in cols.items():
@@ -370,7 +370,7 @@ def fig_tip(record, path, groups):
     fig, axes = plt.subplots(1, len(panels), figsize=(4.4 * len(panels), 4.0))
     styles = ["-", "--", ":", "-."]
     cols = _groups(list(record), groups)
-    from validation import style
+    from validation.report import style
 
     sph_groups = [t for t in cols if not t.startswith("VOF")]
     for title, labels in cols.items():
@@ -410,11 +410,11 @@ def run_sph(scene, spacing, out, t_end=0.5, sets=(), threads=1):
 
 def run_foam(nx, ny, out, t_end=0.5):
     """The interFoam twin at nx x ny (skipped when a finished run is there); returns ``out``."""
-    from validation import foam
+    from validation.foam.run import run_case
 
     out = Path(out)
     if not (out / "foam_run.json").exists():
-        foam.run_case("dam_break_obstacle", out, {"nx": nx, "ny": ny, "endTime": t_end, "writeInterval": 0.02})
+        run_case("dam_break_obstacle", out, {"nx": nx, "ny": ny, "endTime": t_end, "writeInterval": 0.02})
     return out
 
 
@@ -461,7 +461,7 @@ def _pairs(items):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m validation.dam_break_obstacle_jet", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.dam_break_obstacle_jet", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("measure", help="measure runs already made")
     m.add_argument("--out", required=True)

@@ -26,14 +26,14 @@ front_vs_experiment        surge front Z(T) against the digitised experiment
 front_vs_foam              SPH surge front against the finest OpenFOAM run's
 surface_distance_vs_foam   mean distance of the 0.5 surfaces (over L) against the finest OpenFOAM run
 mass_drift                 max |m(t) - m(0)| / m(0)
-open_channel_u_profile     time-mean u(y) at x = L/2 against u(y) (open_channel; validation/open_channel.py)
+open_channel_u_profile     time-mean u(y) at x = L/2 against u(y) (open_channel; validation/benchmarks/open_channel.py)
 open_channel_depth         max over x of |depth(x) - H| / H (SPH: the particles; OpenFOAM: 0, rigid lid)
 open_channel_flux          mass flux in vs out, or in / out vs rho0 q (options which: in_vs_out,
                            in_vs_analytic, out_vs_analytic; method: endpoints or fit of the ledgers)
 open_channel_mass_balance  |initial + inflow - outflow - final| / initial (run.json; SPH only)
 open_channel_number_density  number density within h of the inlet vs at L/2, |ratio - 1| (SPH only)
 spillway_surface_vs_foam   time-mean surface height along the chute and tail, mean |difference| / L
-                           against the finest OpenFOAM run (stepped_spillway; validation/stepped_spillway.py),
+                           against the finest OpenFOAM run (stepped_spillway; validation/benchmarks/stepped_spillway.py),
                            with its noise over batches of the window (stepped_spillway.batch_noise)
 spillway_edge_velocity_vs_foam  time-mean velocity along the pseudo-bottom normal to it at the step
                            edges (options edges: [1, 2, 3, 4]), relative L2 against the finest OpenFOAM
@@ -58,9 +58,9 @@ import numpy as np
 import xarray as xr
 
 from validation import metrics as M
-from validation import open_channel as OC
-from validation import stepped_spillway as SS
-from validation import style
+from validation.benchmarks import open_channel as OC
+from validation.benchmarks import stepped_spillway as SS
+from validation import vocabulary
 from validation import surface as S
 
 SPACE = ("x", "y", "z")
@@ -80,7 +80,7 @@ class Run:
     cost: dict = field(default_factory=dict)  # snakemake benchmark record
     ok: bool = True
     run_dir: Path | None = None  # SPH: the run folder (snapshots, run.json)
-    cache: dict = field(default_factory=dict)  # quantities metrics share (validation.open_channel)
+    cache: dict = field(default_factory=dict)  # quantities metrics share (validation.benchmarks.open_channel)
 
     @property
     def size(self) -> float:
@@ -97,7 +97,7 @@ class Run:
     @property
     def solver_time(self) -> float:
         """The solver's own time, start-up apart: SPH, run.json's time-stepping loop (no import or
-        scene set-up; Numba compiles inside it when its cache is cold, see validation.verdict);
+        scene set-up; Numba compiles inside it when its cache is cold, see validation.scoring.verdict);
         OpenFOAM, the solver log's last ExecutionTime (no blockMesh, setFields, decomposition; its
         ClockTime counts whole seconds, 0 for the smallest cases), else its ClockTime, else the
         Allrun's wall time. Else the job's wall time."""
@@ -145,7 +145,7 @@ def foam_statistics(fields: xr.Dataset, start: float) -> xr.Dataset:
 def foam_series(fields: xr.Dataset, params: dict) -> xr.Dataset:
     """Surge front and column height from the VOF alpha on the grid; water mass
     from the case's own water volume (sum of alpha.water * V over the cells,
-    ``validation.foam.water_volume``) where the reader gave it, else from
+    ``validation.foam.read.water_volume``) where the reader gave it, else from
     alpha integrated on the grid (which adds the interface's sampling error)."""
     if "alpha_water" not in fields or "time" not in fields.dims:
         return xr.Dataset()
@@ -295,7 +295,7 @@ def m_rms_intensity(run, par, opt, ctx):
 # Fronts are compared for 0 < T <= 2.7 (T = t sqrt(2g/L)), where the experiment reaches
 # Z = 3 (digitisation a: Z = 3.000 at T = 2.701): later a front that runs ahead has reached
 # the far wall (Z = 4) and the comparison measures the tank, not the front.  T = 0 (Z = 1
-# for every method, the initial condition) is left out.  validation/dam_break.py cuts the
+# for every method, the initial condition) is left out.  validation/benchmarks/dam_break.py cuts the
 # same way.
 FRONT_T_MAX = 2.7
 
@@ -716,10 +716,10 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
     summary = []
     for m in bench["metrics"]:
         row = {"name": m["name"], "kind": m["kind"], "reference": KINDS[m["kind"]][1],
-               "label": style.metric_label(m["kind"], m.get("options"), m["name"]),
+               "label": vocabulary.metric_label(m["kind"], m.get("options"), m["name"]),
                # what a solver's discretisation error is measured on, where this metric's kind has one
                "solution": SOLUTIONS[m["kind"]][0] if m["kind"] in SOLUTIONS else None,
-               "against": style.against(m["kind"], m.get("options")),
+               "against": vocabulary.against(m["kind"], m.get("options")),
                "threshold": m.get("threshold"), "sense": m.get("sense", "max"), "source": m["source"]}
         for solver in ("sph", "foam"):
             fin = finest_ok(runs, solver)

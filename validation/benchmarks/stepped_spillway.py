@@ -533,7 +533,7 @@ def pass_time(params: dict | None = None) -> float:
 
 
 def run_quantities(run, par: dict, start: float) -> dict:
-    """What the metrics of one ``validation.compare.Run`` need, computed once and kept on it:
+    """What the metrics of one ``validation.scoring.compare.Run`` need, computed once and kept on it:
     the flow summary over t >= start, and the flux balance over the same window (SPH: the
     water ledgers; OpenFOAM: in - out = rho dV/dt from the case's water volume, against rho q),
     each with its own noise (``<name>_noise``, one standard deviation; issue 25 item 6)."""
@@ -591,7 +591,7 @@ def steadiness(run_dir, start: float, params: dict | None = None, thresholds: di
     """One SPH run folder's steady window and flux balance by issue 9's hard rule (k = 0) and by
     ``steady_window`` (k = NOISE_K), each metric with its noise and its verdict state
     (``validation.metrics.state``) against ``thresholds`` {flux, passes} (config
-    ``stepped_spillway.metrics``): what ``python -m validation.stepped_spillway steady`` prints."""
+    ``stepped_spillway.metrics``): what ``python -m validation.benchmarks.stepped_spillway steady`` prints."""
     from validation import metrics as M
 
     thresholds = thresholds or {}
@@ -636,13 +636,13 @@ def _main(argv=None) -> int:
 
     import yaml
 
-    p = argparse.ArgumentParser(prog="python -m validation.stepped_spillway",
+    p = argparse.ArgumentParser(prog="python -m validation.benchmarks.stepped_spillway",
                                 description="The regime numbers (no arguments), or `steady RUN_DIR...`: each SPH "
                                             "run's steady window and flux balance, issue 9's hard rule and "
                                             "steady_window's, with their noise and verdicts (JSON lines).")
     p.add_argument("command", nargs="?", choices=("regime", "steady"), default="regime")
     p.add_argument("runs", nargs="*")
-    p.add_argument("--config", default=str(Path(__file__).resolve().parents[1] / "config" / "config.yaml"),
+    p.add_argument("--config", default=str(Path(__file__).resolve().parents[2] / "config" / "config.yaml"),
                    help="the profile whose statistics.start and thresholds are used (default config/config.yaml)")
     a = p.parse_args(argv)
     if a.command == "regime":

@@ -1,6 +1,6 @@
 """Read an OpenFOAM result onto the shared sampling grid, as an xarray Dataset.
 
-The grid is the one the SPH interpolation uses (:mod:`validation.grid`), so
+The grid is the one the SPH interpolation uses (:mod:`sph.grid`), so
 both sides of a comparison are sampled at the same points.  The sampling is
 OpenFOAM's own: a ``sets`` function object with a ``cloud`` of the grid
 points, run by ``postProcess`` over the written times.  It finds the cell of
@@ -45,14 +45,14 @@ import numpy as np
 import xarray as xr
 from foamlib import FoamCase, FoamFile
 
-from validation.foam_run import (
+from sph.grid import grid_coords, grid_points
+from validation.foam.run import (
     RECORD_NAME,
     FoamRunError,
     check_openfoam,
     foam_environment,
     read_parameters,
 )
-from validation.grid import grid_coords, grid_points
 
 INTERPOLATIONS = ("cellPoint", "cell")
 FUNCTION_NAME = "sampleGrid"
@@ -84,7 +84,7 @@ def _sample_dict(fields: list[str], points: np.ndarray, interpolation: str) -> s
     class       dictionary;
     object      {FUNCTION_NAME};
 }}
-// Written by validation.foam_read.sample_case: the shared sampling grid.
+// Written by validation.foam.read.sample_case: the shared sampling grid.
 functions
 {{
     {FUNCTION_NAME}
@@ -269,7 +269,7 @@ _VOLUME_DICT = f"""FoamFile
     class       dictionary;
     object      {VOLUME_NAME};
 }}
-// Written by validation.foam_read.water_volume: the integral of alpha.water over the cells.
+// Written by validation.foam.read.water_volume: the integral of alpha.water over the cells.
 functions
 {{
     {VOLUME_NAME}

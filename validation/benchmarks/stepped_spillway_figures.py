@@ -1,9 +1,9 @@
 """The stepped_spillway page: figures, the animation and the regime / cavity tables.
 
-Everything here reads the runs the workflow already made (``validation.compare.Run``:
+Everything here reads the runs the workflow already made (``validation.scoring.compare.Run``:
 gridded fields, the SPH run folders with their snapshots and ledgers) and the numbers of
-``validation.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
-fig_dir)`` returns (figures, html) for ``validation.report.benchmark_page``.
+``validation.benchmarks.stepped_spillway``; nothing is run again.  ``page(record, bench, runs,
+fig_dir)`` returns (figures, html) for ``validation.report.pages.benchmark_page``.
 """
 from __future__ import annotations
 
@@ -19,14 +19,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from sph.output import snapshots as run_snapshots  # noqa: E402
 from validation import metrics as M  # noqa: E402
-from validation import stepped_spillway as SS  # noqa: E402
-from validation.tables import html_table  # noqa: E402
+from validation.benchmarks import stepped_spillway as SS  # noqa: E402
+from validation.report.tables import html_table  # noqa: E402
 
-from validation import style  # noqa: E402
+from validation.report import style  # noqa: E402
+from validation.vocabulary import SOLVER_NAME as NAME  # noqa: E402
 
-# the report's palette (validation/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
+# the report's palette (validation/report/style.py): SPH blue, OpenFOAM orange, a variant of the twin green
 COLOUR = {**style.SOLVER_COLOUR, "variant": style.OTHER[0]}
-NAME = style.SOLVER_NAME
 WATER, AIR = style.PHASE_COLOUR["water"], style.PHASE_COLOUR["air"]
 
 
@@ -373,7 +373,7 @@ fraction.</p>{anim}"""
 
 def page(record, bench, runs, fig_dir, variants=()) -> tuple[list[Path], str]:
     """(figures, extra HTML) of the stepped_spillway page; ``variants``: the twin's other models
-    (``validation.compare.load_variants``)."""
+    (``validation.scoring.compare.load_variants``)."""
     fig_dir = Path(fig_dir)
     start = float(bench.get("statistics", {}).get("start", 0.0))
     figures = []
