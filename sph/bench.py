@@ -46,7 +46,7 @@ from .simulation import Simulation, versions
 C0 = 10.0
 U_MAX = C0 / 10.0
 AIR_RATIO = 20.0   # rho_water / rho_air, the paper's
-EPS_AIR = 0.05     # the air's largest compression, as in validation/dam_break_stability.py
+EPS_AIR = 0.05     # the air's largest compression, as in validation/benchmarks/dam_break_stability.py
 # 2h = 2.6 r0 at h = 1.3 r0: with 6 rows the unit box is 2.3 supports long and each half
 # (water, air) is 3 rows, more than one support
 MIN_PER_AXIS = 6

@@ -26,7 +26,7 @@ physics:
   les: {model: smagorinsky, C_S: 0.01}
   # not in the paper: without it the paper's scheme goes under-dense in the splash up the right
   # wall and stops (docs/findings/dam_break.md; sph/density_diffusion.py, the stability table of
-  # validation/dam_break_stability.py). Set physics.density_diffusion=null for the paper's scheme.
+  # validation/benchmarks/dam_break_stability.py). Set physics.density_diffusion=null for the paper's scheme.
   density_diffusion: {delta: 0.1, hydrostatic: true}
 time:
   end: 1.0

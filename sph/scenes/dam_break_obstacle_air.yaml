@@ -8,7 +8,7 @@ description: >
   in the paper: from the floor up to a third of the column height
   (0.292/3 = 0.0973 m) over the whole floor beside the column, around the
   obstacle. Air density 1/20 of water as in the paper (phases.air.rho0; real
-  air is 1/1000, see validation/dam_break_stability.py). The interpolated
+  air is 1/1000, see validation/benchmarks/dam_break_stability.py). The interpolated
   density midway between the phases is the free surface. Twin:
   foam_cases/dam_break_obstacle (VOF, air everywhere). 2D, run to 1 s.
 dimension: 2
@@ -26,7 +26,7 @@ phases:
   # (rho_w/rho_air) (u_max/c0_air)^2; eps_air = 5 % keeps that well inside the 30 % density
   # band (water: 1 % at c0 = 10 u_max); c0_air = c0_water over-compresses the trapped air, and
   # B_air = B_water would shorten the step. Another density ratio needs its own c0_air
-  # (validation/dam_break_stability.air_c0: 1/100 -> 107 m/s, 1/1000 -> 338.5 m/s); how each ran:
+  # (validation.benchmarks.dam_break_stability.air_c0: 1/100 -> 107 m/s, 1/1000 -> 338.5 m/s); how each ran:
   # docs/findings/dam_break_obstacle.md (the stability table's rows).
   air: {rho0: 50.0, mu: 1.8e-5, c0: 47.9}
 fluid:
@@ -34,7 +34,7 @@ fluid:
   # the air block overlaps the obstacle: particles inside it are not placed.
   # Real air (1/1000): this layer has a free surface of its own, where stray air particles fly
   # off and expand; real air needs air filling the tank, as the twin's, and physics.shifting: {}
-  # (the rows of validation/air_robustness.py, FILLED; docs/findings/dam_break_obstacle.md)
+  # (the rows of validation/benchmarks/air_robustness.py, FILLED; docs/findings/dam_break_obstacle.md)
   - {phase: air, lo: [0.1461, 0.0], hi: [0.584, 0.0973], hydrostatic_surface: 0.0973}
 gravity: {magnitude: 9.81}
 walls:

@@ -9,7 +9,7 @@ description: >
   step edge (0, 0.2 m) along the pseudo-bottom with the smooth-wall log law of
   u* = 0.2 m/s over the uniform-flow depth d = u*^2 / (g sin 15 deg) =
   0.01575 m (mean 4.553 m/s, surface 5.043 m/s, q = 0.0717 m2/s, Froude 11.6;
-  regime numbers: validation/stepped_spillway.py). Air fills a layer 0.03 m
+  regime numbers: validation/benchmarks/stepped_spillway.py). Air fills a layer 0.03 m
   thick above the water under a lid parallel to the chute (not the twin's
   open atmosphere 0.1 m above the top edge, nor the paper's four rows: a
   closed air region is what lets a background pressure keep the water out of
@@ -40,7 +40,7 @@ phases:
   # u_max sqrt((rho_w / rho_air) / eps_air) = 5 sqrt(20 / 0.05) = 100 m/s (eps_air = 5 %)
   # Real air (1/1000): phases.air.{rho0: 1, c0: 707.1, gamma: 1.4} with physics.shifting: {}
   # (sph/shifting.py) and open_boundaries.2.density: zero_gradient (a frozen outflow buffer in
-  # tension draws air in); the rows of validation/air_robustness.py, docs/findings/stepped_spillway.md
+  # tension draws air in); the rows of validation/benchmarks/air_robustness.py, docs/findings/stepped_spillway.md
   air: {rho0: 50.0, mu: 1.8e-5, c0: 100.0}
 fluid:
   # One lattice (the box 0..4l x 0..0.25) split by half-planes: the pseudo-bottom through the
