@@ -38,6 +38,7 @@ if that module is absent).
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from . import kernel
@@ -295,7 +296,6 @@ def compile_kernels() -> float:
     """Compile the interpolation kernel (or load it from Numba's cache) on a one-particle
     input; its Numba types do not depend on the dimension or the normalisation, so this is
     the one every later call uses.  Returns the seconds it took."""
-    import time
     start = time.perf_counter()
     one = np.zeros((1, 2))
     interpolate_to_points(one, one, np.ones(1), np.ones(1), np.zeros((1, 1)), 1.0)

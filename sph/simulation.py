@@ -409,12 +409,15 @@ class Simulation:
                 self._neighbour_list(), self.openings_group, self.ledger, float(self.t), float(t_stop), int(limit),
                 bool(initialise), float(self.dt_ref))
 
-    def kernel_signature(self) -> str:
+    def _step_types(self) -> tuple:
+        """The Numba types of ``integrators.advance``'s arguments for the current state."""
+        return tuple(numba.typeof(a) for a in self._step_arguments(0.0, 1, False))
+
+    def kernel_signature(self, types: tuple | None = None) -> str:
         """A short hash of the Numba types the step is compiled for (``integrators.advance``'s
         arguments): two simulations with the same signature share one compiled kernel set, so a
         caller can compile each distinct set once (``compile_kernels``) before many runs fan out."""
-        types = tuple(numba.typeof(a) for a in self._step_arguments(0.0, 1, False))
-        return hashlib.sha1(repr(types).encode()).hexdigest()[:12]
+        return hashlib.sha1(repr(types or self._step_types()).encode()).hexdigest()[:12]
 
     def compile_kernels(self) -> dict:
         """Compile the step's kernels for this scene's types, or load them from Numba's cache
@@ -424,11 +427,10 @@ class Simulation:
         Returns the signature, the seconds it took and whether anything was compiled."""
         start = wallclock.perf_counter()
         before = integrators.advance.stats.cache_misses.copy()
-        types = tuple(numba.typeof(a) for a in self._step_arguments(0.0, 1, False))
+        types = self._step_types()
         integrators.advance.compile(types)
-        compiled = integrators.advance.stats.cache_misses != before
-        return {"signature": hashlib.sha1(repr(types).encode()).hexdigest()[:12],
-                "seconds": round(wallclock.perf_counter() - start, 2), "compiled": bool(compiled)}
+        return {"signature": self.kernel_signature(types), "seconds": round(wallclock.perf_counter() - start, 2),
+                "compiled": integrators.advance.stats.cache_misses != before}
 
     def evaluate_rates(self) -> None:
         """Both halves of the right-hand side (8)-(10) at the current state, without a step.

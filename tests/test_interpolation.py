@@ -7,7 +7,7 @@ import pytest
 from sph import kernel
 from sph.interpolation import build_cell_list, interpolate_to_points
 
-# the interpolation kernel compiles once (~20 s): one xdist worker, not a copy on each
+# the interpolation kernel compiles once: one xdist worker, not a copy on each
 pytestmark = pytest.mark.xdist_group("interpolation")
 
 R0 = 0.01

@@ -24,7 +24,7 @@ def open_channel_2d():
 
 
 def spillway_2d():
-    """The built-in stepped spillway, coarse (2,666 particles): LES, the wall layer, inflows and an
+    """The built-in stepped spillway at 5 mm (coarse): LES, the wall layer, inflows and an
     outflow, two phases. Its kernels are those test_scene steps the shipped scene with, so the 2D
     tests that step here run on that test's xdist worker and load them instead of compiling a set
     of their own (``Simulation.kernel_signature`` is the same: checked below)."""

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+from _common import set_args, setup_logging  # noqa: E402
 
 from sph import interpolation, scene, simulation  # noqa: E402
 
@@ -31,7 +31,7 @@ locks = Path(snakemake.output.kernels).parents[2] / ".kernel_locks"  # noqa: F82
 locks.mkdir(exist_ok=True)
 runs, kernels = {}, {}
 for label, settings in p.runs.items():
-    overrides = [f"{k}={json.dumps(v) if isinstance(v, (list, dict, bool)) else v}" for k, v in settings.items()]
+    overrides = set_args(settings)[1::2]     # the KEY=VALUE of each --set sph_run passes
     try:
         sim = simulation.Simulation(scene.load(p.scene, overrides))
     except Exception as err:        # the run itself reports a bad scene, with its own exit status
