@@ -6,6 +6,9 @@ speed, the rest to their largest value).
     PYTHONPATH=NEW_TREE python scripts/step_agreement.py run /tmp/new 20
     python scripts/step_agreement.py cmp /tmp/old /tmp/new [CASE ...]
 
+``run`` takes ``--set KEY=VALUE`` (repeatable) to add an override to every case, e.g. the same
+tree's two neighbour passes: ``--set numerics.pairs=gather`` against the default ``half``.
+
 Use NUMBA_NUM_THREADS=1 for both, and a SPH_NUMBA_CACHE per tree.  The cases cover every
 built-in scene and the options no built-in scene switches on (artificial viscosity, the
 symplectic scheme, the neighbour list, repulsive walls, the difference pressure form, LES and
@@ -39,12 +42,12 @@ CASES = {
     "turbulent_channel_free_surface": ("turbulent_channel_free_surface", []),
 }
 
-def run(out, steps, names):
+def run(out, steps, names, extra=()):
     from sph import scene, simulation
     for key in names:
         name, over = CASES[key]
         t0 = time.time()
-        sim = simulation.Simulation(scene.load(name, over))
+        sim = simulation.Simulation(scene.load(name, over + list(extra)))
         status, bad, done = sim.advance(1e9, steps)
         arrays = {f: np.array(getattr(sim, f)) for f in ("x", "y", "z", "u", "v", "w", "rho") if getattr(sim, f) is not None}
         order = np.argsort(np.array(sim.pid))
@@ -68,6 +71,11 @@ def compare(a, b, names):
 
 if __name__ == "__main__":
     if sys.argv[1] == "run":
-        run(sys.argv[2], int(sys.argv[3]), sys.argv[4:] or list(CASES))
+        rest, extra = sys.argv[4:], []
+        while "--set" in rest:
+            k = rest.index("--set")
+            extra.append(rest[k + 1])
+            del rest[k:k + 2]
+        run(sys.argv[2], int(sys.argv[3]), rest or list(CASES), extra)
     else:
         compare(sys.argv[2], sys.argv[3], sys.argv[4:] or list(CASES))

@@ -64,7 +64,10 @@ def lattice_size(dim: int, particles: int) -> int:
     return int(round(particles ** (1.0 / dim)))
 
 
-def bench_scene(dim: int, particles: int, variant: str = "base") -> dict:
+VARIANTS = ("base", "les", "viscous_local", "wall_model", "two_phase", "shifting")
+
+
+def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "half") -> dict:
     n = lattice_size(dim, particles)
     r0 = 1.0 / n
     hi = [1.0] * dim
@@ -78,6 +81,7 @@ def bench_scene(dim: int, particles: int, variant: str = "base") -> dict:
         "gravity": {"magnitude": 0.0},
         "walls": {"treatment": "wall_layer", "geometry": []},
         "time": {"end": 1.0, "output_interval": 1.0},
+        "numerics": {"pairs": pairs},
     }
     if variant == "les":
         raw["physics"] = {"les": {"model": "smagorinsky", "C_S": 0.01}}
@@ -110,8 +114,8 @@ def bench_scene(dim: int, particles: int, variant: str = "base") -> dict:
     return scene_mod.resolve(raw, origin="bench")
 
 
-def time_variant(dim: int, particles: int, steps: int, variant: str) -> dict:
-    sim = Simulation(bench_scene(dim, particles, variant))
+def time_variant(dim: int, particles: int, steps: int, variant: str, pairs: str = "half") -> dict:
+    sim = Simulation(bench_scene(dim, particles, variant, pairs))
     rng = np.random.default_rng(1)
     for comp in (sim.u, sim.v, sim.w):
         if comp is not None:
@@ -133,12 +137,17 @@ def time_variant(dim: int, particles: int, steps: int, variant: str) -> dict:
     }
 
 
-def run_bench(dim: int = 3, particles: int = 100_000, steps: int = 10,
-              variants=("base", "les", "viscous_local", "wall_model", "two_phase", "shifting")) -> dict:
+def run_bench(dim: int = 3, particles: int = 100_000, steps: int = 10, variants=None, pairs: str = "half") -> dict:
+    """The base step and each of ``variants`` (default: every one of ``VARIANTS``; the base is
+    always timed, the variants are reported relative to it); ``pairs``: ``numerics.pairs``."""
     if steps < 1:
         raise ValueError(f"--steps {steps}: at least 1")
+    variants = VARIANTS if variants is None else ("base",) + tuple(v for v in variants if v != "base")
+    for v in variants:
+        if v not in VARIANTS:
+            raise ValueError(f"--variant {v!r}: one of {', '.join(VARIANTS)}")
     lattice_size(dim, particles)  # refuse a too small lattice before compiling anything
-    results = {v: time_variant(dim, particles, steps, v) for v in variants}
+    results = {v: time_variant(dim, particles, steps, v, pairs) for v in variants}
     base = results["base"]
     # the base step makes one neighbour pass (momentum + continuity)
     return {
@@ -151,6 +160,7 @@ def run_bench(dim: int = 3, particles: int = 100_000, steps: int = 10,
         "particle_steps_per_second": base["particle_steps_per_second"],
         "step_time_s": base["step_time_s"],
         "threads": numba.get_num_threads(),
+        "pairs": pairs,
         "versions": versions(),
         "optional_terms": {
             v: {"step_time_s": r["step_time_s"], "relative_to_base": r["step_time_s"] / base["step_time_s"],

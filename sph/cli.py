@@ -86,7 +86,8 @@ def cmd_bench(args) -> int:
     from .bench import BenchError, run_bench
 
     try:
-        result = run_bench(args.dim, args.particles, args.steps)
+        result = run_bench(args.dim, args.particles, args.steps, pairs=args.pairs,
+                           variants=tuple(args.variant) if args.variant else None)
     except (SceneError, ValueError) as e:
         _fail(str(e))
     except BenchError as e:
@@ -145,6 +146,10 @@ def main(argv=None) -> int:
     b.add_argument("--dim", type=int, choices=(2, 3), default=3)
     b.add_argument("--particles", type=int, default=100_000)
     b.add_argument("--steps", type=int, default=10)
+    b.add_argument("--pairs", choices=("half", "gather"), default="half",
+                   help="the neighbour passes: each pair once (the default) or the gather (sph/forces.py)")
+    b.add_argument("--variant", action="append", metavar="NAME",
+                   help="time the base step and this optional term only (repeatable; default: all)")
     b.set_defaults(func=cmd_bench)
     e = sub.add_parser("export", help="export a run folder for ParaView")
     e.add_argument("run_dir")

@@ -1,6 +1,11 @@
-"""The neighbour passes: the only loops over particle pairs.
+"""The neighbour passes as gathers (``numerics.pairs: gather``), and the pair terms.
 
-Every pass is a gather over link cells (see ``neighbours``): particle i
+The default passes visit each pair once (``half_pairs``, with the same pair
+terms, in the same order of terms); these gathers stay as the reference
+they are checked against (tests/test_half_pairs.py) and for comparison
+(``sph bench --pairs gather``).
+
+Every pass here is a gather over link cells (see ``neighbours``): particle i
 visits the index ranges of its cell's neighbourhood and accumulates into
 its own entries only, so the loop over i runs in parallel (prange) without
 atomics.  A pass receives the pair geometry (r_ab, r^2, grad_a W_ab = F r_ab)
@@ -67,8 +72,10 @@ def pair_offset(xi, yi, zi, j, x, y, z, shx, shy, shz):
 
 
 # The link cells of one sort, as the passes read them (``neighbours.cell_ranges``): each
-# particle's cell, the cell's first range, the ranges' particle bounds and periodic shifts.
-Links = namedtuple("Links", "cell first rlo rhi shift")
+# particle's cell, the cell's first range, the ranges' particle bounds and periodic shifts,
+# and the number of chunks the passes with each pair once cut the particles into (one per
+# thread: ``half_pairs.chunks``).
+Links = namedtuple("Links", "cell first rlo rhi shift chunks", defaults=(1,))
 
 
 @jit_parallel

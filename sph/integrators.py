@@ -11,6 +11,9 @@ neighbour pass:
     pressures (11), effective viscosities (14), momentum (7)-(8), the wall
     terms (17) and gravity.
 
+Each pass visits each pair once (``half_pairs``; ``numerics.pairs: gather``
+the gathers of ``forces``).
+
 The density is advanced before the pressure that accelerates the velocity.
 Updating both from the same old state (forward Euler on the acoustic pair
 rho-v) amplifies every sound wave by sqrt(1 + (omega dt)^2) per step and
@@ -58,10 +61,11 @@ own ``z``.  (Numba's parallel loops are fragile with tuples: see
 """
 from collections import namedtuple
 
+import numba
 import numpy as np
 
-from . import (boundaries, density_diffusion, eos, forces, neighbours, open_boundaries, shifting, turbulence,
-               viscosity, walls)
+from . import (boundaries, density_diffusion, eos, forces, half_pairs, neighbours, open_boundaries, shifting,
+               turbulence, viscosity, walls)
 from .jit import jit
 from .timestep import time_step
 
@@ -93,6 +97,8 @@ Constants = namedtuple("Constants", [
     "shift_coefficient", "shift_largest", "shift_threshold", "shift_moving", "shift_layer", "law_floor",
     # the openings' table where an outflow has density: zero_gradient (sph/open_boundaries.py), else None
     "outflow_table",
+    # the neighbour passes: True each pair once (sph/half_pairs.py), None the gather of sph/forces.py
+    "half_pairs",
 ])
 
 
@@ -100,7 +106,9 @@ Constants = namedtuple("Constants", [
 # (None when the term is off), built from the particle arrays by ``terms`` for each call
 # into the Numba layer.  (Built here in Python, not inside Numba: groups of arrays built
 # in nopython code and written by a parallel loop lost their writes in one specialisation.)
-Terms = namedtuple("Terms", "les wall layer visc gradc mirror")
+# ``chunks``: Numba's thread count at the call, the chunks of the passes with each pair once
+# (``half_pairs.chunks``; a cached kernel cannot ask Numba for it).
+Terms = namedtuple("Terms", "les wall layer visc gradc mirror chunks")
 
 
 def terms(P, C) -> Terms:
@@ -108,7 +116,8 @@ def terms(P, C) -> Terms:
     the one registration of a continuity-pass term."""
     return Terms(turbulence.les_group(P.nu_t, C.C_S), boundaries.wall_layer_group(P.div_t, P, C),
                  boundaries.layer_group(P.layer_depth, P, C), viscosity.local_group(P.visc_c, C.visc_fallback),
-                 shifting.concentration_group(P.gcx, P), shifting.mirror_group(P.gmx, P, C))
+                 shifting.concentration_group(P.gcx, P), shifting.mirror_group(P.gmx, P, C),
+                 numba.get_num_threads())
 
 
 # The neighbour list the continuity pass records for the momentum pass (see
@@ -167,10 +176,9 @@ def rates_density(P, C, T, W, G, NL):
     boundaries.wrap_periodic(P.x, P.y, P.z, G.lo, G.length, G.periodic)
     start = _sort(P, G)
     first, rlo, rhi, shift = neighbours.cell_ranges(start, G.n, G.periodic, G.length, G.dim, G.k)
-    L = forces.Links(neighbours.sorted_cells(start), first, rlo, rhi, shift)
+    L = forces.Links(neighbours.sorted_cells(start), first, rlo, rhi, shift, T.chunks)
     inside = _geometry(P, W, C)
-    forces.continuity_gradient(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
-                               T.gradc, T.mirror)
+    _continuity(C.half_pairs, P, C, T, L, NL)
     boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
     open_boundaries.outflow_density(C.outflow_table, P, P.z, L, C)
     return L, inside
@@ -182,10 +190,31 @@ def rates_velocity(P, C, W, NL, L, dt):
     will be applied over (0 for the initial rates: the implicit wall friction is then explicit)."""
     eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
     effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
-    forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+    _momentum(C.half_pairs, P, C, L, NL)
     boundaries.wall_forces(P, P.z, C, W, P.rn)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
     boundaries.implicit_wall_friction(P, P.z, C, W, P.rn, C.implicit_friction, dt)
+
+
+@jit
+def _continuity(half, P, C, T, L, NL):
+    """The continuity pass, each pair once where ``half`` (``C.half_pairs``) is not None; its own
+    argument, so that Numba compiles one of the two."""
+    if half is not None:
+        half_pairs.continuity(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
+                              T.gradc, T.mirror)
+    else:
+        forces.continuity_gradient(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
+                                   T.gradc, T.mirror)
+
+
+@jit
+def _momentum(half, P, C, L, NL):
+    """The momentum pass, each pair once where ``half`` is not None (see ``_continuity``)."""
+    if half is not None:
+        half_pairs.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+    else:
+        forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
 
 
 @jit

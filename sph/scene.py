@@ -27,13 +27,14 @@ import jsonschema
 import numpy as np
 import yaml
 
-from . import boundaries, initial_velocity, integrators, shifting, walls
+from . import boundaries, half_pairs, initial_velocity, integrators, shifting, walls
 from .callbacks import MAX_TIMES   # the run loop's schedules (output and statistics times)
 from .particles import lattice_block
 
 NUMBER = {"type": "number"}
 POSITIVE = {"type": "number", "exclusiveMinimum": 0}
 VECTOR = {"type": "array", "items": NUMBER, "minItems": 2, "maxItems": 3}
+PAIR_MODES = ("half", "gather")   # numerics.pairs: the neighbour passes (sph/half_pairs.py, sph/forces.py)
 POINT2 = {"type": "array", "items": NUMBER, "minItems": 2, "maxItems": 2}
 
 
@@ -337,7 +338,10 @@ SCHEMA = _object(
                                   "k: link cells of width 2h/k (1: the paper's 2h) (sph/neighbours.py)"),
              # the momentum pass reuses the continuity pass's pairs (sph/forces.py)
              "neighbour_list": _d({"type": "boolean"},
-                                  "the momentum pass reuses the pairs the continuity pass listed (sph/forces.py)")},
+                                  "the momentum pass reuses the pairs the continuity pass listed (sph/forces.py)"),
+             "pairs": _d({"enum": list(PAIR_MODES)},
+                         "half: each pair evaluated once and added to both particles (sph/half_pairs.py); "
+                         "gather: each particle sums over all its neighbours (sph/forces.py), for comparison")},
             description="time stepping and neighbour search",
         ),
         "time": _object({"end": _d(POSITIVE, "end time (s)"),
@@ -380,7 +384,7 @@ DEFAULTS = {
                 "background_pressure": 0.0, "shifting": None},
     "statistics": None,   # in-run grid statistics (sph/run_statistics.py), off by default
     "numerics": {"integrator": "euler", "dt_factor": 1.0, "density_band": 0.3, "cell_divisions": 2,
-                 "neighbour_list": True},
+                 "neighbour_list": True, "pairs": "half"},
 }
 PHASE_DEFAULTS = {"gamma": 7.0}
 # physics.shifting when given (sph/shifting.py); phases None: every phase
@@ -888,13 +892,23 @@ MAX_PARTICLES = 1e12
 CLIP_COUNT_LIMIT = 2e7
 
 
+def list_stride(ball: float, pairs: str) -> int:
+    """Entries per particle of the neighbour list for ``ball`` candidates per particle (the
+    volume of the list's reach in particle volumes): 1.3 times it for the gather, which lists
+    every candidate; for ``pairs: half``, which lists the candidates later in the sorted order
+    (half on average, more for a cell's first particles), 0.8 times it.  A particle with more
+    scans its cells and the list widens for the next chunk (sph/simulation.py)."""
+    return int((0.8 if pairs == "half" else 1.3) * ball) + 8
+
+
 def list_bytes(scene: dict) -> float:
     """Bytes per particle of the neighbour list (0 when numerics.neighbour_list is off)."""
-    if not scene.get("numerics", {}).get("neighbour_list", True):
+    num = scene.get("numerics", {})
+    if not num.get("neighbour_list", True):
         return 0.0
     reach = 2.0 * float(scene["particles"].get("h_over_spacing", 1.3))
     ball = math.pi * reach**2 if scene["dimension"] == 2 else 4.0 / 3.0 * math.pi * reach**3
-    return 4.0 * (1.3 * ball + 8) + 8.0
+    return 4.0 * list_stride(ball, num.get("pairs", DEFAULTS["numerics"]["pairs"])) + 8.0
 
 
 def estimated_particles(scene: dict) -> float:
@@ -923,10 +937,31 @@ def estimated_cells(scene: dict) -> float:
         return float(np.prod(np.maximum(1.0, np.floor((hi - lo) * k / (2.0 * h)))))
 
 
-def estimated_memory_bytes(scene: dict) -> float:
-    """Peak resident memory of running the scene, in bytes (see BYTES_PER_PARTICLE)."""
-    return (FIXED_BYTES + estimated_particles(scene) * (BYTES_PER_PARTICLE[scene["dimension"]] + list_bytes(scene))
-            + estimated_cells(scene) * BYTES_PER_CELL)
+def scratch_bytes(scene: dict, threads: int) -> float:
+    """Bytes per particle of the passes' per-thread scratch rows (``numerics.pairs: half``, the
+    larger of the two passes', sph/half_pairs.py), 0 for the gather; from the terms the scene
+    switches on (a walled scene counted with the wall layer's gradient and moment)."""
+    num = scene.get("numerics", {})
+    if num.get("pairs", DEFAULTS["numerics"]["pairs"]) != "half":
+        return 0.0
+    phys, wl = scene.get("physics", {}), scene.get("walls", {})
+    walled = bool(wl.get("geometry")) and wl.get("treatment") in ("wall_layer", "free_slip")
+    shift = phys.get("shifting")
+    les = (phys.get("les") or {}).get("model") not in (None, "none")
+    fields = half_pairs.scratch_fields(
+        scene["dimension"], gradient=walled or les or phys.get("lattice_correction") == "local",
+        moment=walled and bool(wl.get("gradient_correction", True)), layer=walled and wl.get("wall_stress") == "layer",
+        concentration=shift is not None, mirror=shift is not None and shift.get("region") == "wall_layer",
+        pressure_part=walled)
+    return 8.0 * max(1, int(threads)) * max(fields)
+
+
+def estimated_memory_bytes(scene: dict, threads: int | None = None) -> float:
+    """Peak resident memory of running the scene on ``threads`` Numba threads (None: one per
+    core, Numba's default), in bytes (see BYTES_PER_PARTICLE)."""
+    threads = (os.cpu_count() or 1) if threads is None else threads
+    per_particle = BYTES_PER_PARTICLE[scene["dimension"]] + list_bytes(scene) + scratch_bytes(scene, threads)
+    return FIXED_BYTES + estimated_particles(scene) * per_particle + estimated_cells(scene) * BYTES_PER_CELL
 
 
 def available_memory_bytes() -> int:

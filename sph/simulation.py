@@ -44,7 +44,7 @@ from . import (__version__, boundaries, callbacks, density_diffusion, eos, force
                kernel, open_boundaries, output, particles, run_folder, shifting, viscosity, walls)
 from .neighbours import CellGrid
 from .particles import lattice_block
-from .scene import SceneError, resolve
+from .scene import SceneError, list_stride, resolve
 
 FAILURES = {
     integrators.NON_FINITE: "a non-finite value (NaN or inf)",
@@ -175,7 +175,8 @@ class Simulation:
             # region wall_layer: the particles with r_n < h_b only, against their mirror images (sph/shifting.py)
             shift_layer=self.h if shift and shift["region"] == "wall_layer" else None,
             # the wall law's height: each particle's r_n, or no closer than r0/2 (sph/boundaries.py)
-            law_floor=boundaries.law_floor(wl["wall_law_height"], self.r0), outflow_table=None)
+            law_floor=boundaries.law_floor(wl["wall_law_height"], self.r0), outflow_table=None,
+            half_pairs=True if num["pairs"] == "half" else None)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:
@@ -202,7 +203,7 @@ class Simulation:
             terms.append("neighbour_list")
             ball = math.pi * (self.list_reach / self.r0) ** 2 if d == 2 else \
                 4.0 / 3.0 * math.pi * (self.list_reach / self.r0) ** 3
-            self.list_stride = int(1.3 * ball) + 8
+            self.list_stride = list_stride(ball, num["pairs"])
         self._list_index = np.zeros(0, np.int32)
         self.terms = tuple(terms)
         self.t = 0.0

@@ -127,7 +127,7 @@ def sph_mem_mb_for(scene):
         return SPH_FALLBACK_MEM_MB
     from sph import scene as sph_scene
 
-    return _round_mb(SPH_MEMORY_MARGIN * sph_scene.estimated_memory_bytes(scene) / 2**20 + 256)
+    return _round_mb(SPH_MEMORY_MARGIN * sph_scene.estimated_memory_bytes(scene, sph_threads_for(scene)) / 2**20 + 256)
 
 
 def sph_threads(wildcards):
