@@ -23,9 +23,10 @@ load balance over few slabs, and is not built.
 
 The sums run in another order than the gather's, so the two agree at
 round-off, not bit for bit; for one thread count a run is still
-deterministic (resume is bit for bit).  Pair counting as in ``forces``: every
-ordered pair with |r_ab| < 2h counts once for each of its particles, the
-particle itself included.
+deterministic (resume is bit for bit).  Pair counting: the totals of
+``forces`` (every ordered pair with |r_ab| < 2h, the particle itself
+included, once per pass), each pair's two counted at the particle that
+visits it (``pairs[i]`` += 1 + 2 per pair with j > i).
 
 What each side gets (a the particle, b its neighbour, r = r_ab):
 
@@ -54,11 +55,11 @@ from .forces import encode, decode, pair_offset, renormalised
 from .jit import jit, jit_parallel, prange
 from .particles import component
 
-# the fields of the continuity pass's scratch rows: drho, pairs, then each term's own
+# the fields of the continuity pass's scratch rows: drho, then each term's own
 # (``continuity``: grad v 9, its moment 6, L_a 1, grad C and div r 4, the images' grad C 3)
-_DRHO, _PAIRS, _BASE = 0, 1, 2
-# the momentum pass's: a (3), pairs, the pressure part (3)
-_AX, _MPAIRS, _APX = 0, 3, 4
+_DRHO, _BASE = 0, 1
+# the momentum pass's: a (3), the pressure part (3)
+_AX, _APX = 0, 3
 
 
 def scratch_fields(dim: int, gradient: bool, moment: bool, layer: bool, concentration: bool,
@@ -132,6 +133,7 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, le
     rho = P.rho
     mass = P.mass
     phase = P.phase
+    pairs = P.pairs
     cell = L.cell
     first = L.first
     rlo = L.rlo
@@ -195,7 +197,6 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, le
                     if r2 >= s2:
                         continue
                     npair += 1
-                    acc[t, j, _PAIRS] += 1.0
                     F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
                     mFj = mass[j] * F
                     mFi = mass[i] * F
@@ -269,7 +270,7 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, le
             if NL is not None:
                 count[i] = listed
             acc[t, i, _DRHO] += drhoi
-            acc[t, i, _PAIRS] += npair
+            pairs[i] += 2 * npair - 1
             if gradient:
                 _add_sums(acc, t, i, o_g, (g00, g01, g02, g10, g11, g12, g20, g21, g22))
                 if near:
@@ -330,14 +331,12 @@ def _row_sums9(acc, i, o):
 def _continuity_finish(P, z, C, NL, acc, O, les, wall, layer, visc, gradc, mirror, G9):
     """The rows added, and every particle finished as ``forces.continuity_gradient`` finishes it."""
     drho = P.drho                     # one per statement: see ``forces``
-    pairs = P.pairs
     o_g, o_m, o_l, o_c, o_i = O
     h = C.h
     dim = 2 if z is None else 3
     for i in prange(P.x.shape[0]):
         in_layer, near, gradient, mirrored = _flags(i, h, les, wall, visc, mirror)
         drho[i] = _row_sum(acc, i, _DRHO)
-        pairs[i] += int(_row_sum(acc, i, _PAIRS) + 0.5)
         # a group's arrays are written through calls only (see ``forces``)
         if layer is not None:
             boundaries.store_layer_depth(layer, i, _row_sum(acc, i, o_l))
@@ -518,6 +517,7 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
     p = P.p
     mass = P.mass
     mu_eff = P.mu_eff
+    pairs = P.pairs
     cell = L.cell
     first = L.first
     rlo = L.rlo
@@ -589,7 +589,7 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
             acc[t, i, _AX] += accx
             acc[t, i, _AX + 1] += accy
             acc[t, i, _AX + 2] += accz
-            acc[t, i, _MPAIRS] += npair
+            pairs[i] += 2 * npair - 1
             if apx is not None:
                 acc[t, i, _APX] += pax
                 acc[t, i, _APX + 1] += pay
@@ -600,7 +600,6 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
 def _add_momentum(acc, t, j, z, apx, fj, pj, dx, dy, dz):
     acc[t, j, _AX] += fj * dx
     acc[t, j, _AX + 1] += fj * dy
-    acc[t, j, _MPAIRS] += 1.0
     if z is not None:
         acc[t, j, _AX + 2] += fj * dz
     if apx is not None:
@@ -617,7 +616,6 @@ def _momentum_finish(P, z, apx, acc):
     az = P.az
     apy = P.apy
     apz = P.apz
-    pairs = P.pairs
     for i in prange(P.x.shape[0]):
         ax[i] = _row_sum(acc, i, _AX)
         ay[i] = _row_sum(acc, i, _AX + 1)
@@ -628,4 +626,3 @@ def _momentum_finish(P, z, apx, acc):
             apy[i] = _row_sum(acc, i, _APX + 1)
             if z is not None:
                 apz[i] = _row_sum(acc, i, _APX + 2)
-        pairs[i] += int(_row_sum(acc, i, _MPAIRS) + 0.5)
