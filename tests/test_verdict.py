@@ -175,3 +175,74 @@ def test_a_check_within_its_own_noise_of_the_threshold_is_neither_pass_nor_fail(
     assert s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]["noise"] is None
     assert V.status(s["metrics"]["stepped_spillway/flux_in_vs_out/sph"]) == "fail"
     assert B.regressions(B.diff(s, base))
+
+
+def _many_caveats():
+    """Every kind of finding at once, six of them for the five the index shows: checks passing, a miss
+    (the turbulent channel's RMS), the cost to reach the threshold (both solvers reach it on the dam
+    break), a regression against the baseline, a check within its noise (the spillway's flux) and the
+    caveats (a short window, an error growing under refinement, an uncertain reference)."""
+    window = {"sph": {"start": 5.0, "end": 10.0, "length_s": 5.0, "turnover_s": 12.5, "turnovers": 0.4}}
+    tc = _record("turbulent_channel", sph=(0.5, 0.45, 0.41), foam=(0.3, 0.28, 0.26), threshold=0.25,
+                 kind="rms_intensity", name="u_rms_rel_l2", statistics=window)
+    ob = _record("dam_break_obstacle", kind="surface_distance_vs_foam", name="surface_distance_vs_openfoam_over_L",
+                 sph=(0.06, 0.055, 0.054), threshold=0.1)
+    ob["discretisation"]["foam"].update(quantity="free surface alpha = 0.5", error_finest=0.075)
+    ob["summary"][0]["solution"] = "free surface alpha = 0.5"
+    sp = _record("stepped_spillway", sph=(0.05, 0.0146), foam=(0.007, 0.006), threshold=0.01,
+                 kind="spillway_flux_balance", name="flux_in_vs_out")
+    sp["summary"][0]["sph_noise"] = 0.0045
+    records = [_record(), tc, ob, sp]
+    s = _summary(*records)
+    baseline = copy.deepcopy(s)
+    baseline["metrics"]["turbulent_channel/u_rms_rel_l2/foam"].update(value=0.24, **{"pass": True})
+    return records, s, baseline
+
+
+def test_the_cost_for_a_given_error_is_not_crowded_out_by_the_caveats(tmp_path):
+    """issue 23: the index answers what passes, what fails and what each solver costs for a given error in
+    its first screen; with more findings than it shows, the caveats give way (they are listed in full
+    under "Read with care"), not the cost, and the verdict block holds it."""
+    import html
+
+    from validation.report import pages as P
+
+    records, s, baseline = _many_caveats()
+    rows = B.diff(s, baseline)
+    kinds = {f["kind"] for f in V.flags(s, rows)}
+    assert {"regression", "fail", "noise", "window", "grows", "reference"} <= kinds
+    lines = V.findings(s, rows)
+    assert len(lines) == V.MAX_FINDINGS
+    cost = [line for line in lines if "gets there cheaper" in line]
+    assert len(cost) == 1
+    # what passes and what fails lead; the regression is kept, a fail of its own
+    assert lines[0].startswith("Checks passing") and lines[1].startswith("The widest miss")
+    assert any("passed in the stored baseline" in line for line in lines)
+    # the sentence is the summary's: SPH's time over OpenFOAM's at the threshold, from the trade
+    reach = {r["solver"]: r["reach"]["threshold"]["model"] for r in V.trade(s) if r["benchmark"] == "dam_break"}
+    assert reach["sph"]["how"] == reach["foam"]["how"] == "measured"
+    assert f"{V.fmt(reach['sph']['time'] / reach['foam']['time'], 2)} times OpenFOAM's" in cost[0]
+    # on the index: in the verdict block, ahead of the headline figure and the first table after it
+    P.index_page(records, {}, [], "smoke", {"python": "3.11"}, tmp_path / "index.html", summary=s, baseline=baseline)
+    text = (tmp_path / "index.html").read_text()
+    start = text.index('<section class="verdict">')
+    first = html.unescape(text[start:text.index("</section>", start)])
+    assert cost[0] in first and all(line in first for line in lines)
+
+
+def test_the_default_profiles_index_keeps_its_cost_finding():
+    """The default profile's summary as committed (validation/baselines/default.json, the summary.json of
+    its last run) read against itself, as its index reads it: the cost for a given error is among the
+    findings whenever the summary has a run reaching the threshold with each solver."""
+    import json
+    from pathlib import Path
+
+    s = json.loads((Path(__file__).resolve().parents[1] / "validation" / "baselines" / "default.json").read_text())
+    reached = {}
+    for r in V.trade(s):
+        if (r["reach"].get("threshold") or {}).get("model", {}).get("how") == "measured":
+            reached.setdefault(r["benchmark"], set()).add(r["solver"])
+    assert any(len(v) == 2 for v in reached.values())  # the summary has the cost data the sentence reads
+    lines = V.findings(s, B.diff(s, s))
+    assert len(lines) <= V.MAX_FINDINGS
+    assert any("gets there cheaper" in line for line in lines)

@@ -330,10 +330,41 @@ def trade(summary: dict) -> list[dict]:
 
 # ------------------------------------------------------------------ findings
 
+# the index shows this many findings; past it the last in FINDINGS' order give way
+MAX_FINDINGS = 5
+# the findings in the order the index reads them, which is also the order they are kept in: what passes,
+# what fails and what each solver costs for a given error are the three questions the index answers
+# first (issue 23); a regression against the baseline is a fail of its own; the sentences after it
+# repeat in short what the "Read with care" list beside them names in full, and a clean baseline is
+# also said by the count line
+FINDINGS = ("passing", "miss", "cost", "regression", "noise", "caveats", "baseline")
+
+
+def _cost_finding(summary: dict) -> str | None:
+    """Who reaches the threshold of the trade metric cheaper, measured runs only, or None."""
+    cheaper = {}
+    for row in trade(summary):
+        reach = row["reach"].get("threshold")
+        if reach and reach["model"]["how"] == "measured":
+            cheaper.setdefault(row["benchmark"], {})[row["solver"]] = reach["model"]["time"]
+    both = {b: v for b, v in cheaper.items() if len(v) == 2}
+    if not both:
+        return None
+    sph_wins = sorted(b for b, v in both.items() if v["sph"] < v["foam"])
+    foam_wins = sorted(b for b, v in both.items() if v["foam"] <= v["sph"])
+    text = (f"Where both solvers reach the threshold of the trade metric, OpenFOAM gets there cheaper in "
+            f"{len(foam_wins)} of {len(both)} benchmarks and SPH in {len(sph_wins)}")
+    ratios = [v["sph"] / v["foam"] for v in both.values() if v["foam"] > 0]
+    if ratios:
+        text += f" (SPH's solver time {fmt(min(ratios), 2)} to {fmt(max(ratios), 2)} times OpenFOAM's)"
+    return text + "."
+
+
 def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
-    """Three to five plain sentences, every number from the summary."""
+    """Three to five plain sentences, every number from the summary: at most MAX_FINDINGS, kept in
+    FINDINGS' order, so that the cost for a given error is never crowded out by the caveats."""
     c = counts(summary)
-    lines = []
+    lines = {}
     # what the checks were scored against, each solver's share passing
     groups = []
     for g in vocabulary.AGAINST:
@@ -347,7 +378,7 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
             groups.append(f"against {vocabulary.AGAINST_LABEL[g]} " + ", ".join(
                 f"{vocabulary.SOLVER_NAME[s]} {per[s][0]} of {per[s][1]}" for s in SOLVERS if s in per))
     if groups:
-        lines.append("Checks passing " + "; ".join(groups) + ".")
+        lines["passing"] = "Checks passing " + "; ".join(groups) + "."
     fails = [m for m in checks(summary) if status(m) == "fail" and _finite(m.get("value")) and _finite(m["threshold"])
              and m["threshold"] > 0 and m["value"] > 0]
     if fails:
@@ -356,31 +387,35 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
             return r if m.get("sense", "max") == "max" else 1 / r
         worst = max(fails, key=miss)
         times = miss(worst)
-        lines.append(f"The widest miss: {vocabulary.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
-                     f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
-                     f"({times:.0f} times over)." if times >= 10 else
-                     f"The widest miss: {vocabulary.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
-                     f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
-                     f"({fmt(times, 2)} times over).")
+        lines["miss"] = (f"The widest miss: {vocabulary.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
+                         f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
+                         f"({times:.0f} times over)." if times >= 10 else
+                         f"The widest miss: {vocabulary.SOLVER_NAME[worst['solver']]} on {worst['benchmark']}, "
+                         f"{label(worst)} {fmt(worst['value'])} against a threshold of {fmt(worst['threshold'])} "
+                         f"({fmt(times, 2)} times over).")
     elif c["pass"] + c["fail"]:
-        lines.append(f"Every one of the {c['pass']} scored checks passes"
-                     + (", the others lie within their own noise of the threshold." if c["noise"] else "."))
+        lines["miss"] = (f"Every one of the {c['pass']} scored checks passes"
+                         + (", the others lie within their own noise of the threshold." if c["noise"] else "."))
+    cost = _cost_finding(summary)
+    if cost:
+        lines["cost"] = cost
     within = [m for m in checks(summary) if status(m) == "noise"]
     if within:
-        lines.append(f"{len(within)} check(s) lie within their own noise of the threshold, so round-off decides their "
-                     "pass or fail and the report says neither: "
-                     + ", ".join(f"{m['benchmark']} {vocabulary.SOLVER_NAME.get(m['solver'], m['solver'])} {label(m)} "
-                                 f"{fmt(m.get('value'))} ± {fmt(band(m), 2)}" for m in within) + ".")
+        lines["noise"] = (f"{len(within)} check(s) lie within their own noise of the threshold, so round-off decides "
+                          "their pass or fail and the report says neither: "
+                          + ", ".join(f"{m['benchmark']} {vocabulary.SOLVER_NAME.get(m['solver'], m['solver'])} "
+                                      f"{label(m)} {fmt(m.get('value'))} ± {fmt(band(m), 2)}" for m in within) + ".")
     reg = [r for r in diff_rows or [] if r["status"] == "regression"]
     if diff_rows is not None:
         if reg:
-            lines.append(f"{len(reg)} check(s) passed in the stored baseline and do not now: "
-                         + ", ".join(f"{r['benchmark']} {vocabulary.SOLVER_NAME.get(r['solver'], r['solver'])} "
-                                     f"{label(summary['metrics'].get(r['key'], {'metric': r['metric']})).removesuffix(' (–)')}"
-                                     for r in reg)
-                         + ".")
+            lines["regression"] = (
+                f"{len(reg)} check(s) passed in the stored baseline and do not now: "
+                + ", ".join(f"{r['benchmark']} {vocabulary.SOLVER_NAME.get(r['solver'], r['solver'])} "
+                            f"{label(summary['metrics'].get(r['key'], {'metric': r['metric']})).removesuffix(' (–)')}"
+                            for r in reg)
+                + ".")
         else:
-            lines.append("No check that passed in the stored baseline fails now.")
+            lines["baseline"] = "No check that passed in the stored baseline fails now."
     fl = flags(summary, diff_rows)
     caveats = {k: sorted({f["benchmark"] for f in fl if f["kind"] == k}) for k in ("window", "grows", "reference")}
     words = {"window": "rests on statistics windows too short to converge",
@@ -389,21 +424,5 @@ def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
     parts = [f"{' and '.join(v)} {words[k]}" if len(v) < 3 else f"{', '.join(v[:-1])} and {v[-1]} {words[k]}"
              for k, v in caveats.items() if v]
     if parts:
-        lines.append("Read with care: " + "; ".join(parts) + ".")
-    # who is cheaper at the benchmark's threshold, measured only
-    cheaper = {}
-    for row in trade(summary):
-        reach = row["reach"].get("threshold")
-        if reach and reach["model"]["how"] == "measured":
-            cheaper.setdefault(row["benchmark"], {})[row["solver"]] = reach["model"]["time"]
-    both = {b: v for b, v in cheaper.items() if len(v) == 2}
-    if both:
-        sph_wins = sorted(b for b, v in both.items() if v["sph"] < v["foam"])
-        foam_wins = sorted(b for b, v in both.items() if v["foam"] <= v["sph"])
-        text = (f"Where both solvers reach the threshold of the trade metric, OpenFOAM gets there cheaper in "
-                f"{len(foam_wins)} of {len(both)} benchmarks and SPH in {len(sph_wins)}")
-        ratios = [v["sph"] / v["foam"] for v in both.values() if v["foam"] > 0]
-        if ratios:
-            text += f" (SPH's solver time {fmt(min(ratios), 2)} to {fmt(max(ratios), 2)} times OpenFOAM's)"
-        lines.append(text + ".")
-    return lines[:5]
+        lines["caveats"] = "Read with care: " + "; ".join(parts) + "."
+    return [lines[k] for k in FINDINGS if k in lines][:MAX_FINDINGS]
