@@ -246,3 +246,23 @@ def test_the_default_profiles_index_keeps_its_cost_finding():
     lines = V.findings(s, B.diff(s, s))
     assert len(lines) <= V.MAX_FINDINGS
     assert any("gets there cheaper" in line for line in lines)
+
+
+def test_the_cost_finding_compares_only_errors_against_a_reference_and_says_so_when_none_reach_it():
+    """The cost sentence reads the cost table: OpenFOAM where it is the twin's reference has no model row
+    there, so no benchmark scored against the twin counts as one where both reach the threshold; where
+    none has both, it says how many each solver reaches it on, rather than saying nothing of the cost."""
+    ob = _record("dam_break_obstacle", kind="surface_distance_vs_foam", name="surface_distance_vs_openfoam_over_L",
+                 sph=(0.06, 0.055, 0.054), threshold=0.1)
+    assert {r["solver"]: r["reference_is_this_solver"] for r in V.trade(_summary(ob))} == {"sph": False, "foam": True}
+    lines = V.findings(_summary(ob))
+    assert not [line for line in lines if "gets there cheaper" in line]
+    assert [line for line in lines if "SPH reaches it on 1 of 1 (dam_break_obstacle)" in line]
+    assert not [line for line in lines if "OpenFOAM reaches it" in line]
+    # SPH above the threshold at every run of the dam break, OpenFOAM under it from r1
+    slow = _record(sph=(0.3, 0.25, 0.2))
+    line = next(line for line in V.findings(_summary(slow, ob)) if "reaches it on" in line)
+    assert "SPH reaches it on 1 of 2 (dam_break_obstacle)" in line and "OpenFOAM reaches it on 1 of 1 (dam_break)" in line
+    # once both reach it on the dam break, the comparison is back, over that benchmark alone
+    both = V.findings(_summary(_record(), ob))
+    assert [line for line in both if "gets there cheaper in 0 of 1 benchmarks and SPH in 1" in line]

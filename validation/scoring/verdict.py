@@ -341,23 +341,37 @@ FINDINGS = ("passing", "miss", "cost", "regression", "noise", "caveats", "baseli
 
 
 def _cost_finding(summary: dict) -> str | None:
-    """Who reaches the threshold of the trade metric cheaper, measured runs only, or None."""
+    """Who reaches the threshold of the trade metric cheaper, measured runs only; where no benchmark
+    has both solvers reaching it, how many each reaches it on, so a profile whose runs are all too
+    coarse still says what its cost table holds; None without a run's solver time. The solver that is
+    the twin's reference is left out there, as the cost table leaves its model row out: its trade
+    metric is no error against a reference."""
+    rows = [r for r in trade(summary) if r["model"] and not r["reference_is_this_solver"]]
+    if not rows:
+        return None
     cheaper = {}
-    for row in trade(summary):
+    for row in rows:
         reach = row["reach"].get("threshold")
         if reach and reach["model"]["how"] == "measured":
             cheaper.setdefault(row["benchmark"], {})[row["solver"]] = reach["model"]["time"]
     both = {b: v for b, v in cheaper.items() if len(v) == 2}
-    if not both:
+    if both:
+        sph_wins = sorted(b for b, v in both.items() if v["sph"] < v["foam"])
+        foam_wins = sorted(b for b, v in both.items() if v["foam"] <= v["sph"])
+        text = (f"Where both solvers reach the threshold of the trade metric, OpenFOAM gets there cheaper in "
+                f"{len(foam_wins)} of {len(both)} benchmarks and SPH in {len(sph_wins)}")
+        ratios = [v["sph"] / v["foam"] for v in both.values() if v["foam"] > 0]
+        if ratios:
+            text += f" (SPH's solver time {fmt(min(ratios), 2)} to {fmt(max(ratios), 2)} times OpenFOAM's)"
+        return text + "."
+    scored = {s: sorted({r["benchmark"] for r in rows if r["solver"] == s and "threshold" in r["reach"]}) for s in SOLVERS}
+    reached = {s: [b for b in scored[s] if s in cheaper.get(b, {})] for s in SOLVERS}
+    if not any(scored.values()):
         return None
-    sph_wins = sorted(b for b, v in both.items() if v["sph"] < v["foam"])
-    foam_wins = sorted(b for b, v in both.items() if v["foam"] <= v["sph"])
-    text = (f"Where both solvers reach the threshold of the trade metric, OpenFOAM gets there cheaper in "
-            f"{len(foam_wins)} of {len(both)} benchmarks and SPH in {len(sph_wins)}")
-    ratios = [v["sph"] / v["foam"] for v in both.values() if v["foam"] > 0]
-    if ratios:
-        text += f" (SPH's solver time {fmt(min(ratios), 2)} to {fmt(max(ratios), 2)} times OpenFOAM's)"
-    return text + "."
+    return ("No benchmark has both solvers reaching the threshold of its trade metric in a run: "
+            + ", ".join(f"{vocabulary.SOLVER_NAME[s]} reaches it on {len(reached[s])} of {len(scored[s])}"
+                        + (f" ({', '.join(reached[s])})" if reached[s] else "") for s in SOLVERS if scored[s])
+            + "; the cost table gives each target's cost, measured or extrapolated.")
 
 
 def findings(summary: dict, diff_rows: list[dict] | None = None) -> list[str]:
