@@ -277,3 +277,40 @@ def test_no_figure_runs_past_its_pdf_page(tmp_path):
     headed = [p for p in document.pages if any("RSS" in getattr(t, "text", "")
                                                for t in boxes(p._page_box, "TextBox"))]
     assert len(headed) >= 2
+
+
+def test_a_figure_that_does_not_fit_the_rest_of_a_pdf_page_leaves_at_most_half_of_it_empty(tmp_path):
+    """issue 23: a figure keeps its caption and moves to the next page whole when it does not fit; so each,
+    caption and all, is at most half the text area tall (the report's square and tall multi-panel shapes
+    included), and two of them share a page."""
+    weasyprint = pytest.importorskip("weasyprint")
+    import matplotlib.pyplot as plt
+
+    figs = tmp_path / "laminar_channel_figures"
+    figs.mkdir()
+    made = []
+    for name, size in (("profiles", (11, 9.7)), ("snapshots", (8.8, 8.8)), ("front", (8, 30))):
+        fig = plt.figure(figsize=size)
+        fig.savefig(figs / f"{name}.png", dpi=40)
+        plt.close(fig)
+        made.append(figs / f"{name}.png")
+    bench = {"metrics": [{"name": "u_profile_rel_l2", "kind": "laminar_u_profile", "source": "project choice"}],
+             "sph": {"scene": "laminar_channel"}}
+    P.benchmark_page(_record(), bench, made, tmp_path / "laminar_channel.html", figs.name)
+    document = weasyprint.HTML(string=PDF.pdf_html([tmp_path / "laminar_channel.html"]), base_url=str(tmp_path)).render()
+
+    def figures(box):
+        if getattr(box, "element_tag", None) == "figure":
+            yield box
+            return
+        for child in getattr(box, "children", []):
+            yield from figures(child)
+
+    per_page = []
+    for page in document.pages:
+        area = page._page_box
+        found = list(figures(area))
+        per_page.append(len(found))
+        for f in found:
+            assert f.margin_height() <= 0.5 * area.height, (f.margin_height(), area.height)
+    assert sum(per_page) == len(made) and max(per_page) >= 2
