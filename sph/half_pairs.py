@@ -156,6 +156,20 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, le
         count = NL.count
         stride = NL.stride
         reach2 = NL.reach2
+    # the flags' arrays and constants in locals: a group's member read per pair inside the
+    # parallel loop costs a reference count each time (the wall-model step ran 1.5 x slower)
+    always = les is not None or visc is not None
+    w_hb = 0.0
+    w_near = -1.0
+    if wall is not None:
+        w_rn = wall.rn
+        w_hb = wall.hb
+        if wall.renormalise != 0:
+            w_near = kernel.SUPPORT * h
+    m_hb = 0.0
+    if mirror is not None:
+        m_rn = mirror.rn
+        m_hb = mirror.hb
     nt = bounds.shape[0] - 1
     for t in prange(nt):
         for i in range(bounds[t], bounds[t + 1]):
@@ -217,7 +231,15 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, le
                         drhoi += density_diffusion.pair(diffusion, phase, i, j, rhoi, rho[j], mFj, dx, dy, dz)
                         acc[t, j, _DRHO] += density_diffusion.pair(diffusion, phase, j, i, rho[j], rhoi, mFi,
                                                                    -dx, -dy, -dz)
-                    in_layer_j, near_j, gradient_j, mirrored_j = _flags(j, h, les, wall, visc, mirror)
+                    in_layer_j = False                 # j's flags, as ``_flags``
+                    near_j = False
+                    if wall is not None:
+                        in_layer_j = w_rn[j] < w_hb
+                        near_j = w_rn[j] < w_near
+                    gradient_j = in_layer_j or always
+                    mirrored_j = False
+                    if mirror is not None:
+                        mirrored_j = m_rn[j] < m_hb
                     Vj = mass[j] * inv_rho[j]
                     if layer is not None:
                         if in_layer:
@@ -405,8 +427,12 @@ def _moment_pairs(P, z, L, C, NL, G9, acc, bounds):
     dim = 2 if z is None else 3
     coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    inv_h = 1.0 / h
-    eps = viscosity.REGULARISER * h * h
+    K = (h, coef, s2, 1.0 / h, viscosity.REGULARISER * h * h)
+    stride = 0
+    if NL is not None:                # the list's arrays in locals, as in ``continuity``
+        index = NL.index
+        count = NL.count
+        stride = NL.stride
     nt = bounds.shape[0] - 1
     for t in prange(nt):
         for i in range(bounds[t], bounds[t + 1]):
@@ -415,46 +441,54 @@ def _moment_pairs(P, z, L, C, NL, G9, acc, bounds):
             yi = y[i]
             zi = component(z, i)
             Vi = mass[i] / rho[i]
+            Gi = _gradient_of(G9, i)
             Ti = 0.0
             Ti_iso = 0.0
             use_list = False
             if NL is not None:
-                use_list = NL.count[i] <= NL.stride
+                use_list = count[i] <= stride
             if use_list:
-                for m in range(NL.count[i]):
-                    j, rr = decode(NL.index[i * NL.stride + m])
+                for m in range(count[i]):
+                    j, rr = decode(index[i * stride + m])
                     r = first[c] + rr
-                    a, b = _moment_pair(acc, t, i, j, xi, yi, zi, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2],
-                                        mass, rho, Vi, G9, (h, coef, s2, inv_h, eps))
+                    dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
+                    if r2 >= s2:
+                        continue
+                    a, b, aj, bj = _moment_pair(Gi, G9, j, dx, dy, dz, r2, Vi, mass[j] / rho[j], K)
                     Ti += a
                     Ti_iso += b
+                    acc[t, j, 0] += aj
+                    acc[t, j, 1] += bj
             else:
                 for r in range(first[c], first[c + 1]):
+                    shx = shift[r, 0]
+                    shy = shift[r, 1]
+                    shz = shift[r, 2]
                     for j in range(max(rlo[r], i + 1), rhi[r]):
-                        a, b = _moment_pair(acc, t, i, j, xi, yi, zi, x, y, z, shift[r, 0], shift[r, 1],
-                                            shift[r, 2], mass, rho, Vi, G9, (h, coef, s2, inv_h, eps))
+                        dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shx, shy, shz)
+                        if r2 >= s2:
+                            continue
+                        a, b, aj, bj = _moment_pair(Gi, G9, j, dx, dy, dz, r2, Vi, mass[j] / rho[j], K)
                         Ti += a
                         Ti_iso += b
+                        acc[t, j, 0] += aj
+                        acc[t, j, 1] += bj
             acc[t, i, 0] += Ti
             acc[t, i, 1] += Ti_iso
 
 
 @jit
-def _moment_pair(acc, t, i, j, xi, yi, zi, x, y, z, shx, shy, shz, mass, rho, Vi, G9, K):
-    """The pair (i, j)'s share of both particles' viscous moments (``forces._moment_pair``):
-    j's added to its row, i's returned.  ``K`` = (h, coef, s2, inv_h, eps)."""
+def _moment_pair(Gi, G9, j, dx, dy, dz, r2, Vi, Vj, K):
+    """The pair (i, j)'s shares of both particles' viscous moments (``forces._moment_pair``):
+    (i's two, j's two); ``Gi`` particle i's velocity gradient, ``K`` = (h, coef, s2, inv_h, eps)."""
     h, coef, s2, inv_h, eps = K
-    dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shx, shy, shz)
-    if r2 >= s2:
-        return 0.0, 0.0
+    g00, g01, g02, g10, g11, g12, g20, g21, g22 = Gi
     wF = -coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h) / (h * math.sqrt(r2 + eps))
-    Vj = mass[j] / rho[j]
     r4 = r2 * r2
-    gi = _rGr(G9, i, dx, dy, dz)
+    gi = dx * (g00 * dx + g01 * dy + g02 * dz) + dy * (g10 * dx + g11 * dy + g12 * dz) + \
+        dz * (g20 * dx + g21 * dy + g22 * dz)
     gj = _rGr(G9, j, dx, dy, dz)                 # r_ba.G_b.r_ba = r_ab.G_b.r_ab
-    acc[t, j, 0] += Vi * wF * gj * gj
-    acc[t, j, 1] += Vi * wF * r4
-    return Vj * wF * gi * gi, Vj * wF * r4
+    return Vj * wF * gi * gi, Vj * wF * r4, Vi * wF * gj * gj, Vi * wF * r4
 
 
 @jit_parallel
@@ -535,6 +569,11 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
             p_rho2[i] = 1.0 / rho[i]
         else:
             p_rho2[i] = p[i] / (rho[i] * rho[i])
+    stride = 0
+    if NL is not None:                # the list's arrays in locals, as in ``continuity``
+        index = NL.index
+        count = NL.count
+        stride = NL.stride
     nt = bounds.shape[0] - 1
     for t in prange(nt):
         for i in range(bounds[t], bounds[t + 1]):
@@ -549,10 +588,10 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
             npair = 1                  # the particle itself (r = 0: no force)
             use_list = False
             if NL is not None:
-                use_list = NL.count[i] <= NL.stride
+                use_list = count[i] <= stride
             if use_list:
-                for m in range(NL.count[i]):
-                    j, rr = decode(NL.index[i * NL.stride + m])
+                for m in range(count[i]):
+                    j, rr = decode(index[i * stride + m])
                     r = first[c] + rr
                     dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
                     if r2 >= s2:
