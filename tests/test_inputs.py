@@ -47,8 +47,12 @@ def test_the_particle_estimate_counts_the_lattice_of_the_fluid_blocks():
     assert scene.estimated_particles(s3) == 400_000
     # a million 3D particles ran in about 1.3 GiB, Python and Numba included (docs/findings/solver.md),
     # before the neighbour list added ~0.45 GiB (475 bytes per particle measured at 200,976)
-    per_million = (scene.estimated_memory_bytes(s3) - scene.FIXED_BYTES) / 0.4 / 2**30
+    # on two threads (the machine measured): the half passes' scratch rows where the gather's longer list was
+    per_million = (scene.estimated_memory_bytes(s3, threads=2) - scene.FIXED_BYTES) / 0.4 / 2**30
     assert 1.4 < per_million < 1.9
+    # the scratch rows are per thread; the gather has none
+    assert scene.scratch_bytes(s3, 4) == 2 * scene.scratch_bytes(s3, 2) > 0
+    assert scene.scratch_bytes(scene.load("laminar_channel_3d", ["numerics.pairs=gather"]), 4) == 0
 
 
 def test_a_spacing_no_machine_can_hold_is_refused_before_allocating():
