@@ -880,9 +880,10 @@ def _check_overlaps(s: dict, origin: str) -> None:
 # FIXED_BYTES: Python, Numba and the kernels, 210 MiB with a warm kernel cache,
 # 400 MiB peak while compiling.  A link cell costs two int64 (cell start, range start).
 # Measured before the neighbour list; the list adds 4 bytes per listed candidate,
-# its stride 1.3 x the ball of radius 2h in spacings + 8 (sph/simulation.py),
-# and an 8-byte count: 35 x 4 + 8 = 148 bytes in 2D, 103 x 4 + 8 = 420 in 3D at
-# h = 1.3 r0 (list_bytes below; measured in 3D at 200,976 particles: 475).
+# its stride (``list_stride``) 1.3 x the ball of radius 2h in spacings + 8 for the
+# gather, 0.8 x + 8 for the half passes, and an 8-byte count (``list_bytes``); the
+# half passes add their per-thread scratch rows (``scratch_bytes``).  Measured:
+# docs/findings/solver.md ("The neighbour list's memory", "Each pair once").
 BYTES_PER_PARTICLE = {2: 550, 3: 1300}
 FIXED_BYTES = 400 * 2**20
 BYTES_PER_CELL = 16
