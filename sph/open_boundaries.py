@@ -193,7 +193,11 @@ def outflow_density(table, P, z, L, C):
     rho = P.rho
     mass = P.mass
     rho_b = P.rho_b
-    cell, first, rlo, rhi, shift = L
+    cell = L.cell                     # by name: the link cells carry more than these (``forces.Links``)
+    first = L.first
+    rlo = L.rlo
+    rhi = L.rhi
+    shift = L.shift
     h = C.h
     sigma_d = C.sigma_d
     s2 = (kernel.SUPPORT * h) ** 2
