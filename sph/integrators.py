@@ -97,8 +97,10 @@ Constants = namedtuple("Constants", [
     "shift_coefficient", "shift_largest", "shift_threshold", "shift_moving", "shift_layer", "law_floor",
     # the openings' table where an outflow has density: zero_gradient (sph/open_boundaries.py), else None
     "outflow_table",
-    # the neighbour passes: True each pair once (sph/half_pairs.py), None the gather of sph/forces.py
-    "half_pairs",
+    # the neighbour passes: None each pair once (sph/half_pairs.py, the default), True the gather of
+    # sph/forces.py.  None for the default: Numba prunes an ``is not None`` branch on an argument that
+    # is None, not the other branch where it is not (both passes then compile, twice the time)
+    "gather_pairs",
 ])
 
 
@@ -178,7 +180,7 @@ def rates_density(P, C, T, W, G, NL):
     first, rlo, rhi, shift = neighbours.cell_ranges(start, G.n, G.periodic, G.length, G.dim, G.k)
     L = forces.Links(neighbours.sorted_cells(start), first, rlo, rhi, shift, T.chunks)
     inside = _geometry(P, W, C)
-    _continuity(C.half_pairs, P, C, T, L, NL)
+    _continuity(C.gather_pairs, P, C, T, L, NL)
     boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
     open_boundaries.outflow_density(C.outflow_table, P, P.z, L, C)
     return L, inside
@@ -190,31 +192,31 @@ def rates_velocity(P, C, W, NL, L, dt):
     will be applied over (0 for the initial rates: the implicit wall friction is then explicit)."""
     eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
     effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
-    _momentum(C.half_pairs, P, C, L, NL)
+    _momentum(C.gather_pairs, P, C, L, NL)
     boundaries.wall_forces(P, P.z, C, W, P.rn)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
     boundaries.implicit_wall_friction(P, P.z, C, W, P.rn, C.implicit_friction, dt)
 
 
 @jit
-def _continuity(half, P, C, T, L, NL):
-    """The continuity pass, each pair once where ``half`` (``C.half_pairs``) is not None; its own
-    argument, so that Numba compiles one of the two."""
-    if half is not None:
-        half_pairs.continuity(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
-                              T.gradc, T.mirror)
-    else:
+def _continuity(gather, P, C, T, L, NL):
+    """The continuity pass, each pair once unless ``gather`` (``C.gather_pairs``) is not None; its
+    own argument, so that Numba compiles only the default where it is None."""
+    if gather is not None:
         forces.continuity_gradient(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
                                    T.gradc, T.mirror)
+    else:
+        half_pairs.continuity(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
+                              T.gradc, T.mirror)
 
 
 @jit
-def _momentum(half, P, C, L, NL):
-    """The momentum pass, each pair once where ``half`` is not None (see ``_continuity``)."""
-    if half is not None:
-        half_pairs.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
-    else:
+def _momentum(gather, P, C, L, NL):
+    """The momentum pass, each pair once unless ``gather`` is not None (see ``_continuity``)."""
+    if gather is not None:
         forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+    else:
+        half_pairs.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
 
 
 @jit

@@ -176,7 +176,7 @@ class Simulation:
             shift_layer=self.h if shift and shift["region"] == "wall_layer" else None,
             # the wall law's height: each particle's r_n, or no closer than r0/2 (sph/boundaries.py)
             law_floor=boundaries.law_floor(wl["wall_law_height"], self.r0), outflow_table=None,
-            half_pairs=True if num["pairs"] == "half" else None)
+            gather_pairs=True if num["pairs"] == "gather" else None)
         openings = scene.get("open_boundaries") or []
         terms = []
         if self.les:
