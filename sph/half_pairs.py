@@ -96,8 +96,10 @@ def continuity(P, z, L, C, NL, volume_form, diffusion, les, wall, layer, visc, g
     n = P.x.shape[0]
     nt, bounds = chunks(n, L.chunks)
     acc = np.zeros((nt, n, nf))
-    _continuity_pairs(P, z, L, C, NL, acc, bounds, (o_g, o_m, o_l, o_c, o_i), volume_form, diffusion, les, wall,
-                      layer, gradc, mirror, visc)
+    # 1/rho once per particle, not once per pair (a serial loop: a second parallel loop in the pass
+    # would cost more to compile than it saves)
+    _continuity_pairs(P, z, L, C, NL, acc, bounds, (o_g, o_m, o_l, o_c, o_i), 1.0 / P.rho, volume_form, diffusion,
+                      les, wall, layer, gradc, mirror, visc)
     G9 = np.empty((n, 9)) if visc is not None else np.empty((0, 9))
     _continuity_finish(P, z, C, NL, acc, (o_g, o_m, o_l, o_c, o_i), les, wall, layer, visc, gradc, mirror, G9)
     if visc is not None:
@@ -121,10 +123,10 @@ def _flags(i, h, les, wall, visc, mirror):
 
 
 @jit_parallel
-def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, les, wall, layer, gradc, mirror,
-                      visc):
+def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diffusion, les, wall, layer, gradc,
+                      mirror, visc):
     """Each chunk's pairs into its row of ``acc`` (see the module docstring); ``O`` the offsets of
-    the terms' fields (grad v, its moment, L_a, grad C, the images' grad C)."""
+    the terms' fields (grad v, its moment, L_a, grad C, the images' grad C); ``inv_rho`` 1/rho."""
     x = P.x                           # one per statement, none unpacked from a tuple: see ``forces``
     y = P.y
     u = P.u
@@ -145,10 +147,6 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, volume_form, diffusion, le
     coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
     inv_h = 1.0 / h
-    n = x.shape[0]
-    inv_rho = np.empty(n)             # once per particle, not once per pair
-    for i in prange(n):
-        inv_rho[i] = 1.0 / rho[i]
     reach2 = 0.0
     stride = 0
     if NL is not None:
@@ -335,18 +333,19 @@ def _add_gradient(acc, t, j, o_g, o_m, near, z, VF, du, dv, dw, dx, dy, dz):
 
 
 @jit
-def _row_sum(acc, i, f):
-    s = acc[0, i, f]
-    for t in range(1, acc.shape[0]):
-        s += acc[t, i, f]
-    return s
+def _add_rows(acc, i):
+    """Particle i's rows added into the first, which then holds its sums (one loop over the
+    fields instead of one per field read: the finishing passes compile in less time)."""
+    for f in range(acc.shape[2]):
+        s = acc[0, i, f]
+        for t in range(1, acc.shape[0]):
+            s += acc[t, i, f]
+        acc[0, i, f] = s
 
 
 @jit
-def _row_sums9(acc, i, o):
-    return (_row_sum(acc, i, o), _row_sum(acc, i, o + 1), _row_sum(acc, i, o + 2), _row_sum(acc, i, o + 3),
-            _row_sum(acc, i, o + 4), _row_sum(acc, i, o + 5), _row_sum(acc, i, o + 6), _row_sum(acc, i, o + 7),
-            _row_sum(acc, i, o + 8))
+def _sums9(row, o):
+    return (row[o], row[o + 1], row[o + 2], row[o + 3], row[o + 4], row[o + 5], row[o + 6], row[o + 7], row[o + 8])
 
 
 @jit_parallel
@@ -358,24 +357,23 @@ def _continuity_finish(P, z, C, NL, acc, O, les, wall, layer, visc, gradc, mirro
     dim = 2 if z is None else 3
     for i in prange(P.x.shape[0]):
         in_layer, near, gradient, mirrored = _flags(i, h, les, wall, visc, mirror)
-        drho[i] = _row_sum(acc, i, _DRHO)
+        _add_rows(acc, i)
+        row = acc[0, i]
+        drho[i] = row[_DRHO]
         # a group's arrays are written through calls only (see ``forces``)
         if layer is not None:
-            boundaries.store_layer_depth(layer, i, _row_sum(acc, i, o_l))
+            boundaries.store_layer_depth(layer, i, row[o_l])
         if gradc is not None:
-            shifting.store(gradc, z, i, _row_sum(acc, i, o_c), _row_sum(acc, i, o_c + 1), _row_sum(acc, i, o_c + 2),
-                           _row_sum(acc, i, o_c + 3))
+            shifting.store(gradc, z, i, row[o_c], row[o_c + 1], row[o_c + 2], row[o_c + 3])
         if mirror is not None:
-            shifting.store_mirror(mirror, z, i, _row_sum(acc, i, o_i), _row_sum(acc, i, o_i + 1),
-                                  _row_sum(acc, i, o_i + 2))
+            shifting.store_mirror(mirror, z, i, row[o_i], row[o_i + 1], row[o_i + 2])
         raw = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         if gradient:
-            raw = _row_sums9(acc, i, o_g)
+            raw = _sums9(row, o_g)
         G = raw
         if near and gradient:
-            m22 = 1.0 if z is None else _row_sum(acc, i, o_m + 5)
-            G = renormalised(raw, (_row_sum(acc, i, o_m), _row_sum(acc, i, o_m + 1), _row_sum(acc, i, o_m + 2),
-                                   _row_sum(acc, i, o_m + 3), _row_sum(acc, i, o_m + 4), m22))
+            m22 = 1.0 if z is None else row[o_m + 5]
+            G = renormalised(raw, (row[o_m], row[o_m + 1], row[o_m + 2], row[o_m + 3], row[o_m + 4], m22))
         if les is not None:
             turbulence.store_nu_t(les, i, G, h, dim)
         if visc is not None:
@@ -495,7 +493,8 @@ def _moment_pair(Gi, G9, j, dx, dy, dz, r2, Vi, Vj, K):
 def _moment_finish(z, acc, G9, visc):
     dim = 2 if z is None else 3
     for i in prange(G9.shape[0]):
-        viscosity.store_local(visc, i, _row_sum(acc, i, 0), _row_sum(acc, i, 1), dim, _gradient_of(G9, i))
+        _add_rows(acc, i)
+        viscosity.store_local(visc, i, acc[0, i, 0], acc[0, i, 1], dim, _gradient_of(G9, i))
 
 
 @jit
@@ -504,7 +503,12 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
     n = P.x.shape[0]
     nt, bounds = chunks(n, L.chunks)
     acc = np.zeros((nt, n, _APX + 3 * (apx is not None)))
-    _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds)
+    # p/rho^2 (or 1/rho, the interface form) once per particle, serial as 1/rho in ``continuity``
+    if interface_form is not None:
+        p_rho2 = 1.0 / P.rho
+    else:
+        p_rho2 = P.p / (P.rho * P.rho)
+    _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, p_rho2)
     _momentum_finish(P, z, apx, acc)
 
 
@@ -541,7 +545,7 @@ def _momentum_both(ai, j, B, w, d, K, av_alpha, interface_form):
 
 
 @jit_parallel
-def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
+def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, p_rho2):
     x = P.x                        # one per statement: see ``forces``
     y = P.y
     u = P.u
@@ -562,13 +566,6 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds):
     coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
     K = (coef, 1.0 / h, h, C.C_mu, C.c_max)
-    n = x.shape[0]
-    p_rho2 = np.empty(n)              # p/rho^2 (or 1/rho, interface form) once per particle
-    for i in prange(n):
-        if interface_form is not None:
-            p_rho2[i] = 1.0 / rho[i]
-        else:
-            p_rho2[i] = p[i] / (rho[i] * rho[i])
     stride = 0
     if NL is not None:                # the list's arrays in locals, as in ``continuity``
         index = NL.index
@@ -656,12 +653,13 @@ def _momentum_finish(P, z, apx, acc):
     apy = P.apy
     apz = P.apz
     for i in prange(P.x.shape[0]):
-        ax[i] = _row_sum(acc, i, _AX)
-        ay[i] = _row_sum(acc, i, _AX + 1)
+        _add_rows(acc, i)
+        ax[i] = acc[0, i, _AX]
+        ay[i] = acc[0, i, _AX + 1]
         if z is not None:
-            az[i] = _row_sum(acc, i, _AX + 2)
+            az[i] = acc[0, i, _AX + 2]
         if apx is not None:
-            apx[i] = _row_sum(acc, i, _APX)
-            apy[i] = _row_sum(acc, i, _APX + 1)
+            apx[i] = acc[0, i, _APX]
+            apy[i] = acc[0, i, _APX + 1]
             if z is not None:
-                apz[i] = _row_sum(acc, i, _APX + 2)
+                apz[i] = acc[0, i, _APX + 2]

@@ -141,14 +141,12 @@ def _sort(P, G):
 
 
 @jit
-def _geometry(P, W, C):
-    """Wall geometry; returns the index of a particle inside a wall, or -1."""
-    return _wall_geometry(P, P.z, W, C.h, P.signed)
-
-
-@jit
-def _wall_geometry(P, z, W, h, signed):
-    """``signed`` (``P.signed``) None: a scene without walls; ``W.put_backs[0]`` counts the particles put back."""
+def _geometry(P, z, W, h, signed):
+    """Wall geometry; returns the index of a particle inside a wall, or -1.  Called as
+    ``_geometry(P, P.z, W, C.h, P.signed)``: ``signed`` None, a scene without walls, prunes it all
+    (each jitted layer between ``advance`` and a kernel compiles that kernel's code again, so the
+    callers pass the members instead of a wrapper doing it).  ``W.put_backs[0]`` counts the
+    particles put back."""
     if signed is None:
         return -1
     x = P.x
@@ -175,48 +173,49 @@ def _wall_geometry(P, z, W, h, signed):
 @jit
 def rates_density(P, C, T, W, G, NL):
     """Pass A.  Returns (the link cells ``forces.Links``, the index of a particle inside a wall or -1)."""
-    boundaries.wrap_periodic(P.x, P.y, P.z, G.lo, G.length, G.periodic)
-    start = _sort(P, G)
-    first, rlo, rhi, shift = neighbours.cell_ranges(start, G.n, G.periodic, G.length, G.dim, G.k)
-    L = forces.Links(neighbours.sorted_cells(start), first, rlo, rhi, shift, T.chunks)
-    inside = _geometry(P, W, C)
-    _continuity(C.gather_pairs, P, C, T, L, NL)
-    boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
-    open_boundaries.outflow_density(C.outflow_table, P, P.z, L, C)
-    return L, inside
+    return _rates_density(P, C, T, W, G, NL, C.gather_pairs)
 
 
 @jit
 def rates_velocity(P, C, W, NL, L, dt):
     """Pass B: accelerations from (7), (8), (11), (14), (17) and gravity; ``dt`` the step they
     will be applied over (0 for the initial rates: the implicit wall friction is then explicit)."""
-    eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
-    effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
-    _momentum(C.gather_pairs, P, C, L, NL)
-    boundaries.wall_forces(P, P.z, C, W, P.rn)
-    add_gravity(P.ax, P.ay, P.az, C.gravity)
-    boundaries.implicit_wall_friction(P, P.z, C, W, P.rn, C.implicit_friction, dt)
+    _rates_velocity(P, C, W, NL, L, dt, C.gather_pairs)
 
+
+# The passes as ``advance`` calls them: the choice of neighbour passes, ``gather``
+# (``C.gather_pairs``), is their own argument, so that Numba compiles only the default where it is
+# None; and no jitted layer in between (each layer compiles the code below it again).
 
 @jit
-def _continuity(gather, P, C, T, L, NL):
-    """The continuity pass, each pair once unless ``gather`` (``C.gather_pairs``) is not None; its
-    own argument, so that Numba compiles only the default where it is None."""
-    if gather is not None:
+def _rates_density(P, C, T, W, G, NL, gather):
+    boundaries.wrap_periodic(P.x, P.y, P.z, G.lo, G.length, G.periodic)
+    start = _sort(P, G)
+    first, rlo, rhi, shift = neighbours.cell_ranges(start, G.n, G.periodic, G.length, G.dim, G.k)
+    L = forces.Links(neighbours.sorted_cells(start), first, rlo, rhi, shift, T.chunks)
+    inside = _geometry(P, P.z, W, C.h, P.signed)
+    if gather is not None:                   # each pair from both sides (sph/forces.py)
         forces.continuity_gradient(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
                                    T.gradc, T.mirror)
-    else:
+    else:                                    # each pair once (sph/half_pairs.py)
         half_pairs.continuity(P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer, T.visc,
                               T.gradc, T.mirror)
+    boundaries.wall_continuity(C.treatment, P.u, P.v, P.w, P.rho, P.sx, P.sy, P.sz, P.drho)
+    open_boundaries.outflow_density(C.outflow_table, P, P.z, L, C)
+    return L, inside
 
 
 @jit
-def _momentum(gather, P, C, L, NL):
-    """The momentum pass, each pair once unless ``gather`` is not None (see ``_continuity``)."""
+def _rates_velocity(P, C, W, NL, L, dt, gather):
+    eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
+    effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
     if gather is not None:
         forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
     else:
         half_pairs.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+    boundaries.wall_forces(P, P.z, C, W, P.rn)
+    add_gravity(P.ax, P.ay, P.az, C.gravity)
+    boundaries.implicit_wall_friction(P, P.z, C, W, P.rn, C.implicit_friction, dt)
 
 
 @jit
@@ -319,17 +318,17 @@ def advance(P, C, T, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_r
     # moving walls): recompute it so that a resumed run starts from exactly
     # the state an uninterrupted one had
     walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t)
-    bad = _geometry(P, W, C)
+    bad = _geometry(P, P.z, W, C.h, P.signed)
     if bad >= 0:
         return t, 0, INSIDE_WALL, bad, dt_ref
     if initialise:
-        L, bad = rates_density(P, C, T, W, G, NL)
-        rates_velocity(P, C, W, NL, L, 0.0)
+        L, bad = _rates_density(P, C, T, W, G, NL, C.gather_pairs)
+        _rates_velocity(P, C, W, NL, L, 0.0, C.gather_pairs)
     steps = 0
     while steps < max_steps:
         walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t)
         if C.integrator == EULER:
-            L, bad = rates_density(P, C, T, W, G, NL)
+            L, bad = _rates_density(P, C, T, W, G, NL, C.gather_pairs)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             # nu_t may have changed: the viscous limit sees it
@@ -345,7 +344,7 @@ def advance(P, C, T, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_r
         if C.integrator == EULER:
             _advance_density(P, C, dt)
             _hold(P)
-            rates_velocity(P, C, W, NL, L, dt)
+            _rates_velocity(P, C, W, NL, L, dt, C.gather_pairs)
             _kick(P, dt)
             boundaries.wall_layer_velocity(P.u, P.v, P.w, P.rn, P.nxw, P.nyw, P.nzw, P.div_t, C.hb)
             _hold(P)
@@ -357,17 +356,17 @@ def advance(P, C, T, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_r
             _hold(P)
             _drift(P, 0.5 * dt)
             walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t + 0.5 * dt)
-            L, bad = rates_density(P, C, T, W, G, NL)
+            L, bad = _rates_density(P, C, T, W, G, NL, C.gather_pairs)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
             _advance_density(P, C, dt)
             _hold(P)
             _drift(P, 0.5 * dt)
             walls.move_boxes(W.boxes, W.boxes0, W.box_motion, t + dt)
-            bad = _geometry(P, W, C)
+            bad = _geometry(P, P.z, W, C.h, P.signed)
             if bad >= 0:
                 return t, steps, INSIDE_WALL, bad, dt_ref
-            rates_velocity(P, C, W, NL, L, dt)
+            _rates_velocity(P, C, W, NL, L, dt, C.gather_pairs)
             _kick(P, 0.5 * dt)
             boundaries.wall_layer_velocity(P.u, P.v, P.w, P.rn, P.nxw, P.nyw, P.nzw, P.div_t, C.hb)
             _hold(P)

@@ -86,6 +86,16 @@ from .jit import jit, jit_parallel, prange
 TABLE_POINTS = 401
 
 
+@jit
+def _kernel_on(q, derivative):
+    """``kernel.shape`` (or its derivative) at each of ``q``: the tables' integrands, the scalar
+    functions themselves on arrays (called from Python once per point they took seconds a table)."""
+    out = np.empty_like(q)
+    for k in range(q.shape[0]):
+        out[k] = kernel.shape_derivative(q[k]) if derivative else kernel.shape(q[k])
+    return out
+
+
 @functools.lru_cache(maxsize=None)
 def support_table(dim: int) -> np.ndarray:
     """phi_hat(delta) for delta = d/h on [0, 2] (TABLE_POINTS values), h = 1.
@@ -98,7 +108,7 @@ def support_table(dim: int) -> np.ndarray:
     sig = kernel.sigma(dim)
     table = np.empty_like(deltas)
     for k, d in enumerate(deltas):
-        w = np.array([kernel.shape(math.sqrt(d * d + s * s)) for s in t])
+        w = _kernel_on(np.sqrt(d * d + t * t), False)
         integrand = 2.0 * w if dim == 2 else 2.0 * math.pi * t * w
         table[k] = sig * np.trapezoid(integrand, t)
     return table
@@ -162,7 +172,7 @@ def gradient_deficit_tables(dim: int) -> tuple[np.ndarray, np.ndarray]:
         weight = 2.0 * np.pi * T
         tang2 = 0.5 * T**2                                     # one tangential component, averaged over the angle
     S = np.sqrt(X**2 + T**2)
-    dw = np.array([kernel.shape_derivative(s) for s in S.ravel()]).reshape(S.shape)
+    dw = _kernel_on(S.ravel(), True).reshape(S.shape)
     g = np.where(S > 0, -sig * dw / np.where(S > 0, S, 1.0), 0.0) * weight
     inner_n = np.trapezoid(g * X**2, t, axis=1)
     inner_t = np.trapezoid(g * tang2, t, axis=1)

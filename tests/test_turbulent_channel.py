@@ -35,6 +35,15 @@ def rates(sim, dt=0.0):
     return sim
 
 
+def density_rates(sim):
+    """Pass A alone (the continuity pass and what it stores: L_a, grad v, nu_t) at the current state:
+    a test of pass A's fields compiles the one pass it reads."""
+    P, C, W = sim.state.arrays(), sim.constants, sim.walls
+    L, bad = integrators.rates_density(P, C, integrators.terms(P, C), W, sim.grid.group(), sim._neighbour_list())
+    assert bad < 0
+    return sim
+
+
 def channel_2d(r0=0.01, u=0.1, h_over=1.3, walls_options=None, lid=True, velocity=None, extra=None):
     """A 2D periodic channel of depth H between a bed and (optionally) a free-slip lid, no gravity."""
     geometry = [{"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0]}]
@@ -145,7 +154,7 @@ def test_the_layer_depths_partition_the_bed_when_the_particles_disorder():
     r0 = sim.r0
     sim.x[:] = (sim.x + rng.uniform(-0.2, 0.2, sim.n) * r0) % 0.2
     sim.y[:] = np.clip(sim.y + rng.uniform(-0.4, 0.4, sim.n) * r0, 0.05 * r0, H - 0.05 * r0)
-    rates(sim)
+    density_rates(sim)
     layer = sim.y < sim.h
     volume = sim.mass[layer] / sim.rho[layer]
     assert (volume / sim.layer_depth[layer]).sum() / 0.2 == pytest.approx(1.0, abs=0.03)
