@@ -32,7 +32,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from .jit import jit
+from .jit import jit, jit_parallel, prange
 
 DEFAULT_CELL_DIVISIONS = 2
 
@@ -170,21 +170,36 @@ def cell_ranges(start, n, periodic, length, dim, k):
     """
     ncells = n[0] * n[1] * n[2]
     first = np.zeros(ncells + 1, np.int64)
-    dummy_i = np.zeros(1, np.int64)
-    dummy_f = np.zeros((1, 3))
+    _count_rows(start, n, periodic, length, dim, k, first)
     for c in range(ncells):
-        m = 0
-        if start[c + 1] > start[c]:  # empty cells visit nothing (most of a dam-break tank)
-            m = _cell_rows(c, start, n, periodic, length, dim, k, dummy_i, dummy_i, dummy_f, False, 0)
-        first[c + 1] = first[c] + m
+        first[c + 1] += first[c]
     total = first[ncells]
     lo = np.empty(total, np.int64)
     hi = np.empty(total, np.int64)
     shift = np.empty((total, 3))
-    for c in range(ncells):
+    _write_rows(start, n, periodic, length, dim, k, first, lo, hi, shift)
+    return first, lo, hi, shift
+
+
+# The two loops over the cells in parallel: at the paper's channel resolution (38,000 cells of
+# 25 rows each) the serial loops took an eighth of the step.  Their arguments are the same types
+# in every scene, so one compiled copy serves every kernel set.
+
+@jit_parallel
+def _count_rows(start, n, periodic, length, dim, k, first):
+    """first[c + 1] = the number of rows of cell c (0 for an empty cell)."""
+    dummy_i = np.zeros(1, np.int64)
+    dummy_f = np.zeros((1, 3))
+    for c in prange(first.shape[0] - 1):
+        if start[c + 1] > start[c]:  # empty cells visit nothing (most of a dam-break tank)
+            first[c + 1] = _cell_rows(c, start, n, periodic, length, dim, k, dummy_i, dummy_i, dummy_f, False, 0)
+
+
+@jit_parallel
+def _write_rows(start, n, periodic, length, dim, k, first, lo, hi, shift):
+    for c in prange(first.shape[0] - 1):
         if first[c + 1] > first[c]:
             _cell_rows(c, start, n, periodic, length, dim, k, lo, hi, shift, True, first[c])
-    return first, lo, hi, shift
 
 
 @jit
