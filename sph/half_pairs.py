@@ -286,7 +286,26 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diff
                             g21 += dw * VFj * dy
                             g22 += dw * VFj * dz
                     if gradient_j:                                    # b's side: (v_a - v_b) (x) (-r)
-                        _add_gradient(acc, t, j, o_g, o_m, near_j, z, VFi, du, dv, dw, dx, dy, dz)
+                        # written here, not through a helper: a helper's writes to ``acc`` made
+                        # the moments pass three times slower (docs/findings/solver.md)
+                        if near_j:
+                            acc[t, j, o_m] -= VFi * dx * dx
+                            acc[t, j, o_m + 1] -= VFi * dx * dy
+                            acc[t, j, o_m + 3] -= VFi * dy * dy
+                            if z is not None:
+                                acc[t, j, o_m + 2] -= VFi * dx * dz
+                                acc[t, j, o_m + 4] -= VFi * dy * dz
+                                acc[t, j, o_m + 5] -= VFi * dz * dz
+                        acc[t, j, o_g] += du * VFi * dx
+                        acc[t, j, o_g + 1] += du * VFi * dy
+                        acc[t, j, o_g + 3] += dv * VFi * dx
+                        acc[t, j, o_g + 4] += dv * VFi * dy
+                        if z is not None:
+                            acc[t, j, o_g + 2] += du * VFi * dz
+                            acc[t, j, o_g + 5] += dv * VFi * dz
+                            acc[t, j, o_g + 6] += dw * VFi * dx
+                            acc[t, j, o_g + 7] += dw * VFi * dy
+                            acc[t, j, o_g + 8] += dw * VFi * dz
             if NL is not None:
                 count[i] = listed
             acc[t, i, _DRHO] += drhoi
@@ -307,29 +326,6 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diff
 def _add_sums(acc, t, i, o, values):
     for k in range(len(values)):
         acc[t, i, o + k] += values[k]
-
-
-@jit
-def _add_gradient(acc, t, j, o_g, o_m, near, z, VF, du, dv, dw, dx, dy, dz):
-    """Particle j's share of (16) and its moment from a pair seen from i (r = r_ij, du = u_j - u_i)."""
-    if near:
-        acc[t, j, o_m] -= VF * dx * dx
-        acc[t, j, o_m + 1] -= VF * dx * dy
-        acc[t, j, o_m + 3] -= VF * dy * dy
-        if z is not None:
-            acc[t, j, o_m + 2] -= VF * dx * dz
-            acc[t, j, o_m + 4] -= VF * dy * dz
-            acc[t, j, o_m + 5] -= VF * dz * dz
-    acc[t, j, o_g] += du * VF * dx
-    acc[t, j, o_g + 1] += du * VF * dy
-    acc[t, j, o_g + 3] += dv * VF * dx
-    acc[t, j, o_g + 4] += dv * VF * dy
-    if z is not None:
-        acc[t, j, o_g + 2] += du * VF * dz
-        acc[t, j, o_g + 5] += dv * VF * dz
-        acc[t, j, o_g + 6] += dw * VF * dx
-        acc[t, j, o_g + 7] += dw * VF * dy
-        acc[t, j, o_g + 8] += dw * VF * dz
 
 
 @jit
