@@ -62,12 +62,12 @@ def _passes(sim, pairs: str) -> dict:
     NL = sim._neighbour_list()
     T = integrators.terms(P, C)
     L, _ = integrators.rates_density(P, C, T, W, sim.grid.group(), NL)
-    mod = half_pairs if pairs == "half" else forces
-    cont = half_pairs.continuity if pairs == "half" else forces.continuity_gradient
+    cont, mom = ((half_pairs.continuity, half_pairs.momentum) if pairs == "half"
+                 else (forces.continuity_gradient, forces.momentum))
     return {"step_min_s": _least(sim.advance, 1e9, 1),
             "continuity_min_s": _least(cont, P, P.z, L, C, NL, C.volume_form, C.diffusion, T.les, T.wall, T.layer,
                                        T.visc, T.gradc, T.mirror),
-            "momentum_min_s": _least(mod.momentum, P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)}
+            "momentum_min_s": _least(mom, P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)}
 
 
 if __name__ == "__main__":

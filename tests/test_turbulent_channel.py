@@ -25,22 +25,16 @@ def _implicit_friction(p, r0, dt, law_floor=0.0):
     boundaries.implicit_wall_friction(P, None, C, W, P.rn, True, dt)
 
 
-def rates(sim, dt=0.0):
-    """Both halves of the right-hand side at the current state (particles sorted by cell)."""
+def rates(sim, dt=0.0, velocity=True):
+    """Both halves of the right-hand side at the current state (particles sorted by cell); pass A
+    alone (the continuity pass and what it stores: L_a, grad v, nu_t) without ``velocity``, so a
+    test of pass A's fields compiles the one pass it reads."""
     P, C, W = sim.state.arrays(), sim.constants, sim.walls
     NL = sim._neighbour_list()
     L, bad = integrators.rates_density(P, C, integrators.terms(P, C), W, sim.grid.group(), NL)
     assert bad < 0
-    integrators.rates_velocity(P, C, W, NL, L, dt)
-    return sim
-
-
-def density_rates(sim):
-    """Pass A alone (the continuity pass and what it stores: L_a, grad v, nu_t) at the current state:
-    a test of pass A's fields compiles the one pass it reads."""
-    P, C, W = sim.state.arrays(), sim.constants, sim.walls
-    L, bad = integrators.rates_density(P, C, integrators.terms(P, C), W, sim.grid.group(), sim._neighbour_list())
-    assert bad < 0
+    if velocity:
+        integrators.rates_velocity(P, C, W, NL, L, dt)
     return sim
 
 
@@ -154,7 +148,7 @@ def test_the_layer_depths_partition_the_bed_when_the_particles_disorder():
     r0 = sim.r0
     sim.x[:] = (sim.x + rng.uniform(-0.2, 0.2, sim.n) * r0) % 0.2
     sim.y[:] = np.clip(sim.y + rng.uniform(-0.4, 0.4, sim.n) * r0, 0.05 * r0, H - 0.05 * r0)
-    density_rates(sim)
+    rates(sim, velocity=False)
     layer = sim.y < sim.h
     volume = sim.mass[layer] / sim.rho[layer]
     assert (volume / sim.layer_depth[layer]).sum() / 0.2 == pytest.approx(1.0, abs=0.03)
