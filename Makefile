@@ -25,7 +25,7 @@ smoke: $(SETUP)
 baseline: $(SETUP)
 	$(PY) -m validation.scoring.baseline refresh $(PROFILE)
 
-# the fast tier (every module, every built-in scene stepped) on all cores; tests that share
+# the fast tier (every module, every built-in scene stepped with Numba's JIT off) on all cores; tests that share
 # compiled kernels are kept on one worker (xdist_group); the long physics runs are marked full
 PYTEST  := .venv/bin/python -m pytest -q -n auto --dist loadgroup
 

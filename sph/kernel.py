@@ -20,6 +20,8 @@ which is smooth at q = 0, so no pair needs a special case.
 """
 import math
 
+import numpy as np
+
 from .jit import jit
 
 SUPPORT = 2.0  # kernel support radius in units of h
@@ -48,6 +50,20 @@ def shape_derivative(q):
     if q < 2.0:
         return -0.5 * (2.0 - q) ** 2
     return 0.0
+
+
+def shape_on(q):
+    """``shape`` on an array: the wall tables' integrands, in numpy (no compile, no Python loop
+    over points; tests/test_kernel.py checks it against the scalar form)."""
+    q = np.asarray(q, float)
+    return np.where(q < 1.0, ((2.0 - q) ** 3 - 4.0 * (1.0 - q) ** 3) / 6.0,
+                    np.where(q < 2.0, (2.0 - q) ** 3 / 6.0, 0.0))
+
+
+def shape_derivative_on(q):
+    """``shape_derivative`` on an array, as ``shape_on``."""
+    q = np.asarray(q, float)
+    return np.where(q < 1.0, -2.0 * q + 1.5 * q * q, np.where(q < 2.0, -0.5 * (2.0 - q) ** 2, 0.0))
 
 
 @jit

@@ -86,16 +86,6 @@ from .jit import jit, jit_parallel, prange
 TABLE_POINTS = 401
 
 
-@jit
-def _kernel_on(q, derivative):
-    """``kernel.shape`` (or its derivative) at each of ``q``: the tables' integrands, the scalar
-    functions themselves on arrays (called from Python once per point they took seconds a table)."""
-    out = np.empty_like(q)
-    for k in range(q.shape[0]):
-        out[k] = kernel.shape_derivative(q[k]) if derivative else kernel.shape(q[k])
-    return out
-
-
 @functools.lru_cache(maxsize=None)
 def support_table(dim: int) -> np.ndarray:
     """phi_hat(delta) for delta = d/h on [0, 2] (TABLE_POINTS values), h = 1.
@@ -106,25 +96,15 @@ def support_table(dim: int) -> np.ndarray:
     deltas = np.linspace(0.0, kernel.SUPPORT, TABLE_POINTS)
     t = np.linspace(0.0, kernel.SUPPORT, 4001)
     sig = kernel.sigma(dim)
-    table = np.empty_like(deltas)
-    for k, d in enumerate(deltas):
-        w = _kernel_on(np.sqrt(d * d + t * t), False)
-        integrand = 2.0 * w if dim == 2 else 2.0 * math.pi * t * w
-        table[k] = sig * np.trapezoid(integrand, t)
-    return table
+    w = kernel.shape_on(np.sqrt(deltas[:, None] ** 2 + t**2))
+    integrand = 2.0 * w if dim == 2 else 2.0 * math.pi * t * w
+    return sig * np.trapezoid(integrand, t, axis=1)
 
 
 STRIP_POINTS = 201
 # two segment ends closer than this (relative, plus h) are one vertex for the signed distance
 VERTEX_TOLERANCE = 1e-9
 CORNERS = {"faces": 0, "exact": 1}
-
-
-def _shape(q):
-    """The kernel shape w(q) of (12) on arrays (``kernel.shape`` is scalar)."""
-    q = np.asarray(q, float)
-    return np.where(q < 1.0, ((2.0 - q) ** 3 - 4.0 * np.clip(1.0 - q, 0.0, None) ** 3) / 6.0,
-                    np.where(q < 2.0, np.clip(2.0 - q, 0.0, None) ** 3 / 6.0, 0.0))
 
 
 @functools.lru_cache(maxsize=None)
@@ -142,11 +122,11 @@ def strip_table(dim: int) -> np.ndarray:
     D, T = np.meshgrid(grid, t, indexing="ij")
     rho = np.sqrt(D**2 + T**2)
     if dim == 2:
-        inner = _shape(rho)
+        inner = kernel.shape_on(rho)
     else:  # the line integral across z at in-plane distance rho, tabulated in rho
         r = np.linspace(0.0, kernel.SUPPORT, 2001)
         z = np.linspace(-kernel.SUPPORT, kernel.SUPPORT, 2001)
-        line = np.trapezoid(_shape(np.sqrt(r[:, None] ** 2 + z**2)), z, axis=1)
+        line = np.trapezoid(kernel.shape_on(np.sqrt(r[:, None] ** 2 + z**2)), z, axis=1)
         inner = np.interp(rho, r, line, right=0.0)
     dt = t[1] - t[0]
     cumulative = np.concatenate([np.zeros((len(grid), 1)),
@@ -172,7 +152,7 @@ def gradient_deficit_tables(dim: int) -> tuple[np.ndarray, np.ndarray]:
         weight = 2.0 * np.pi * T
         tang2 = 0.5 * T**2                                     # one tangential component, averaged over the angle
     S = np.sqrt(X**2 + T**2)
-    dw = _kernel_on(S.ravel(), True).reshape(S.shape)
+    dw = kernel.shape_derivative_on(S)
     g = np.where(S > 0, -sig * dw / np.where(S > 0, S, 1.0), 0.0) * weight
     inner_n = np.trapezoid(g * X**2, t, axis=1)
     inner_t = np.trapezoid(g * tang2, t, axis=1)

@@ -24,8 +24,9 @@ _LOG = os.environ.get("SPH_COMPILE_LOG")
 
 
 def pytest_collection_modifyitems(items):
-    """The built-in scenes' steps first: each compiles a kernel set of its own, so xdist hands
-    out the longest work first and the short tests fill the workers at the end."""
+    """The built-in scenes' steps first (in the fast tier each is a child process interpreting
+    the solver for 5-40 s, in the full tier each compiles a kernel set of its own), so xdist
+    hands out the longest work first and the short tests fill the workers at the end."""
     items.sort(key=lambda item: "test_every_builtin_scene_steps" not in item.nodeid)
 
 

@@ -87,11 +87,10 @@ def test_interface_pressure_term_conserves_momentum_and_keeps_a_uniform_pressure
     assert np.abs(after - before).max() < 1e-12 * scale
 
 
-# the scene's own treatment in the fast tier, on the worker that steps the scene (the same kernels);
-# the other two compile their own
-@pytest.mark.xdist_group("dam_break")
-@pytest.mark.parametrize("treatment", ["wall_layer", pytest.param("free_slip", marks=pytest.mark.full),
-                                       pytest.param("repulsive", marks=pytest.mark.full)])
+# through the impact, each treatment compiling a kernel set of its own: the full tier (the fast one
+# steps the shipped dam break, interpreted, in tests/test_scene.py)
+@pytest.mark.full
+@pytest.mark.parametrize("treatment", ["wall_layer", "free_slip", "repulsive"])
 def test_mass_conserved_and_no_particle_in_a_wall(treatment):
     """Through the impact on the right wall (t ~ 0.29 s): same particles, same mass, none in a wall."""
     extra = ["physics.artificial_viscosity={alpha: 0.1}"] if treatment == "free_slip" else []

@@ -55,3 +55,13 @@ def test_gradient_factor_is_finite_at_zero_and_vanishes_at_support():
     assert kernel.shape_derivative_over_q(0.0) == -2.0
     assert kernel.shape_derivative_over_q(2.0) == 0.0
     assert kernel.shape(2.0) == 0.0
+
+
+def test_array_forms_match_the_scalar_kernel():
+    """The wall tables integrate ``shape_on`` and ``shape_derivative_on``: the same (12) as the
+    pair passes' scalar functions, across both branches, the knot and beyond the support (to
+    round-off: the compiled ones may fuse a multiply and an add)."""
+    q = np.linspace(0.0, 2.5, 1001)
+    np.testing.assert_allclose(kernel.shape_on(q), [kernel.shape(v) for v in q], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(kernel.shape_derivative_on(q), [kernel.shape_derivative(v) for v in q], rtol=0,
+                               atol=1e-15)

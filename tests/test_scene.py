@@ -1,12 +1,17 @@
 """Scenes: every kind of mistake gives one clear line and exit status 2."""
+import json
+import os
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from sph import cli, particles, scene
+from sph import cli, scene
+from step_scene import step_three
 
 
 def good():
@@ -103,19 +108,31 @@ def _one_worker_per_kernel_set(name):
     return pytest.param(name, marks=pytest.mark.xdist_group(group), id=name)
 
 
+def _check_three_steps(name, result):
+    assert result["running"] and result["steps"] == 3, result["failure"]
+    assert result["finite"], f"{name}: velocity or density not finite"
+    assert not result["unwritten"], f"{name}: {result['unwritten']} never written"
+
+
+@pytest.mark.parametrize("name", scene.builtin_names())
+def test_every_builtin_scene_steps_interpreted(name):
+    """Each built-in scene, as shipped, takes three steps with Numba's JIT off (the solver's own
+    source run by Python, in a child process): the fast tier steps every scene without compiling
+    a kernel set per scene; the full tier's twin below compiles them."""
+    root = Path(__file__).resolve().parents[1]
+    # bytecode kept outside the tree, so each child does not compile its imports from source again
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(root),
+           "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "sph-les-pycache")}
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    proc = subprocess.run([sys.executable, str(root / "tests" / "step_scene.py"), name], env=env, cwd=root,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    _check_three_steps(name, json.loads(proc.stdout.splitlines()[-1]))
+
+
+@pytest.mark.full
 @pytest.mark.parametrize("name", [_one_worker_per_kernel_set(n) for n in scene.builtin_names()])
 def test_every_builtin_scene_steps(name):
-    """Each built-in scene, as shipped, takes three steps and stays finite (so none rots)."""
-    from sph import integrators, simulation
-
-    sim = simulation.Simulation(scene.load(name))
-    status, bad, steps = sim.advance(1.0, 3)
-    assert status == integrators.RUNNING and steps == 3, sim.failure_message(status, bad)
-    assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
-    # every field the step's passes write holds what they wrote, not its fill (a parallel loop
-    # whose writes Numba dropped leaves the fill: sph/forces.py, "Numba's parallel loops")
-    for field in ("pairs", "drho", "listed", "nu_t", "layer_depth", "visc_c", "div_t", "apx", "apy", "gcx",
-                  "gmx", "rn", "signed"):
-        values = sim.state.get(field)
-        if values is not None:
-            assert np.any(values != particles.BY_NAME[field].fill), f"{name}: {field} never written"
+    """Each built-in scene, as shipped, takes three steps with its kernel set compiled (so none
+    rots, and no parallel loop's writes are dropped by the compiler)."""
+    _check_three_steps(name, step_three(name))

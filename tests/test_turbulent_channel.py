@@ -76,6 +76,11 @@ def test_both_variants_load_by_name_with_the_imposed_friction_velocity():
     assert len(lids) == 1 and lids[0]["point"][1] == H and lids[0]["normal"] == [0.0, -1.0, 0.0]
 
 
+# the shipped channel's placement compiles the 3D wall geometry: one worker for the tests that build it
+SHIPPED = pytest.mark.xdist_group("turbulent_channel_shipped")
+
+
+@SHIPPED
 def test_sound_speeds_follow_the_flow_with_a_lid_and_gravity_with_a_free_surface():
     """Lid: c0 >= 10 x the largest initial speed (the log law at the lid, 0.172 m/s);
     free surface: c0 >= 10 sqrt(g H) to within 1 % (issue 12: 2 m/s compressed the bed 15 %)."""
@@ -86,6 +91,7 @@ def test_sound_speeds_follow_the_flow_with_a_lid_and_gravity_with_a_free_surface
     assert free["phases"]["water"]["c0"] >= 0.99 * 10.0 * math.sqrt(G * H)
 
 
+@SHIPPED
 def test_the_lid_start_is_the_log_law_at_rest_density():
     """The first row (y = r0/2) starts at the log law's u*(ln(y+)/kappa + B) on average, the
     density is rho_0 everywhere (no gravity across the flow, no hydrostatic column)."""
