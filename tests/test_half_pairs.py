@@ -71,10 +71,12 @@ def test_more_chunks_than_threads_give_the_same_state(monkeypatch):
     assert max(diff.values()) < ROUND_OFF, diff
 
 
+@pytest.mark.full
 @pytest.mark.xdist_group("stepped_spillway")
 def test_more_chunks_than_threads_with_two_phases_les_and_open_boundaries(monkeypatch):
     """The 2D spillway (LES, the wall layer, delta-SPH, two phases, inflows and an outflow):
-    one chunk against four."""
+    one chunk against four (its kernel set is compiled by the full tier only; the laminar
+    channel's above checks the chunks in the fast one)."""
     one = _run(spillway_2d(), 20, monkeypatch, chunks=1)
     four = _run(spillway_2d(), 20, monkeypatch, chunks=4)
     diff = _largest_difference(one, four)

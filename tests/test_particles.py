@@ -25,9 +25,10 @@ def open_channel_2d():
 
 def spillway_2d():
     """The built-in stepped spillway at 5 mm (coarse): LES, the wall layer, inflows and an
-    outflow, two phases. Its kernels are those test_scene steps the shipped scene with, so the 2D
-    tests that step here run on that test's xdist worker and load them instead of compiling a set
-    of their own (``Simulation.kernel_signature`` is the same: checked below)."""
+    outflow, two phases. Its kernels are those the full tier's compiled step of the shipped scene
+    (tests/test_scene.py) uses, so the 2D tests that step here in that tier run on its xdist worker
+    and load them (``Simulation.kernel_signature`` is the same: checked below); in the fast tier
+    the one that steps runs interpreted."""
     return scene.load("stepped_spillway", ["particles.spacing=0.005"])
 
 
@@ -121,8 +122,9 @@ def test_the_state_of_a_scene_has_the_fields_of_its_terms(dim):
 
 
 def test_the_coarse_spillway_compiles_the_kernels_of_the_shipped_one():
-    """What lets the 2D tests here share test_scene's compiled kernels (a coarser spacing changes
-    no Numba type); a new field or option in one of the two would show here, not as a slow tier."""
+    """What lets the full tier's 2D tests here share test_scene's compiled kernels (a coarser
+    spacing changes no Numba type); a new field or option in one of the two would show here, not
+    as a slow tier."""
     shipped = simulation.Simulation(scene.load("stepped_spillway"))
     assert simulation.Simulation(spillway_2d()).kernel_signature() == shipped.kernel_signature()
     assert simulation.Simulation(open_channel_2d()).kernel_signature() != shipped.kernel_signature()
@@ -244,8 +246,10 @@ def test_removing_nobody_or_everybody():
 
 
 # ------------------------------------------------------------------ snapshot and resume
-# 3D compiles kernels of its own (every optional term on): in the full tier
-@pytest.mark.parametrize("dim", [pytest.param("2d", marks=SPILLWAY), pytest.param("3d", marks=pytest.mark.full)])
+# the fast tier steps the spillway's option set interpreted (no other fast test compiles it); 3D
+# compiles kernels of its own (every optional term on): in the full tier
+@pytest.mark.parametrize("dim", [pytest.param("2d", marks=[SPILLWAY, pytest.mark.interpreted]),
+                                 pytest.param("3d", marks=pytest.mark.full)])
 def test_a_snapshot_holds_every_persistent_field_with_units_and_long_name_and_load_restores_it(tmp_path, dim):
     sim = simulation.Simulation(SCENES[dim]())
     sim.advance(1.0, 3)

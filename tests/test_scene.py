@@ -1,17 +1,12 @@
 """Scenes: every kind of mistake gives one clear line and exit status 2."""
-import json
-import os
 import subprocess
 import sys
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from sph import cli, scene
-from step_scene import step_three
+from sph import cli, particles, scene
 
 
 def good():
@@ -101,38 +96,31 @@ def test_every_builtin_scene_loads():
         assert s["name"] == name
 
 
-def _one_worker_per_kernel_set(name):
-    """The three single-phase dam breaks compile the same kernels: one xdist worker runs them,
-    so the second and third load what the first compiled instead of compiling it beside it."""
+def _both_tiers(name):
+    """Fast tier: interpreted (no kernel set compiled per scene). Full tier: compiled, the three
+    single-phase dam breaks (the same kernels) on one xdist worker, so the second and third load
+    what the first compiled instead of compiling it beside it."""
     group = "dam_break" if name in ("dam_break", "dam_break_obstacle", "dam_break_gate") else name
-    return pytest.param(name, marks=pytest.mark.xdist_group(group), id=name)
+    return [pytest.param(name, marks=pytest.mark.interpreted, id=f"{name}-interpreted"),
+            pytest.param(name, marks=[pytest.mark.full, pytest.mark.xdist_group(group)], id=f"{name}-compiled")]
 
 
-def _check_three_steps(name, result):
-    assert result["running"] and result["steps"] == 3, result["failure"]
-    assert result["finite"], f"{name}: velocity or density not finite"
-    assert not result["unwritten"], f"{name}: {result['unwritten']} never written"
+# the fields the step's passes write: each must hold what they wrote, not its fill (a parallel
+# loop whose writes Numba dropped leaves the fill: sph/forces.py, "Numba's parallel loops")
+WRITTEN = ("pairs", "drho", "listed", "nu_t", "layer_depth", "visc_c", "div_t", "apx", "apy", "gcx", "gmx",
+           "rn", "signed")
 
 
-@pytest.mark.parametrize("name", scene.builtin_names())
-def test_every_builtin_scene_steps_interpreted(name):
-    """Each built-in scene, as shipped, takes three steps with Numba's JIT off (the solver's own
-    source run by Python, in a child process): the fast tier steps every scene without compiling
-    a kernel set per scene; the full tier's twin below compiles them."""
-    root = Path(__file__).resolve().parents[1]
-    # bytecode kept outside the tree, so each child does not compile its imports from source again
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(root),
-           "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "sph-les-pycache")}
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
-    proc = subprocess.run([sys.executable, str(root / "tests" / "step_scene.py"), name], env=env, cwd=root,
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    _check_three_steps(name, json.loads(proc.stdout.splitlines()[-1]))
-
-
-@pytest.mark.full
-@pytest.mark.parametrize("name", [_one_worker_per_kernel_set(n) for n in scene.builtin_names()])
+@pytest.mark.parametrize("name", [p for n in scene.builtin_names() for p in _both_tiers(n)])
 def test_every_builtin_scene_steps(name):
-    """Each built-in scene, as shipped, takes three steps with its kernel set compiled (so none
-    rots, and no parallel loop's writes are dropped by the compiler)."""
-    _check_three_steps(name, step_three(name))
+    """Each built-in scene, as shipped, takes three steps and stays finite (so none rots)."""
+    from sph import integrators, simulation
+
+    sim = simulation.Simulation(scene.load(name))
+    status, bad, steps = sim.advance(1.0, 3)
+    assert status == integrators.RUNNING and steps == 3, sim.failure_message(status, bad)
+    assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
+    for field in WRITTEN:
+        values = sim.state.get(field)
+        if values is not None:
+            assert np.any(values != particles.BY_NAME[field].fill), f"{name}: {field} never written"

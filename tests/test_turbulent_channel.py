@@ -140,11 +140,9 @@ def test_the_layer_stress_sums_to_tau_w_per_bed_area_on_the_lattice(h_over):
     assert totals["layer"] == pytest.approx(1.0, rel=1e-6)
 
 
-# the 2D bed without a lid, layer stress form: one kernel set for the fast tests that use it, one worker
-LAYER_BED = pytest.mark.xdist_group("channel_2d_layer_bed")
-
-
-@LAYER_BED
+# the 2D bed without a lid, layer stress form: no other fast test compiles its rates, so the two
+# tests that take them run interpreted
+@pytest.mark.interpreted
 def test_the_layer_depths_partition_the_bed_when_the_particles_disorder():
     """Jittered particles (+-0.2 r0 along, +-0.4 r0 across the bed: a quarter of the second row enters the layer): sum over the layer of V_a / L_a,
     the bed length the layer form's stress acts on, is the bed's length within 3 %; the printed
@@ -311,13 +309,13 @@ def test_the_difference_form_gives_the_pressure_gradient_without_the_absolute_pr
     assert errors["symmetric"] > 100 * errors["difference"]
 
 
-@LAYER_BED
+@pytest.mark.interpreted
 def test_without_the_tangential_correction_the_wall_rows_feel_the_pressure_pairs_alone():
     """Jittered particles at rest under p = 1000 Pa + 1000 Pa/m (H - y): along the bed (x) a wall-row
     particle's acceleration is its pair sum apx once walls.tangential_pressure_correction is off;
     with it on, it is apx / (1 - psi_t) there (larger by up to 2x at the wall).  At rest the wall
     shear is nil, so the layer's stress form and the open top change nothing here; they make the
-    channel the layer-depth test's (above), whose compiled kernels it then loads."""
+    channel the layer-depth test's (above)."""
     for correct in (True, False):
         sim = channel_2d(u=0.0, walls_options={"tangential_pressure_correction": correct, "wall_stress": "layer"},
                          lid=False, extra={"phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": 50.0}}})

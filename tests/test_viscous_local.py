@@ -14,7 +14,8 @@ from sph import viscosity
 
 from test_forces import block, one_step, shear, velocities
 
-# one set of kernels for the fast tests here: one xdist worker
+# one set of kernels for the full tier's compiled tests here: one xdist worker (in the fast tier
+# the ones that step run interpreted: no other fast test compiles the local correction)
 pytestmark = pytest.mark.xdist_group("viscous_local")
 
 NU = 1.0 / 1000.0   # block(): mu = 1 Pa s, rho0 = 1000
@@ -49,8 +50,8 @@ def test_local_correction_is_exact_for_shear_on_slid_rows(dim):
     assert np.allclose(ratios["local"], 1.0, atol=1e-3)
 
 
-# 3D compiles kernels of its own (the 3D scene steps the local correction in the fast tier)
-@pytest.mark.parametrize("dim", [2, pytest.param(3, marks=pytest.mark.full)])
+# 3D compiles kernels of its own: the full tier
+@pytest.mark.parametrize("dim", [pytest.param(2, marks=pytest.mark.interpreted), pytest.param(3, marks=pytest.mark.full)])
 def test_local_correction_on_the_lattice_is_the_lattice_correction(dim):
     sim = block(dim, 16, periodic=[True, False, True][:dim], lattice_correction="local")
     inside, _ = one_step(sim, shear, margin_h=4.0)
@@ -61,6 +62,7 @@ def test_local_correction_on_the_lattice_is_the_lattice_correction(dim):
     assert np.allclose(sim.visc_c[first], ratio, rtol=1e-12)
 
 
+@pytest.mark.interpreted
 def test_momentum_is_conserved_with_the_local_correction():
     sim = block(2, 30, periodic=True, lattice_correction="local")
     rng = np.random.default_rng(5)
