@@ -30,10 +30,10 @@ baseline: $(SETUP)
 PYTEST  := .venv/bin/python -m pytest -q -n auto --dist loadgroup
 
 test: $(SETUP)
-	$(PYTEST) -m "not full"
+	$(PYTEST) -m "not full" --durations=10
 
 test-full: $(SETUP)
-	$(PYTEST) -m full
+	$(PYTEST) -m full --durations=10
 
 clean:
 	rm -rf results .snakemake
