@@ -67,7 +67,8 @@ def lattice_size(dim: int, particles: int) -> int:
 VARIANTS = ("base", "les", "viscous_local", "wall_model", "two_phase", "shifting")
 
 
-def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "half") -> dict:
+def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "half",
+                kernel_name: str = "cubic_spline", h_over_spacing: float = 1.3) -> dict:
     n = lattice_size(dim, particles)
     r0 = 1.0 / n
     hi = [1.0] * dim
@@ -75,7 +76,7 @@ def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "h
         "name": f"bench_{variant}",
         "dimension": dim,
         "domain": {"lo": [0.0] * dim, "hi": hi, "periodic": [True] * dim},
-        "particles": {"spacing": r0, "h_over_spacing": 1.3},
+        "particles": {"spacing": r0, "h_over_spacing": h_over_spacing, "kernel": kernel_name},
         "phases": {"water": {"rho0": 1000.0, "mu": 1e-3, "c0": C0}},
         "fluid": [{"phase": "water", "lo": [0.0] * dim, "hi": hi}],
         "gravity": {"magnitude": 0.0},
@@ -114,8 +115,9 @@ def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "h
     return scene_mod.resolve(raw, origin="bench")
 
 
-def time_variant(dim: int, particles: int, steps: int, variant: str, pairs: str = "half") -> dict:
-    sim = Simulation(bench_scene(dim, particles, variant, pairs))
+def time_variant(dim: int, particles: int, steps: int, variant: str, pairs: str = "half",
+                 kernel_name: str = "cubic_spline", h_over_spacing: float = 1.3) -> dict:
+    sim = Simulation(bench_scene(dim, particles, variant, pairs, kernel_name, h_over_spacing))
     rng = np.random.default_rng(1)
     for comp in (sim.u, sim.v, sim.w):
         if comp is not None:
@@ -137,9 +139,12 @@ def time_variant(dim: int, particles: int, steps: int, variant: str, pairs: str 
     }
 
 
-def run_bench(dim: int = 3, particles: int = 100_000, steps: int = 10, variants=None, pairs: str = "half") -> dict:
+def run_bench(dim: int = 3, particles: int = 100_000, steps: int = 10, variants=None, pairs: str = "half",
+              kernel_name: str = "cubic_spline", h_over_spacing: float = 1.3) -> dict:
     """The base step and each of ``variants`` (default: every one of ``VARIANTS``; the base is
-    always timed, the variants are reported relative to it); ``pairs``: ``numerics.pairs``."""
+    always timed, the variants are reported relative to it); ``pairs``: ``numerics.pairs``;
+    ``kernel_name`` and ``h_over_spacing``: ``particles.kernel`` and ``particles.h_over_spacing``
+    (a wider kernel has more neighbours per particle: the cost of the kernel choice)."""
     if steps < 1:
         raise ValueError(f"--steps {steps}: at least 1")
     variants = VARIANTS if variants is None else ("base",) + tuple(v for v in variants if v != "base")
@@ -147,11 +152,14 @@ def run_bench(dim: int = 3, particles: int = 100_000, steps: int = 10, variants=
         if v not in VARIANTS:
             raise ValueError(f"--variant {v!r}: one of {', '.join(VARIANTS)}")
     lattice_size(dim, particles)  # refuse a too small lattice before compiling anything
-    results = {v: time_variant(dim, particles, steps, v, pairs) for v in variants}
+    results = {v: time_variant(dim, particles, steps, v, pairs, kernel_name, h_over_spacing) for v in variants}
     base = results["base"]
     # the base step makes one neighbour pass (momentum + continuity)
     return {
-        "scene": f"periodic {dim}D lattice block, h = 1.3 r0, no gravity, random velocity 0.1 m/s, c0 = 10 m/s",
+        "scene": f"periodic {dim}D lattice block, h = {h_over_spacing:g} r0, {kernel_name}, no gravity, "
+                 f"random velocity 0.1 m/s, c0 = 10 m/s",
+        "kernel": kernel_name,
+        "h_over_spacing": h_over_spacing,
         "dimension": dim,
         "particles": base["particles"],
         "neighbours_per_particle": base["pair_interactions_per_step"] / base["particles"],

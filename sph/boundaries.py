@@ -66,14 +66,15 @@ def law_floor(wall_law_height: str, r0: float) -> float:
     return 0.5 * r0 if wall_law_height == "first_row" else 0.0
 
 
-def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float]:
+def layer_kernel(dim: int, h: float, hb: float, r0: float, kind: int) -> tuple[float, float]:
     """(layer_h, layer_norm) of the wall-layer depth sum L_a (``forces.continuity_gradient``).
 
     layer_h: the smoothing length of the kernel along the wall, sqrt(4 h^2 - h_b^2)/2, so
     that its support 2 layer_h reaches no pair that the 2h neighbour loop misses (two
     particles of the layer are less than h_b apart across it).  layer_norm: r0^(d-1)
     times the sum of w(|k| r0 / layer_h) over the (d-1)-dimensional square lattice of
-    spacing r0, which makes L_a = r0 for one row of the initial lattice.
+    spacing r0, which makes L_a = r0 for one row of the initial lattice; w the shape of
+    kernel ``kind``.
     """
     layer_h = 0.5 * math.sqrt(4.0 * h * h - hb * hb)
     reach = int(math.ceil(kernel.SUPPORT * layer_h / r0)) + 1
@@ -83,7 +84,7 @@ def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float
     else:
         a, b = np.meshgrid(k, k, indexing="ij")
         dist = np.hypot(a, b).ravel() * r0
-    total = sum(kernel.shape(float(q)) for q in dist / layer_h)
+    total = float(np.sum(kernel.shape_on(dist / layer_h, kind)))
     return layer_h, r0 ** (dim - 1) * total
 
 
@@ -95,7 +96,7 @@ def layer_kernel(dim: int, h: float, hb: float, r0: float) -> tuple[float, float
 # (``walls.divergence_correction: false``, see ``tangential_divergence``).
 WallLayer = namedtuple("WallLayer", "rn nxw nyw nzw hb div_t renormalise raw_div_t")
 # The layer depth L_a's group (``walls.wall_stress: layer``; see ``layer_pair``).
-Layer = namedtuple("Layer", "depth rn nxw nyw nzw hb h norm")
+Layer = namedtuple("Layer", "depth rn nxw nyw nzw hb h norm kind")
 
 
 def wall_layer_group(div_t, P, C):
@@ -110,7 +111,7 @@ def layer_group(depth, P, C):
     """``Layer``, None unless ``walls.wall_stress: layer`` (``depth`` = ``P.layer_depth`` None)."""
     if depth is None:
         return None
-    return Layer(depth, P.rn, P.nxw, P.nyw, P.nzw, C.hb, C.layer_h, C.layer_norm)
+    return Layer(depth, P.rn, P.nxw, P.nyw, P.nzw, C.hb, C.layer_h, C.layer_norm, C.kernel)
 
 
 @jit
@@ -120,7 +121,7 @@ def layer_pair(L, i, j, dx, dy, dz, r2, V_b):
         L_a = sum_{b in layer} V_b w(|r_ab,t| / ``L.h``) / ``L.norm``,
 
     a kernel sum along the wall over the layer's particles (r_ab,t: the part of r_ab along
-    the wall, from a's normal; w the shape of (12)), normalised by its value on the lattice,
+    the wall, from a's normal; w the kernel's shape, ``L.kind``), normalised by its value on the lattice,
     ``L.norm`` = r0^(d-1) sum_k w(|k| r0 / ``L.h``) over the (d-1)-dimensional lattice, so
     L_a = r0 on the initial lattice's one row (``layer_kernel``); the wall stress per unit
     mass is then u*^2/L_a (``walls.wall_stress: layer``).  dz = 0 in 2D."""
@@ -129,7 +130,7 @@ def layer_pair(L, i, j, dx, dy, dz, r2, V_b):
     dn = dx * L.nxw[i] + dy * L.nyw[i] + dz * component(L.nzw, i)
     qt = math.sqrt(max(r2 - dn * dn, 0.0)) / L.h
     if qt < kernel.SUPPORT:
-        return V_b * kernel.shape(qt)
+        return V_b * kernel.shape(qt, L.kind)
     return 0.0
 
 

@@ -14,6 +14,7 @@ import re
 import sys
 from pathlib import Path
 
+from .kernel import KERNELS
 from .run_folder import os_reason
 from .scene import SceneError
 
@@ -87,7 +88,8 @@ def cmd_bench(args) -> int:
 
     try:
         result = run_bench(args.dim, args.particles, args.steps, pairs=args.pairs,
-                           variants=tuple(args.variant) if args.variant else None)
+                           variants=tuple(args.variant) if args.variant else None,
+                           kernel_name=args.kernel, h_over_spacing=args.h_over_spacing)
     except (SceneError, ValueError) as e:
         _fail(str(e))
     except BenchError as e:
@@ -150,6 +152,9 @@ def main(argv=None) -> int:
                    help="the neighbour passes: each pair once (the default) or the gather (sph/forces.py)")
     b.add_argument("--variant", action="append", metavar="NAME",
                    help="time the base step and this optional term only (repeatable; default: all)")
+    b.add_argument("--kernel", choices=KERNELS, default="cubic_spline", help="particles.kernel of the bench block")
+    b.add_argument("--h-over-spacing", type=float, default=1.3, metavar="X",
+                   help="particles.h_over_spacing of the bench block (the paper's 1.3)")
     b.set_defaults(func=cmd_bench)
     e = sub.add_parser("export", help="export a run folder for ParaView")
     e.add_argument("run_dir")

@@ -129,6 +129,7 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
     h = C.h
     dim = 2 if z is None else 3
     coef = C.sigma_d / h ** (dim + 2)
+    kind = C.kernel
     s2 = (kernel.SUPPORT * h) ** 2
     inv_h = 1.0 / h
     n = x.shape[0]
@@ -183,7 +184,7 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
                 if r2 >= s2:
                     continue
                 npair += 1
-                mF = mass[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
+                mF = mass[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind)
                 # v_b - v_a; grad_a W_ab = F r_ab
                 du = u[j] - ui
                 dv = v[j] - vi
@@ -206,7 +207,7 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
                     cdiv -= VF * r2
                 if mirrored:                                               # the mirror images' gradient
                     ex, ey, ez = shifting.mirror_pair(mirror, i, j, dx, dy, dz, r2, mass[j] * inv_rho[j],
-                                                      coef, inv_h, s2)
+                                                      coef, inv_h, s2, kind)
                     cmx += ex
                     cmy += ey
                     cmz += ez
@@ -253,7 +254,7 @@ def continuity_gradient(P, z, L, C, NL, volume_form, diffusion, les, wall, layer
         if les is not None:
             turbulence.store_nu_t(les, i, G, h, dim)
         if visc is not None:
-            T, T_iso = _viscous_moments(i, xi, yi, zi, x, y, z, mass, rho, L, NL, (h, coef, s2, inv_h), G)
+            T, T_iso = _viscous_moments(i, xi, yi, zi, x, y, z, mass, rho, L, NL, (h, coef, s2, inv_h, kind), G)
             viscosity.store_local(visc, i, T, T_iso, dim, G)
         if wall is not None:
             boundaries.store_tangential_divergence(wall, z, i, in_layer, raw, G)
@@ -292,13 +293,13 @@ def renormalised(G, M):
 @jit
 def _moment_pair(xi, yi, zi, j, r, x, y, z, mass, rho, shift, K, G):
     """Neighbour j's share of ``_viscous_moments`` (j seen through link-cell range r); 0 beyond 2h.
-    ``K`` = (h, coef, s2, inv_h, eps)."""
-    h, coef, s2, inv_h, eps = K
+    ``K`` = (h, coef, s2, inv_h, eps, kind)."""
+    h, coef, s2, inv_h, eps, kind = K
     dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
     if r2 >= s2:
         return 0.0, 0.0
     g00, g01, g02, g10, g11, g12, g20, g21, g22 = G
-    wF = -mass[j] / rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h) / (
+    wF = -mass[j] / rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind) / (
         h * math.sqrt(r2 + eps))
     rGr = dx * (g00 * dx + g01 * dy + g02 * dz) + dy * (g10 * dx + g11 * dy + g12 * dz) + \
         dz * (g20 * dx + g21 * dy + g22 * dz)
@@ -309,11 +310,11 @@ def _moment_pair(xi, yi, zi, j, r, x, y, z, mass, rho, shift, K, G):
 def _viscous_moments(i, xi, yi, zi, x, y, z, mass, rho, L, NL, K, G):
     """The sums of ``viscosity.local_ratio`` over particle i's neighbours (its list, else its cells):
     (sum_b V_b (-F) (r.G.r)^2 / (h s), sum_b V_b (-F) r^4 / (h s)), s = sqrt(r^2 + 0.01 h^2).
-    The particle itself adds nothing (r = 0).  ``K`` = (h, coef, s2, inv_h)."""
+    The particle itself adds nothing (r = 0).  ``K`` = (h, coef, s2, inv_h, kind)."""
     T = 0.0
     T_iso = 0.0
-    h, coef, s2, inv_h = K
-    K = (h, coef, s2, inv_h, viscosity.REGULARISER * h * h)
+    h, coef, s2, inv_h, kind = K
+    K = (h, coef, s2, inv_h, viscosity.REGULARISER * h * h, kind)
     c = L.cell[i]
     shift = L.shift
     if NL is not None and NL.count[i] <= NL.stride:
@@ -357,12 +358,13 @@ def _momentum_pair(a, j, B, w, d, K, av_alpha, interface_form):
 
     ``a`` = (u, v, w, rho, p, p/rho^2, mu_eff) of particle a; ``B`` the arrays (u, v, rho, p,
     p/rho^2, mass, mu_eff) of the neighbours, ``w`` theirs (None in 2D); ``d`` = (r_ab, |r_ab|^2);
-    ``K`` = (coef, inv_h, h, C_mu, c_ab), c_ab the sound speed of the artificial viscosity."""
+    ``K`` = (coef, inv_h, h, C_mu, c_ab, kind), c_ab the sound speed of the artificial viscosity,
+    kind the kernel's code (``kernel.KERNELS``)."""
     ui, vi, wi, rhoi, pi, pi_rho2, mui = a
     u, v, rho, p, p_rho2, mass, mu_eff = B
     dx, dy, dz, r2 = d
-    coef, inv_h, h, C_mu, c_ab = K
-    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
+    coef, inv_h, h, C_mu, c_ab, kind = K
+    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind)
     vdotr = (ui - u[j]) * dx + (vi - v[j]) * dy
     if w is not None:
         vdotr += (wi - w[j]) * dz
@@ -454,7 +456,7 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
     dim = 2 if z is None else 3
     coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    K = (coef, 1.0 / h, h, C.C_mu, C.c_max)
+    K = (coef, 1.0 / h, h, C.C_mu, C.c_max, C.kernel)
     n = x.shape[0]
     p_rho2 = np.empty(n)              # p/rho^2 (or 1/rho, interface form) once per particle, not once per pair
     for i in prange(n):

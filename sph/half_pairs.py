@@ -145,6 +145,7 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diff
     h = C.h
     dim = 2 if z is None else 3
     coef = C.sigma_d / h ** (dim + 2)
+    kind = C.kernel
     s2 = (kernel.SUPPORT * h) ** 2
     inv_h = 1.0 / h
     reach2 = 0.0
@@ -191,7 +192,7 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diff
             if layer is not None and in_layer:
                 lsum += boundaries.layer_pair(layer, i, i, 0.0, 0.0, 0.0, 0.0, Vi)
             if mirror is not None and mirrored:
-                ex, ey, ez = shifting.mirror_pair(mirror, i, i, 0.0, 0.0, 0.0, 0.0, Vi, coef, inv_h, s2)
+                ex, ey, ez = shifting.mirror_pair(mirror, i, i, 0.0, 0.0, 0.0, 0.0, Vi, coef, inv_h, s2, kind)
                 cmx += ex
                 cmy += ey
                 cmz += ez
@@ -209,7 +210,7 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diff
                     if r2 >= s2:
                         continue
                     npair += 1
-                    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
+                    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind)
                     mFj = mass[j] * F
                     mFi = mass[i] * F
                     du = u[j] - ui                     # v_b - v_a, grad_a W_ab = F r_ab
@@ -257,12 +258,14 @@ def _continuity_pairs(P, z, L, C, NL, acc, bounds, O, inv_rho, volume_form, diff
                         acc[t, j, o_c + 3] -= VFi * r2
                     if mirror is not None:                            # the mirror images' gradient
                         if mirrored:
-                            ex, ey, ez = shifting.mirror_pair(mirror, i, j, dx, dy, dz, r2, Vj, coef, inv_h, s2)
+                            ex, ey, ez = shifting.mirror_pair(mirror, i, j, dx, dy, dz, r2, Vj, coef, inv_h, s2,
+                                                              kind)
                             cmx += ex
                             cmy += ey
                             cmz += ez
                         if mirrored_j:
-                            ex, ey, ez = shifting.mirror_pair(mirror, j, i, -dx, -dy, -dz, r2, Vi, coef, inv_h, s2)
+                            ex, ey, ez = shifting.mirror_pair(mirror, j, i, -dx, -dy, -dz, r2, Vi, coef, inv_h,
+                                                              s2, kind)
                             acc[t, j, o_i] += ex
                             acc[t, j, o_i + 1] += ey
                             acc[t, j, o_i + 2] += ez
@@ -421,7 +424,7 @@ def _moment_pairs(P, z, L, C, NL, G9, acc, bounds):
     dim = 2 if z is None else 3
     coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    K = (h, coef, s2, 1.0 / h, viscosity.REGULARISER * h * h)
+    K = (h, coef, s2, 1.0 / h, viscosity.REGULARISER * h * h, C.kernel)
     stride = 0
     if NL is not None:                # the list's arrays in locals, as in ``continuity``
         index = NL.index
@@ -475,9 +478,9 @@ def _moment_pairs(P, z, L, C, NL, G9, acc, bounds):
 def _moment_pair(Gi, G9, j, dx, dy, dz, r2, Vi, Vj, K):
     """The pair (i, j)'s shares of both particles' viscous moments (``forces._moment_pair``):
     (i's two, j's two); ``Gi`` particle i's velocity gradient, ``K`` = (h, coef, s2, inv_h, eps)."""
-    h, coef, s2, inv_h, eps = K
+    h, coef, s2, inv_h, eps, kind = K
     g00, g01, g02, g10, g11, g12, g20, g21, g22 = Gi
-    wF = -coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h) / (h * math.sqrt(r2 + eps))
+    wF = -coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind) / (h * math.sqrt(r2 + eps))
     r4 = r2 * r2
     gi = dx * (g00 * dx + g01 * dy + g02 * dz) + dy * (g10 * dx + g11 * dy + g12 * dz) + \
         dz * (g20 * dx + g21 * dy + g22 * dz)
@@ -516,8 +519,8 @@ def _momentum_both(ai, j, B, w, d, K, av_alpha, interface_form):
     ui, vi, wi, rhoi, pi, pi_rho2, mui, mi = ai
     u, v, rho, p, p_rho2, mass, mu_eff = B
     dx, dy, dz, r2 = d
-    coef, inv_h, h, C_mu, c_ab = K
-    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h)
+    coef, inv_h, h, C_mu, c_ab, kind = K
+    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind)
     vdotr = (ui - u[j]) * dx + (vi - v[j]) * dy
     if w is not None:
         vdotr += (wi - w[j]) * dz
@@ -561,7 +564,7 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, 
     dim = 2 if z is None else 3
     coef = C.sigma_d / h ** (dim + 2)
     s2 = (kernel.SUPPORT * h) ** 2
-    K = (coef, 1.0 / h, h, C.C_mu, C.c_max)
+    K = (coef, 1.0 / h, h, C.C_mu, C.c_max, C.kernel)
     stride = 0
     if NL is not None:                # the list's arrays in locals, as in ``continuity``
         index = NL.index

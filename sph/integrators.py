@@ -83,9 +83,10 @@ RUNNING, REACHED, NON_FINITE, DENSITY, INSIDE_WALL, DT_COLLAPSED = 0, 1, 2, 3, 4
 # interface_form, ...): the leaf kernels receive them as their own arguments,
 # where Numba prunes the ``is None`` branches at compile time.  ``diffusion``
 # is delta-SPH's own group (``density_diffusion.Diffusion``); ``wall_gradient``
-# and ``raw_div_t`` are switches of the wall layer's group (``boundaries.WallLayer``).
+# and ``raw_div_t`` are switches of the wall layer's group (``boundaries.WallLayer``).  ``kernel``:
+# ``kernel.pass_code`` (None for the cubic spline, pruned); ``dt_length``: the time step's h (``timestep``).
 Constants = namedtuple("Constants", [
-    "h", "r0", "hb", "sigma_d", "C_mu", "C_S", "av_alpha", "c_max", "gravity",
+    "h", "r0", "hb", "sigma_d", "kernel", "dt_length", "C_mu", "C_S", "av_alpha", "c_max", "gravity",
     "phase_rho0", "phase_B", "phase_gamma", "phase_mu", "phase_nu", "phase_c0", "phase_rho0_over_c02",
     "diffusion", "density_floor", "volume_form", "interface_form",
     "treatment", "D_repulsive", "integrator", "dt_factor", "density_band", "visc_fallback",
@@ -117,7 +118,8 @@ def terms(P, C) -> Terms:
     """The ``Terms`` of the particle arrays ``P`` (``particles.Arrays``) and constants ``C``:
     the one registration of a continuity-pass term."""
     return Terms(turbulence.les_group(P.nu_t, C.C_S), boundaries.wall_layer_group(P.div_t, P, C),
-                 boundaries.layer_group(P.layer_depth, P, C), viscosity.local_group(P.visc_c, C.visc_fallback),
+                 boundaries.layer_group(P.layer_depth, P, C),
+                 viscosity.local_group(P.visc_c, C.visc_fallback, C.C_mu),
                  shifting.concentration_group(P.gcx, P), shifting.mirror_group(P.gmx, P, C),
                  numba.get_num_threads())
 
@@ -333,7 +335,8 @@ def advance(P, C, T, W, G, NL, O, ledger, t, t_stop, max_steps, initialise, dt_r
                 return t, steps, INSIDE_WALL, bad, dt_ref
             # nu_t may have changed: the viscous limit sees it
             effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
-        dt = time_step(P.u, P.v, P.w, P.ax, P.ay, P.az, P.rho, P.mu_eff, C.h, C.c_max, C.dt_factor)
+        dt = time_step(P.u, P.v, P.w, P.ax, P.ay, P.az, P.rho, P.mu_eff, C.dt_length, C.c_max,
+                       C.dt_factor)
         if dt_ref <= 0.0:
             dt_ref = dt
         if not dt > DT_COLLAPSE * dt_ref:

@@ -127,10 +127,10 @@ def _solve_small(m, rhs):
 
 
 @jit_parallel
-def _interpolate_kernel(points, positions, volume, values, water, h, sigma_d, lo, width, ncell, mode):
+def _interpolate_kernel(points, positions, volume, values, water, h, sigma_d, kind, lo, width, ncell, mode):
     """Sum over particles for every grid point (prange over grid points).
 
-    mode: 0 none, 1 shepard, 2 linear.  Returns (fields (G, F), kernel_sum (G),
+    mode: 0 none, 1 shepard, 2 linear; kind the kernel's ``kernel.pass_code``.  Returns (fields (G, F), kernel_sum (G),
     alpha_water (G)).
     """
     g, d = points.shape
@@ -174,7 +174,7 @@ def _interpolate_kernel(points, positions, volume, values, water, h, sigma_d, lo
                     r2 += dx * dx
                 if r2 >= support2:
                     continue
-                wv = volume[b] * kernel.value(math.sqrt(r2), h, sigma_d, d)
+                wv = volume[b] * kernel.value(math.sqrt(r2), h, sigma_d, d, kind)
                 s += wv
                 aw += wv * water[b]
                 if mode == 2:
@@ -246,6 +246,7 @@ def interpolate_to_points(
     water=None,
     normalisation="shepard",
     periodic=None,
+    kernel_name="cubic_spline",
 ):
     """Interpolate particle fields to points by eq. (18).
 
@@ -259,11 +260,13 @@ def interpolate_to_points(
     water : (N,) water indicator (1 water, 0 air); default all water.
     normalisation : "none" (eq. 18 as printed), "shepard" or "linear".
     periodic : {axis: (lo, hi)} for periodic axes (ghost copies within 2h).
+    kernel_name : the run's ``particles.kernel`` (``sph.kernel.KERNELS``), the kernel (18) sums with.
 
     Returns
     -------
     fields : (G, F), kernel_sum : (G,) = sum m_b/rho_b W, alpha_water : (G,).
     """
+    kind = kernel.code(kernel_name)
     if normalisation not in NORMALISATIONS:
         raise ValueError(f"normalisation {normalisation!r} unknown; supported: {', '.join(NORMALISATIONS)}")
     points = np.ascontiguousarray(points, dtype=np.float64)
@@ -289,7 +292,8 @@ def interpolate_to_points(
     volume, water, values = volume[keep], water[keep], np.ascontiguousarray(values[keep])
     ncell = np.maximum(1, np.ceil((hi - lo) / width).astype(np.int64))
     mode = NORMALISATIONS.index(normalisation)
-    return _interpolate_kernel(points, positions, volume, values, water, float(h), kernel.sigma(d), lo, width, ncell, mode)
+    return _interpolate_kernel(points, positions, volume, values, water, float(h), kernel.sigma(d, kind), kernel.pass_code(kind), lo, width,
+                               ncell, mode)
 
 
 def compile_kernels() -> float:

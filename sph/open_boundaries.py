@@ -228,7 +228,7 @@ def outflow_density(table, P, z, L, C):
                                                     shift[r, 2])
                 if r2 >= s2:
                     continue
-                W = coef * kernel.shape(math.sqrt(r2) * inv_h)
+                W = coef * kernel.shape(math.sqrt(r2) * inv_h, C.kernel)
                 mass_sum += mass[j] * W
                 volume_sum += mass[j] / rho[j] * W
         if volume_sum >= SHEPARD_SUPPORT:
@@ -362,7 +362,7 @@ class OpenBoundaries:
         if self.u_max <= 0.0:
             return 1 << 40
         sim = self.sim
-        dt_upper = C_CFL * sim.h / sim.c_max * float(sim.scene["numerics"]["dt_factor"])
+        dt_upper = C_CFL * sim.dt_length / sim.c_max * float(sim.scene["numerics"]["dt_factor"])
         return max(1, int(math.floor(sim.r0 / (self.u_max * dt_upper))))
 
     def update(self) -> None:

@@ -36,7 +36,7 @@ UNITS = {"u": "m s-1", "v": "m s-1", "w": "m s-1", "p": "Pa", "rho": "kg m-3", "
 class RunStatistics:
     """The in-run accumulator of one scene."""
 
-    def __init__(self, settings: dict, dim: int, h: float, periodic: dict):
+    def __init__(self, settings: dict, dim: int, h: float, periodic: dict, kernel_name: str = "cubic_spline"):
         self.settings = settings
         self.coords = grid_coords(settings["grid"])
         if len(self.coords) != dim:
@@ -45,6 +45,7 @@ class RunStatistics:
         self.shape = tuple(len(c) for c in self.coords.values())
         self.h = h
         self.periodic = periodic
+        self.kernel_name = kernel_name     # the run's particles.kernel: (18) sums with it
         self.velocity = ["u", "v", "w"][:dim]
         self.names = self.velocity + ["p", "rho", "alpha_water"]
         pairs = [("u", "v")] + ([("u", "w"), ("v", "w")] if dim == 3 else [])
@@ -61,7 +62,7 @@ class RunStatistics:
         water = (sim.phase == 0).astype(float)
         out, _, alpha = interpolate_to_points(self.points, pos, sim.mass, sim.rho, values, self.h, water=water,
                                               normalisation=self.settings["normalisation"],
-                                              periodic=self.periodic)
+                                              periodic=self.periodic, kernel_name=self.kernel_name)
         gridded = {n: out[:, k].reshape(self.shape) for k, n in enumerate(self.velocity + ["p", "rho"])}
         gridded["alpha_water"] = alpha.reshape(self.shape)
         self.stats.update(gridded, time)

@@ -28,6 +28,7 @@ import numpy as np
 import yaml
 
 from . import boundaries, half_pairs, initial_velocity, integrators, shifting, walls
+from .kernel import KERNELS
 from .callbacks import MAX_TIMES   # the run loop's schedules (output and statistics times)
 from .particles import lattice_block
 
@@ -175,7 +176,11 @@ SCHEMA = _object(
         "particles": _object(
             {"spacing": _d(POSITIVE, "r0, the initial lattice spacing (m)"),
              "h_over_spacing": _d({"type": "number", "exclusiveMinimum": 1, "maximum": 3},
-                                  "h / r0; the kernel's support is 2h (the paper's 1.3)")},
+                                  "h / r0; the kernel's support is 2h (the paper's 1.3)"),
+             "kernel": _d({"enum": list(KERNELS)},
+                          "the smoothing kernel, support 2h: cubic_spline (the paper's (12)), wendland_c2 or "
+                          "wendland_c4 (Wendland 1995; Dehnen & Aly 2012: no pairing at wide h / r0); "
+                          "sph/kernel.py")},
             ["spacing"], description="the initial lattice and the kernel width",
         ),
         "phases": {
@@ -368,7 +373,7 @@ SCHEMA = _object(
 
 DEFAULTS = {
     "description": "",
-    "particles": {"h_over_spacing": 1.3},          # the paper's h = 1.3 r0
+    "particles": {"h_over_spacing": 1.3, "kernel": "cubic_spline"},   # the paper's h = 1.3 r0 and (12)
     "gravity": {"magnitude": 9.81, "slope_deg": 0.0},
     "walls": {"treatment": "wall_layer", "geometry": [], "corners": "faces",
               "wall_stress": "row", "friction": "explicit", "gradient_correction": False,

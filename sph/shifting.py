@@ -124,7 +124,7 @@ def store_mirror(M, z, i, gx, gy, gz):
 
 
 @jit
-def mirror_pair(M, i, j, dx, dy, dz, r2, V_b, coef, inv_h, s2):
+def mirror_pair(M, i, j, dx, dy, dz, r2, V_b, coef, inv_h, s2, kind):
     """Neighbour j's share of wall-layer particle i's gradient over the mirror images of its
     neighbours in the nearest wall (itself included): V_b F(|r_a - r_b*|) (r_a - r_b*), r_b*
     the image of b across the plane, r_a - r_b* = r_ab + (r_n,a + r_n,b - r_ab.n) n, for the
@@ -133,7 +133,7 @@ def mirror_pair(M, i, j, dx, dy, dz, r2, V_b, coef, inv_h, s2):
     and the images' sums together vanish on a lattice whose rows sit at r0/2 + k r0 (the
     images continue it), which the continuum support S does not do at h = 1.3-1.8 r0
     (``region: wall_layer``).  (dx, dy, dz) = r_ab, dz = 0 in 2D; ``coef`` the kernel
-    gradient's factor, ``s2`` = (2h)^2."""
+    gradient's factor, ``s2`` = (2h)^2, ``kind`` the kernel's code."""
     nx, ny, nz = M.nxw[i], M.nyw[i], component(M.nzw, i)
     same = nx * M.nxw[j] + ny * M.nyw[j] + nz * component(M.nzw, j)
     if not same > 0.99:
@@ -143,7 +143,7 @@ def mirror_pair(M, i, j, dx, dy, dz, r2, V_b, coef, inv_h, s2):
     r2m = max(r2 - dn * dn, 0.0) + sn * sn
     if not r2m < s2:
         return 0.0, 0.0, 0.0
-    VF = V_b * coef * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h)
+    VF = V_b * coef * kernel.shape_derivative_over_q(math.sqrt(r2m) * inv_h, kind)
     lift = sn - dn                                 # r_a - r_b* = r_ab + lift n
     return VF * (dx + lift * nx), VF * (dy + lift * ny), VF * (dz + lift * nz)
 

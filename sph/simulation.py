@@ -99,6 +99,9 @@ class Simulation:
         self.dim = d = scene["dimension"]
         self.r0 = scene["particles"]["spacing"]
         self.h = self.r0 * scene["particles"]["h_over_spacing"]
+        self.kernel_name = scene["particles"]["kernel"]
+        self.kernel = kernel.code(self.kernel_name)
+        self.dt_length = self.h * kernel.width_ratio(d, self.kernel)    # the time step's h (timestep)
         self.phases = phase_names(scene)
         ph = [scene["phases"][n] for n in self.phases]
         self.phase_rho0 = np.array([p["rho0"] for p in ph])
@@ -112,12 +115,13 @@ class Simulation:
         num = scene["numerics"]
         skin = integrators.SKIN[num["integrator"]] * num["dt_factor"] * self.h
         self.grid = CellGrid(dom["lo"], dom["hi"], dom["periodic"], self.h, num["cell_divisions"], skin)
-        self.walls = walls.walls_group(scene["walls"]["geometry"], d, scene["walls"]["corners"])
+        self.walls = walls.walls_group(scene["walls"]["geometry"], d, scene["walls"]["corners"], self.kernel)
         self.treatment = boundaries.TREATMENTS[scene["walls"]["treatment"]]
         if not self.walls.any:
             self.treatment = boundaries.NONE
         phys = scene["physics"]
-        self.C_mu = viscosity.constant(d, scene["particles"]["h_over_spacing"], phys["lattice_correction"])
+        self.C_mu = viscosity.constant(d, scene["particles"]["h_over_spacing"], phys["lattice_correction"],
+                                       self.kernel)
         self.les = phys["les"]
         self.C_S = float(self.les.get("C_S", 0.01)) if self.les else 0.0
         av = phys["artificial_viscosity"]
@@ -143,13 +147,15 @@ class Simulation:
                                                                                   boundaries.FREE_SLIP)
         self.implicit_friction = True if layered and wl["friction"] == "implicit" else None
         self.wall_stress_layer = layered and wl["wall_stress"] == "layer"
-        layer_h, layer_norm = (boundaries.layer_kernel(d, self.h, self.h, self.r0) if self.wall_stress_layer
-                               else (None, 1.0))
+        layer_h, layer_norm = (boundaries.layer_kernel(d, self.h, self.h, self.r0, self.kernel)
+                               if self.wall_stress_layer else (None, 1.0))
         shift = phys["shifting"]   # particle shifting (sph/shifting.py); None: off
         moving = [shift is not None and (shift["phases"] is None or name in shift["phases"]) for name in self.phases]
         self.constants = integrators.Constants(
             h=self.h, r0=self.r0, hb=self.h,  # wall-layer thickness h_b = h = 1.3 r0 (the paper)
-            sigma_d=kernel.sigma(d), C_mu=self.C_mu, C_S=self.C_S, av_alpha=self.av_alpha, c_max=self.c_max,
+            sigma_d=kernel.sigma(d, self.kernel), kernel=kernel.pass_code(self.kernel), dt_length=self.dt_length, C_mu=self.C_mu,
+            C_S=self.C_S,
+            av_alpha=self.av_alpha, c_max=self.c_max,
             gravity=self.gravity, phase_rho0=self.phase_rho0, phase_B=self.phase_B, phase_gamma=self.phase_gamma,
             phase_mu=self.phase_mu, phase_nu=self.phase_nu, phase_c0=self.phase_c0,
             phase_rho0_over_c02=self.phase_rho0_over_c02,
@@ -158,7 +164,7 @@ class Simulation:
             treatment=self.treatment, D_repulsive=float(scene["walls"].get("repulsive_strength", 0.0)),
             integrator=integrators.INTEGRATORS[num["integrator"]], dt_factor=float(num["dt_factor"]),
             density_band=float(num["density_band"]),
-            visc_fallback=viscosity.lattice_ratio(d, scene["particles"]["h_over_spacing"]),
+            visc_fallback=viscosity.lattice_ratio(d, scene["particles"]["h_over_spacing"], self.kernel),
             p_background=self.p_background,
             wall_gradient=int(self.wall_gradient),
             layer_h=layer_h, layer_norm=layer_norm, implicit_friction=self.implicit_friction,
@@ -844,4 +850,4 @@ def _run_statistics(sim: Simulation):
     settings = {"start": 0.0, "normalisation": "shepard", **settings}
     dom = sim.scene["domain"]
     periodic = {a: (dom["lo"][a], dom["hi"][a]) for a in range(sim.dim) if dom["periodic"][a]}
-    return RunStatistics(settings, sim.dim, sim.h, periodic)
+    return RunStatistics(settings, sim.dim, sim.h, periodic, sim.kernel_name)

@@ -7,6 +7,9 @@ accelerations of the step before for the force limit):
               C_VISC h^2 / nu_max,           C_VISC = 0.125 Morris, Fox & Zhu (1997)
               C_FORCE sqrt(h / |a|_max) )    C_FORCE = 0.25 Monaghan (1992)
 
+h here is the kernel's length for the step, h times ``kernel.width_ratio`` (1 for the
+paper's cubic spline; Wendland's kernels are narrower at the same h).
+
 Its own module so that the integrators and the open boundaries (whose
 refill schedule needs the CFL bound) both use it without importing each
 other.

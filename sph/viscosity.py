@@ -61,14 +61,13 @@ from .jit import jit
 
 REGULARISER = 0.01  # the + 0.01 h^2 of (7): avoids the singularity at r_a = r_b
 
-MEAN_Q = {2: 5.0 / 7.0, 3: 31.0 / 35.0}  # <q> = int q W dV for the cubic spline
 
-
-def continuum_constant(dim: int) -> float:
-    """C_mu of the continuum limit, for the harmonic-mean convention."""
-    if dim not in MEAN_Q:
+def continuum_constant(dim: int, kind: int) -> float:
+    """C_mu of the continuum limit, for the harmonic-mean convention: 2 d (d+2) / ((d+1) <q>),
+    <q> = int q W dV of kernel ``kind`` (``kernel.mean_q``; 5/7 and 31/35 for the cubic spline)."""
+    if dim not in (2, 3):
         raise ValueError(f"dimension must be 2 or 3, got {dim}")
-    return 2.0 * dim * (dim + 2) / ((dim + 1) * MEAN_Q[dim])
+    return 2.0 * dim * (dim + 2) / ((dim + 1) * kernel.mean_q(dim, kind))
 
 
 def lattice_offsets(dim: int, h_over_r0: float) -> np.ndarray:
@@ -80,7 +79,7 @@ def lattice_offsets(dim: int, h_over_r0: float) -> np.ndarray:
     return pts[(r < kernel.SUPPORT * h_over_r0) & (r > 0)]
 
 
-def operator_on_lattice(dim: int, h_over_r0: float, C_mu: float, nu: float = 1.0) -> np.ndarray:
+def operator_on_lattice(dim: int, h_over_r0: float, C_mu: float, kind: int, nu: float = 1.0) -> np.ndarray:
     """The viscous acceleration of (7)/(8) at a lattice particle for u_x = y^2.
 
     Unit spacing, unit density, m_b/rho_b = 1.  The exact answer is
@@ -92,21 +91,21 @@ def operator_on_lattice(dim: int, h_over_r0: float, C_mu: float, nu: float = 1.0
     v_ab = np.zeros_like(rb)
     v_ab[:, 0] = -rb[:, 1] ** 2                  # v_a - v_b, v_a = 0
     r2 = np.sum(r_ab**2, axis=1)
-    F = np.array([kernel.gradient_factor(math.sqrt(s), h, kernel.sigma(dim), dim) for s in r2])
+    F = gradient_factors(dim, h, np.sqrt(r2), kind)
     vdotr = np.sum(v_ab * r_ab, axis=1)
     Pi = -C_mu * nu * vdotr / (h * np.sqrt(r2 + REGULARISER * h * h))
     return -np.sum((Pi * F)[:, None] * r_ab, axis=0)
 
 
 @functools.lru_cache(maxsize=None)
-def lattice_ratio(dim: int, h_over_r0: float) -> float:
-    """What fraction of nu laplacian(v) the discrete sums deliver with the continuum C_mu."""
-    a = operator_on_lattice(dim, h_over_r0, continuum_constant(dim))
+def lattice_ratio(dim: int, h_over_r0: float, kind: int) -> float:
+    """What fraction of nu laplacian(v) the discrete sums deliver with the continuum C_mu (kernel ``kind``)."""
+    a = operator_on_lattice(dim, h_over_r0, continuum_constant(dim, kind), kind)
     return float(a[0] / 2.0)
 
 
 @functools.lru_cache(maxsize=None)
-def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 400) -> float:
+def sheared_lattice_ratio(dim: int, h_over_r0: float, kind: int, points_per_spacing: int = 400) -> float:
     """The lattice ratio averaged over arbitrary slides of the rows along x.
 
     Rows at y != 0 (and every z row in 3D) are integrated along x (midpoint
@@ -114,7 +113,7 @@ def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 
     with it and stays discrete.
     """
     h = h_over_r0
-    C = continuum_constant(dim)
+    C = continuum_constant(dim, kind)
     reach = kernel.SUPPORT * h
     n = int(math.ceil(reach)) + 1
     rows = np.arange(-n, n + 1, dtype=float)
@@ -134,7 +133,7 @@ def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 
             x, r2 = x[keep], r2[keep]
             if x.size == 0:
                 continue
-            F = gradient_factors(dim, h, np.sqrt(r2))
+            F = gradient_factors(dim, h, np.sqrt(r2), kind)
             # as in operator_on_lattice: v_ab = (-yb^2, 0, 0), r_ab = -(x, yb, zb)
             vdotr = yb * yb * x
             Pi = -C * vdotr / (h * np.sqrt(r2 + REGULARISER * h * h))
@@ -142,21 +141,23 @@ def sheared_lattice_ratio(dim: int, h_over_r0: float, points_per_spacing: int = 
     return float(total / 2.0)
 
 
-def gradient_factors(dim, h, r):
-    """F(r) with grad_a W_ab = F r_ab, for an array of distances."""
-    return np.array([kernel.gradient_factor(s, h, kernel.sigma(dim), dim) for s in np.atleast_1d(r)])
+def gradient_factors(dim, h, r, kind):
+    """F(r) with grad_a W_ab = F r_ab, for an array of distances, kernel ``kind`` (in numpy, as
+    ``kernel.gradient_factor``)."""
+    q = np.atleast_1d(np.asarray(r, float)) / h
+    return kernel.sigma(dim, kind) / h ** (dim + 2) * kernel.shape_derivative_over_q_on(q, kind)
 
 
 ARRANGEMENTS = ("sheared", "lattice", "none", "local")
 
 
-def constant(dim: int, h_over_r0: float, lattice_correction: str = "lattice") -> float:
+def constant(dim: int, h_over_r0: float, lattice_correction: str, kind: int) -> float:
     """The C_mu a scene uses: the continuum value divided by the discrete ratio of the arrangement."""
-    C = continuum_constant(dim)
+    C = continuum_constant(dim, kind)
     if lattice_correction == "lattice":
-        return C / lattice_ratio(dim, h_over_r0)
+        return C / lattice_ratio(dim, h_over_r0, kind)
     if lattice_correction == "sheared":
-        return C / sheared_lattice_ratio(dim, h_over_r0)
+        return C / sheared_lattice_ratio(dim, h_over_r0, kind)
     if lattice_correction in ("none", "local"):   # local: per particle, see local_ratio
         return C
     raise ValueError(f"lattice_correction {lattice_correction!r} unknown; supported: {', '.join(ARRANGEMENTS)}")
@@ -177,7 +178,7 @@ ISOTROPIC_SHARE = 0.01
 
 
 @jit
-def local_ratio(T, T_iso, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22, fallback):
+def local_ratio(T, T_iso, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22, fallback, C_mu):
     """The fraction of nu lap v that particle a's own neighbours deliver for its flow (``local``).
 
     The second-order Taylor term of (7) at a particle is, for a field whose
@@ -193,9 +194,10 @@ def local_ratio(T, T_iso, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22, fall
     (r.G.r)^2 and r^4.  Where the isotropic moment shows a cut neighbourhood
     (a wall, whose shear the wall layer supplies, or a free surface) the
     ratio falls back to ``fallback`` (the lattice value), through a linear
-    blend between ``CUT`` and ``COMPLETE``.
+    blend between ``CUT`` and ``COMPLETE``.  ``C_mu`` the kernel's continuum constant
+    (``continuum_constant``, the scene's C_mu under ``local``).
     """
-    half_C = 0.5 * continuum_constant_jit(dim)
+    half_C = 0.5 * C_mu
     m4 = half_C * T_iso / (dim * (dim + 2))
     g2 = (g00 * g00 + g01 * g01 + g02 * g02 + g10 * g10 + g11 * g11 + g12 * g12
           + g20 * g20 + g21 * g21 + g22 * g22)
@@ -215,31 +217,24 @@ def local_ratio(T, T_iso, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22, fall
 
 
 # The ``local`` correction's group for the continuity pass (``forces.continuity_gradient``):
-# each particle's ratio ``c`` (written) and the lattice value where the neighbourhood is cut.
-Local = namedtuple("Local", "c fallback")
+# each particle's ratio ``c`` (written), the lattice value where the neighbourhood is cut, and
+# the kernel's continuum C_mu (``continuum_constant``).
+Local = namedtuple("Local", "c fallback C_mu")
 
 
-def local_group(visc_c, fallback):
-    """``Local`` from the particle field visc_c, or None where the correction is off."""
+def local_group(visc_c, fallback, C_mu):
+    """``Local`` from the particle field visc_c, or None where the correction is off; ``C_mu``
+    the continuum constant (the run's C_mu: ``constant`` returns it under ``local``)."""
     if visc_c is None:
         return None
-    return Local(visc_c, fallback)
+    return Local(visc_c, fallback, C_mu)
 
 
 @jit
 def store_local(visc, i, T, T_iso, dim, G):
     """Particle i's ratio ``local_ratio`` from its moments and velocity gradient G (9-tuple)."""
-    visc.c[i] = local_ratio(T, T_iso, dim, G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7], G[8], visc.fallback)
-
-
-_C_2D = continuum_constant(2)   # module constants, so the Numba kernels need no copy of the formula
-_C_3D = continuum_constant(3)
-
-
-@jit
-def continuum_constant_jit(dim):
-    """``continuum_constant`` for the Numba kernels."""
-    return _C_2D if dim == 2 else _C_3D
+    visc.c[i] = local_ratio(T, T_iso, dim, G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7], G[8], visc.fallback,
+                              visc.C_mu)
 
 
 @jit

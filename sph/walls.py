@@ -87,16 +87,16 @@ TABLE_POINTS = 401
 
 
 @functools.lru_cache(maxsize=None)
-def support_table(dim: int) -> np.ndarray:
-    """phi_hat(delta) for delta = d/h on [0, 2] (TABLE_POINTS values), h = 1.
+def support_table(dim: int, kind: int) -> np.ndarray:
+    """phi_hat(delta) for delta = d/h on [0, 2] (TABLE_POINTS values), h = 1, kernel ``kind``.
 
     phi(d) = phi_hat(d/h) / h.  2D: sigma int w(sqrt(delta^2 + t^2)) dt;
     3D: sigma int 2 pi t w(sqrt(delta^2 + t^2)) dt.
     """
     deltas = np.linspace(0.0, kernel.SUPPORT, TABLE_POINTS)
     t = np.linspace(0.0, kernel.SUPPORT, 4001)
-    sig = kernel.sigma(dim)
-    w = kernel.shape_on(np.sqrt(deltas[:, None] ** 2 + t**2))
+    sig = kernel.sigma(dim, kind)
+    w = kernel.shape_on(np.sqrt(deltas[:, None] ** 2 + t**2), kind)
     integrand = 2.0 * w if dim == 2 else 2.0 * math.pi * t * w
     return sig * np.trapezoid(integrand, t, axis=1)
 
@@ -108,7 +108,7 @@ CORNERS = {"faces": 0, "exact": 1}
 
 
 @functools.lru_cache(maxsize=None)
-def strip_table(dim: int) -> np.ndarray:
+def strip_table(dim: int, kind: int) -> np.ndarray:
     """C(delta, tau) on [0, 2] x [0, 2] (STRIP_POINTS each), h = 1: the integral of W over the
     part 0 <= t <= tau of a wall line (2D) or of a strip infinite along z (3D) at distance delta.
 
@@ -116,17 +116,17 @@ def strip_table(dim: int) -> np.ndarray:
     + z^2)) dz dt.  2 C(delta, 2) = phi_hat(delta) of ``support_table``; a face from t0 to t1
     along itself gives (sign(t1) C(delta, |t1|) - sign(t0) C(delta, |t0|)) / h.
     """
-    sig = kernel.sigma(dim)
+    sig = kernel.sigma(dim, kind)
     grid = np.linspace(0.0, kernel.SUPPORT, STRIP_POINTS)
     t = np.linspace(0.0, kernel.SUPPORT, 4001)
     D, T = np.meshgrid(grid, t, indexing="ij")
     rho = np.sqrt(D**2 + T**2)
     if dim == 2:
-        inner = kernel.shape_on(rho)
+        inner = kernel.shape_on(rho, kind)
     else:  # the line integral across z at in-plane distance rho, tabulated in rho
         r = np.linspace(0.0, kernel.SUPPORT, 2001)
         z = np.linspace(-kernel.SUPPORT, kernel.SUPPORT, 2001)
-        line = np.trapezoid(kernel.shape_on(np.sqrt(r[:, None] ** 2 + z**2)), z, axis=1)
+        line = np.trapezoid(kernel.shape_on(np.sqrt(r[:, None] ** 2 + z**2), kind), z, axis=1)
         inner = np.interp(rho, r, line, right=0.0)
     dt = t[1] - t[0]
     cumulative = np.concatenate([np.zeros((len(grid), 1)),
@@ -136,10 +136,10 @@ def strip_table(dim: int) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=None)
-def gradient_deficit_tables(dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """(psi_n, psi_t) for delta = d/h on [0, 2] (TABLE_POINTS values); dimensionless."""
+def gradient_deficit_tables(dim: int, kind: int) -> tuple[np.ndarray, np.ndarray]:
+    """(psi_n, psi_t) for delta = d/h on [0, 2] (TABLE_POINTS values), kernel ``kind``; dimensionless."""
     deltas = np.linspace(0.0, kernel.SUPPORT, TABLE_POINTS)
-    sig = kernel.sigma(dim)
+    sig = kernel.sigma(dim, kind)
     depth = np.linspace(0.0, kernel.SUPPORT, 801)           # distance from the particle along -n
     if dim == 2:
         t = np.linspace(-kernel.SUPPORT, kernel.SUPPORT, 1601)
@@ -152,7 +152,7 @@ def gradient_deficit_tables(dim: int) -> tuple[np.ndarray, np.ndarray]:
         weight = 2.0 * np.pi * T
         tang2 = 0.5 * T**2                                     # one tangential component, averaged over the angle
     S = np.sqrt(X**2 + T**2)
-    dw = kernel.shape_derivative_on(S)
+    dw = kernel.shape_derivative_on(S, kind)
     g = np.where(S > 0, -sig * dw / np.where(S > 0, S, 1.0), 0.0) * weight
     inner_n = np.trapezoid(g * X**2, t, axis=1)
     inner_t = np.trapezoid(g * tang2, t, axis=1)
@@ -204,12 +204,13 @@ MOTION_COLUMNS = 7  # box index, velocity (3), start, ramp, stop
 Geometry = namedtuple("Geometry", "rn nx ny nz sx sy sz signed")
 
 
-def walls_group(walls: list[dict], dim: int, corners: str = "faces") -> Walls:
-    """Scene wall entries -> the ``Walls`` group the integrators take; ``corners``: ``walls.corners``."""
+def walls_group(walls: list[dict], dim: int, corners: str = "faces", kind: int = kernel.CUBIC_SPLINE) -> Walls:
+    """Scene wall entries -> the ``Walls`` group the integrators take; ``corners``: ``walls.corners``,
+    ``kind`` the kernel's code (the tables integrate it)."""
     if corners not in CORNERS:
         raise ValueError(f"corners must be one of {', '.join(CORNERS)}, got {corners!r}")
     segments, planes, boxes = pack(walls, dim)
-    psi_n, psi_t = gradient_deficit_tables(dim)
+    psi_n, psi_t = gradient_deficit_tables(dim, kind)
     motion = []
     for k, w in enumerate(b for b in walls if b["type"] == "box"):
         if "motion" in w:
@@ -219,9 +220,9 @@ def walls_group(walls: list[dict], dim: int, corners: str = "faces") -> Walls:
             motion.append([k, *v, m.get("start", 0.0), m.get("ramp", 0.0), m.get("stop", np.inf)])
     slip = [row for row, w in zip(planes, (w for w in walls if w["type"] == "plane"))
             if w.get("treatment") == "free_slip"]
-    return Walls(segments, planes, boxes, support_table(dim), psi_n, psi_t,
+    return Walls(segments, planes, boxes, support_table(dim, kind), psi_n, psi_t,
                  bool(segments.size + planes.size + boxes.size), boxes.copy(),
-                 np.array(motion, float).reshape(-1, MOTION_COLUMNS), strip_table(dim), CORNERS[corners],
+                 np.array(motion, float).reshape(-1, MOTION_COLUMNS), strip_table(dim, kind), CORNERS[corners],
                  np.array(slip, float).reshape(-1, 6) if slip else None, np.zeros(1, np.int64))
 
 

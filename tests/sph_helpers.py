@@ -21,7 +21,7 @@ class Pairs:
         self.first, self.rlo, self.rhi, self.shift = neighbours.cell_ranges(start, g.n, g.periodic, g.length,
                                                                             self.dim, g.k)
         self.h = h
-        self.sigma = kernel.sigma(self.dim)
+        self.sigma = kernel.sigma(self.dim, kernel.CUBIC_SPLINE)
 
     @property
     def n(self):

@@ -264,3 +264,21 @@ def test_outlines_leave_out_the_times_no_run_reached(tmp_path):
     out = D.fig_outlines(runs, None, tmp_path / "outlines.png", times=D.OUTLINE_TIMES)
     assert matplotlib.image.imread(out).shape[1] == 4 * 110  # one column of 4 inches at 110 dpi
     assert D.fig_outlines({"wall_layer": {"snapshots": {}}}, None, tmp_path / "none.png") is None
+
+
+# every kernel (sph/kernel.py) through the impact at L/10: one compiled set (the kernel is a run-time
+# code), the dam break's own options; the full tier, a second of simulated time each
+@pytest.mark.full
+@pytest.mark.parametrize("kernel_name", ["cubic_spline", "wendland_c2", "wendland_c4"])
+def test_every_kernel_runs_the_dam_break_through_the_impact_with_the_front_in_the_published_spread(kernel_name):
+    """Stable to t = 0.4 s (the impact on the far wall is at ~0.29 s), every particle's mass kept,
+    and the front's relative RMS against Koshizuka et al. (1995) to T = 2.7 under the workflow's
+    threshold, 0.16 (the MPS front of Koshizuka & Oka 1996 on the same metric: config/config.yaml)."""
+    from validation.benchmarks import dam_break_front as D
+
+    out = D.run_case("dam_break", [COARSE, f"particles.kernel={kernel_name}"], t_end=0.4, every=0.01,
+                     log=lambda *_: None)
+    assert out["status"] == "stable", out["message"]
+    assert out["mass_exact"]
+    errors = D.front_errors(out["t"], out["front_x"])
+    assert errors["rms_rel_error"] < 0.16, errors

@@ -57,7 +57,7 @@ def one_step(sim, field, margin_h=2.0):
 def lattice_first_moment(dim, h_over_r0):
     """M = sum_b V_b (r_b - r_a) (x) grad_a W_ab on the unit lattice: I up to the lattice error."""
     rb = viscosity.lattice_offsets(dim, h_over_r0)
-    F = np.array([kernel.gradient_factor(np.linalg.norm(r), h_over_r0, kernel.sigma(dim), dim) for r in rb])
+    F = viscosity.gradient_factors(dim, h_over_r0, np.linalg.norm(rb, axis=1), kernel.CUBIC_SPLINE)
     return np.einsum("bi,bj->ij", rb, -F[:, None] * rb)
 
 
@@ -127,27 +127,44 @@ def test_viscous_operator_on_a_quadratic_field(dim, raw_ratio):
         assert np.abs(sim.ay[inside]).max() < 1e-9 * abs(ax).max()
 
 
-def continuum_ratio(dim, eps=viscosity.REGULARISER):
-    """What the continuum operator delivers with the 0.01 h^2 regulariser of (7)."""
+def continuum_ratio(dim, kind=kernel.CUBIC_SPLINE, eps=viscosity.REGULARISER):
+    """What the continuum operator delivers with the 0.01 h^2 regulariser of (7), kernel ``kind``
+    (the integrals of w'(q) q^(d+1), by the trapezoid rule: independent of ``kernel.mean_q``)."""
     q = np.linspace(1e-6, 2.0, 200001)
-    dw = np.array([kernel.shape_derivative(s) for s in q])
-    weight = dw * q ** (dim + 1)
+    weight = kernel.shape_derivative_on(q, kind) * q ** (dim + 1)
     return np.trapezoid(weight * q / np.sqrt(q * q + eps), q) / np.trapezoid(weight, q)
 
 
+KINDS = [pytest.param(k, id=name) for k, name in enumerate(kernel.KERNELS)]
+
+
+@pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("dim", [2, 3])
-def test_continuum_constant_is_the_limit_of_the_lattice_sums(dim):
-    """C_mu = 2d(d+2)/((d+1)<q>): on a fine lattice (h = 5 r0) the discrete operator tends to the
-    continuum one, which differs from nu lap v only by the regulariser (about 0.5 %)."""
-    target = continuum_ratio(dim)
+def test_continuum_constant_is_the_limit_of_the_lattice_sums(dim, kind):
+    """C_mu = 2d(d+2)/((d+1)<q>), <q> of each kernel: on a fine lattice (h = 5 r0) the discrete
+    operator tends to the continuum one, which differs from nu lap v only by the regulariser
+    (about 0.5 %).  The Laplacian of a quadratic field, for every kernel."""
+    target = continuum_ratio(dim, kind)
     assert 0.99 < target < 1.0
-    assert viscosity.lattice_ratio(dim, 5.0) == pytest.approx(target, abs=1.5e-3)
-    assert abs(viscosity.lattice_ratio(dim, 5.0) - target) < abs(viscosity.lattice_ratio(dim, 1.3) - target)
+    assert viscosity.lattice_ratio(dim, 5.0, kind) == pytest.approx(target, abs=1.5e-3)
+    assert abs(viscosity.lattice_ratio(dim, 5.0, kind) - target) < abs(viscosity.lattice_ratio(dim, 1.3, kind) - target)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("h_over_r0", [1.3, 1.8, 2.5])
+def test_the_lattice_correction_gives_nu_laplacian_on_the_lattice_for_every_kernel(dim, kind, h_over_r0):
+    """C_mu = C / (lattice ratio): (7)'s sums on the lattice give exactly nu lap v = 2 nu for u = y^2,
+    for each kernel across the h / r0 range the scene schema allows, and nothing across the shear."""
+    a = viscosity.operator_on_lattice(dim, h_over_r0, viscosity.constant(dim, h_over_r0, "lattice", kind), kind,
+                                      nu=0.7)
+    assert a[0] == pytest.approx(1.4, rel=1e-12)
+    assert np.abs(a[1:]).max() < 1e-12
 
 
 def test_continuum_constants():
-    assert viscosity.continuum_constant(2) == pytest.approx(112 / 15)
-    assert viscosity.continuum_constant(3) == pytest.approx(525 / 62)
+    assert viscosity.continuum_constant(2, kernel.CUBIC_SPLINE) == pytest.approx(112 / 15)
+    assert viscosity.continuum_constant(3, kernel.CUBIC_SPLINE) == pytest.approx(525 / 62)
 
 
 @pytest.mark.full
@@ -172,7 +189,7 @@ def test_sheared_lattice_ratio_is_the_average_over_row_slides(dim):
     """sheared_lattice_ratio integrates along x; a Monte Carlo over random slides of the rows
     (the particle's own row fixed) must agree with it."""
     h, rng, trials = 1.3, np.random.default_rng(7), 300
-    C = viscosity.continuum_constant(dim)
+    C = viscosity.continuum_constant(dim, kernel.CUBIC_SPLINE)
     base = viscosity.lattice_offsets(dim, 3.0)        # a lattice wider than the support
     results = []
     for _ in range(trials):
@@ -182,11 +199,13 @@ def test_sheared_lattice_ratio_is_the_average_over_row_slides(dim):
         pts[:, 0] += [0.0 if tuple(p[1:]) == own else rows[tuple(p[1:])] for p in pts]
         r = np.linalg.norm(pts, axis=1)
         pts, r = pts[(r < 2 * h) & (r > 0)], r[(r < 2 * h) & (r > 0)]
-        F = viscosity.gradient_factors(dim, h, r)
+        F = viscosity.gradient_factors(dim, h, r, kernel.CUBIC_SPLINE)
         vdotr = pts[:, 1] ** 2 * pts[:, 0]
         Pi = -C * vdotr / (h * np.sqrt(r * r + viscosity.REGULARISER * h * h))
         results.append(np.sum(Pi * F * pts[:, 0]) / 2.0)
     mc, err = np.mean(results), np.std(results) / np.sqrt(trials)
-    assert viscosity.sheared_lattice_ratio(dim, h) == pytest.approx(mc, abs=4 * err + 1e-4)
+    cubic = kernel.CUBIC_SPLINE
+    assert viscosity.sheared_lattice_ratio(dim, h, cubic) == pytest.approx(mc, abs=4 * err + 1e-4)
     # the arrangements order as the notes say: lattice < sheared < continuum
-    assert viscosity.lattice_ratio(dim, h) < viscosity.sheared_lattice_ratio(dim, h) < continuum_ratio(dim)
+    assert (viscosity.lattice_ratio(dim, h, cubic) < viscosity.sheared_lattice_ratio(dim, h, cubic)
+            < continuum_ratio(dim))

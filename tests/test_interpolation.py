@@ -27,7 +27,7 @@ def lattice(nx, ny, r0=R0):
 def test_local_kernel_is_normalised(dim):
     """integral of W over its support is 1 with sigma_1 = 1, sigma_2 = 15/(7 pi), sigma_3 = 3/(2 pi)."""
     q = np.linspace(0.0, 2.0, 4001)
-    w = np.array([kernel.value(x, 1.0, kernel.sigma(dim), dim) for x in q])
+    w = np.array([kernel.value(x, 1.0, kernel.sigma(dim, kernel.CUBIC_SPLINE), dim, kernel.CUBIC_SPLINE) for x in q])
     shell = {1: 2.0, 2: 2.0 * math.pi * q, 3: 4.0 * math.pi * q**2}[dim]
     assert np.trapezoid(w * shell, q) == pytest.approx(1.0, rel=1e-6)
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sph import integrators, particles, scene, shifting, simulation, walls
+from sph import integrators, kernel, particles, scene, shifting, simulation, walls
 from tests.sph_helpers import group
 
 
@@ -49,7 +49,7 @@ def test_in_the_wall_layer_region_only_the_layer_moves_against_the_mirror_images
     """region wall_layer: particles with r_n < h_b move down the gradient of the fluid and its
     mirror images (the images' in place of the wall support); the rest stay."""
     n = 4
-    tables = walls.gradient_deficit_tables(2)
+    tables = walls.gradient_deficit_tables(2, kernel.CUBIC_SPLINE)
     a = _shift(rn=np.array([0.002, 0.012, 0.013, 0.05]), gcy=np.full(n, -4.0), gmx=np.full(n, -2.0),
                gmy=np.full(n, 1.0), sx=np.full(n, 7.0), sy=np.full(n, 7.0), psi_n=tables[0], psi_t=tables[1],
                layer=0.013)
@@ -209,4 +209,4 @@ def test_the_scene_checks_the_shifting_options():
         with pytest.raises(scene.SceneError, match=words):
             scene.resolve({**raw, "physics": {**raw["physics"], "shifting": bad},
                            "walls": {**raw["walls"], "treatment": "repulsive"}})
-    assert walls.lookup(0.0, walls.gradient_deficit_tables(2)[0]) == pytest.approx(0.5, abs=1e-3)
+    assert walls.lookup(0.0, walls.gradient_deficit_tables(2, kernel.CUBIC_SPLINE)[0]) == pytest.approx(0.5, abs=1e-3)

@@ -487,7 +487,7 @@ def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
                            "p": ("particle", np.full(n, p))}, attrs={"background_pressure": 0.0})
 
     one = TC.plane_stress(snap([0.2, 0.2 - s], [0.005, 0.015], [0.05, 0.05]), [0.01], h, box, r0)
-    F = kernel.gradient_factor(math.hypot(s, r0), h, kernel.sigma(3), 3)
+    F = kernel.gradient_factor(math.hypot(s, r0), h, kernel.sigma(3, kernel.CUBIC_SPLINE), 3, kernel.CUBIC_SPLINE)
     assert F < 0
     assert one["pressure_pairs"][0] == pytest.approx(m * m * 2 * p / rho ** 2 * abs(F) * s / (box[0] * box[1]),
                                                      rel=1e-12)

@@ -10,7 +10,7 @@ the lattice value where the neighbourhood is cut.
 import numpy as np
 import pytest
 
-from sph import viscosity
+from sph import kernel, viscosity
 
 from test_forces import block, one_step, shear, velocities
 
@@ -55,7 +55,7 @@ def test_local_correction_is_exact_for_shear_on_slid_rows(dim):
 def test_local_correction_on_the_lattice_is_the_lattice_correction(dim):
     sim = block(dim, 16, periodic=[True, False, True][:dim], lattice_correction="local")
     inside, _ = one_step(sim, shear, margin_h=4.0)
-    ratio = viscosity.lattice_ratio(dim, 1.3)
+    ratio = viscosity.lattice_ratio(dim, 1.3, kernel.CUBIC_SPLINE)
     assert np.allclose(sim.visc_c[inside], ratio, rtol=1e-3)
     # the first row at a closed side is cut: it keeps the lattice value
     first = np.abs(sim.y - 0.5 * sim.r0) < 0.25 * sim.r0
@@ -79,7 +79,8 @@ def test_momentum_is_conserved_with_the_local_correction():
 
 def test_a_flow_without_strain_keeps_a_defined_ratio():
     """Rigid rotation: r.G.r = 0 and no strain, the ratio is the isotropic moment's."""
-    c = viscosity.local_ratio(0.0, 1.0, 2, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.95)
-    m4 = 0.5 * viscosity.continuum_constant(2) / 8.0
+    C2, C3 = (viscosity.continuum_constant(d, kernel.CUBIC_SPLINE) for d in (2, 3))
+    c = viscosity.local_ratio(0.0, 1.0, 2, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.95, C2)
+    m4 = 0.5 * C2 / 8.0
     assert c == pytest.approx(m4 if m4 >= viscosity.COMPLETE else 0.95)
-    assert viscosity.local_ratio(0.0, 0.0, 3, *[0.0] * 9, 0.95) == 0.95
+    assert viscosity.local_ratio(0.0, 0.0, 3, *[0.0] * 9, 0.95, C3) == 0.95

@@ -23,7 +23,7 @@ def quadrature_support(point, inside, h=0.01, step=2.5e-4):
     X, Y = np.meshgrid(point[0] + g, point[1] + g, indexing="ij")
     dx, dy = point[0] - X, point[1] - Y
     r = np.hypot(dx, dy)
-    F = np.array([kernel.gradient_factor(v, h, kernel.sigma(2), 2) if v < reach else 0.0
+    F = np.array([kernel.gradient_factor(v, h, kernel.sigma(2, kernel.CUBIC_SPLINE), 2, kernel.CUBIC_SPLINE) if v < reach else 0.0
                   for v in r.ravel()]).reshape(r.shape)
     solid = inside(X, Y)
     return -np.sum(F * dx * solid) * step**2, -np.sum(F * dy * solid) * step**2
@@ -50,7 +50,7 @@ def test_inside_an_obstacle_on_the_floor_is_inside_even_near_the_floor():
 @pytest.mark.parametrize("dim", [2, 3])
 def test_the_strip_table_over_a_whole_face_is_the_flat_wall_support(dim):
     """2 C(delta, 2h) = phi_hat(delta): a face from -2h to 2h is the whole plane as far as W reaches."""
-    strip, table = walls.strip_table(dim), walls.support_table(dim)
+    strip, table = walls.strip_table(dim, kernel.CUBIC_SPLINE), walls.support_table(dim, kernel.CUBIC_SPLINE)
     delta = np.linspace(0.0, kernel.SUPPORT, strip.shape[0])
     full = np.interp(delta, np.linspace(0.0, kernel.SUPPORT, len(table)), table)
     assert np.allclose(2.0 * strip[:, -1], full, atol=1e-6)
@@ -69,7 +69,7 @@ def test_exact_support_of_a_box_is_the_integral_over_the_solid_also_past_its_cor
         return (X > 0.4) & (X < 0.5) & (Y > -0.1) & (Y < 0.2)
     sx, sy = geometry(NEAR_CORNER, BOX, corners="exact", support=True)
     fx, fy = geometry(NEAR_CORNER, BOX, corners="faces", support=True)
-    phi0 = walls.support_table(2)[0] / 0.01
+    phi0 = walls.support_table(2, kernel.CUBIC_SPLINE)[0] / 0.01
     for k, p in enumerate(NEAR_CORNER):
         qx, qy = quadrature_support(p, inside)
         assert abs(sx[k] - qx) < 0.01 * phi0 and abs(sy[k] - qy) < 0.01 * phi0, (p, sx[k], sy[k], qx, qy)

@@ -85,8 +85,9 @@ def _particle_arrays(snap: xr.Dataset):
     return dim, positions, names, values, snap["mass"].values, snap["rho"].values, (phase == 0).astype(float)
 
 
-def grid_snapshot(snap: xr.Dataset, spec: dict, h: float, normalisation="shepard", periodic=None) -> dict:
-    """Interpolate one snapshot onto the grid: {name: array on the grid shape}."""
+def grid_snapshot(snap: xr.Dataset, spec: dict, h: float, normalisation="shepard", periodic=None,
+                  kernel_name="cubic_spline") -> dict:
+    """Interpolate one snapshot onto the grid: {name: array on the grid shape}, with the run's kernel."""
     dim, positions, names, values, mass, rho, water = _particle_arrays(snap)
     coords = grid_coords(spec)
     if len(coords) != dim:
@@ -94,7 +95,7 @@ def grid_snapshot(snap: xr.Dataset, spec: dict, h: float, normalisation="shepard
     shape = tuple(len(c) for c in coords.values())
     fields, ksum, alpha = interpolate_to_points(
         grid_points(spec), positions, mass, rho, values, h,
-        water=water, normalisation=normalisation, periodic=periodic,
+        water=water, normalisation=normalisation, periodic=periodic, kernel_name=kernel_name,
     )
     out = {n: fields[:, i].reshape(shape) for i, n in enumerate(names)}
     out["alpha_water"] = alpha.reshape(shape)
@@ -146,7 +147,7 @@ def grid_run(run_dir, spec: dict, normalisation="shepard", stats_start=0.0, stat
         want_frame = time_window is None or (time_window[0] - 1e-12 <= t <= time_window[1] + 1e-12)
         if not (want_frame or stats.due(t)):
             continue
-        g = grid_snapshot(snap, spec, h, normalisation, periodic)
+        g = grid_snapshot(snap, spec, h, normalisation, periodic, _get(scene, "particles.kernel", "cubic_spline"))
         if stats.due(t):
             stats.update(g, t)
         if want_frame:

@@ -192,13 +192,12 @@ def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_sta
             "second_half": window_statistics(history, mid, t1, depth, u_star, nu, after_t0=True)}
 
 
-def _pressure_kernel_factor(q, h):
-    """F(q) of the cubic spline in 3D, grad_a W_ab = F r_ab (sph/kernel.py's (13)), vectorised."""
-    wq = np.where(q <= 1.0, -2.0 + 1.5 * q, np.where(q < 2.0, -(2.0 - q) ** 2 / (2.0 * np.maximum(q, 1e-12)), 0.0))
-    return wq * kernel.sigma(3) / h ** 5
+def _pressure_kernel_factor(q, h, kind):
+    """F(q) in 3D of the run's kernel, grad_a W_ab = F r_ab (sph/kernel.py), vectorised."""
+    return kernel.shape_derivative_over_q_on(q, kind) * kernel.sigma(3, kind) / h ** 5
 
 
-def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> dict:
+def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None, kind=kernel.CUBIC_SPLINE) -> dict:
     """The streamwise momentum that crosses each plane y = Y downwards per unit area (Pa), in one
     snapshot, in three parts:
 
@@ -212,7 +211,7 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> di
 
     In a channel at equilibrium the three make up the total stress rho u*^2 (1 - Y/H).  ``box``:
     the domain's x and z lengths (periodic, nearest image); the pressure is the absolute one (the
-    snapshot's gauge p plus ``background_pressure``)."""
+    snapshot's gauge p plus ``background_pressure``); ``kind`` the run's kernel (``sph.kernel``)."""
     x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
     m, rho, u, v = ds["mass"].values, ds["rho"].values, ds["u"].values, ds["v"].values
     pr = (ds["p"].values + float(ds.attrs.get("background_pressure", 0.0))) / rho ** 2
@@ -229,7 +228,7 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> di
         dz = z[A, None] - z[None, B]
         dz -= lz * np.round(dz / lz)
         q = np.sqrt(dx ** 2 + (y[A, None] - y[None, B]) ** 2 + dz ** 2) / h
-        on_above = -(m[A, None] * m[None, B]) * (pr[A, None] + pr[None, B]) * _pressure_kernel_factor(q, h) * dx
+        on_above = -(m[A, None] * m[None, B]) * (pr[A, None] + pr[None, B]) * _pressure_kernel_factor(q, h, kind) * dx
         pairs.append(float(-on_above.sum() / (lx * lz)))
         if viscous:
             dy = y[A, None] - y[None, B]
@@ -237,7 +236,7 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None) -> di
             mu_ab = 2.0 * mu_eff[A, None] * mu_eff[None, B] / (mu_eff[A, None] + mu_eff[None, B])
             vr = ((u[A, None] - u[None, B]) * dx + (v[A, None] - v[None, B]) * dy + (w[A, None] - w[None, B]) * dz)
             pi = -C_mu * mu_ab / (rho[A, None] * rho[None, B]) * vr / (h * np.sqrt(r2 + viscosity.REGULARISER * h * h))
-            on_above_v = -(m[A, None] * m[None, B]) * pi * _pressure_kernel_factor(q, h) * dx
+            on_above_v = -(m[A, None] * m[None, B]) * pi * _pressure_kernel_factor(q, h, kind) * dx
             visc.append(float(-on_above_v.sum() / (lx * lz)))
         near = (y >= Y - r0) & (y < Y + r0)
         reynolds.append(float(-1000.0 * np.mean((u[near] - u[near].mean()) * (v[near] - v[near].mean())))
@@ -257,6 +256,7 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
     r0 = scene["particles"]["spacing"]
     h = r0 * scene["particles"]["h_over_spacing"]
     C_mu, mu = record.get("C_mu"), scene["phases"]["water"].get("mu")
+    kind = kernel.code(scene["particles"].get("kernel", "cubic_spline"))
     lo, hi = scene["domain"]["lo"], scene["domain"]["hi"]
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
     planes = np.arange(1, rows + 1) * r0
@@ -265,7 +265,7 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
         with xr.open_dataset(path) as ds:
             if not (t0 - 1e-9 <= float(ds.attrs["time"]) <= t1 + 1e-9):
                 continue
-            one = plane_stress(ds.load(), planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0, C_mu, mu)
+            one = plane_stress(ds.load(), planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0, C_mu, mu, kind)
         sums = one if sums is None else {k: [a + b for a, b in zip(sums[k], one[k])] for k in one}
         n += 1
     if not n:
