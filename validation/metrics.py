@@ -340,14 +340,11 @@ def _attr(snap, name):
 
 
 def cubic_spline_2d(r, h):
-    """The 2D cubic spline of eq. (12) (support 2h, sigma_2 = 15/(7 pi)), on numpy arrays.
+    """The 2D cubic spline of eq. (12) (support 2h), on numpy arrays (``sph.kernel.shape_on``)."""
+    from sph import kernel
 
-    Written out here rather than imported from ``sph.kernel`` (Numba scalar
-    functions) so that the metrics stay plain numpy."""
-    q = np.asarray(r, dtype=float) / h
-    w = np.where(q < 1.0, ((2.0 - q) ** 3 - 4.0 * (1.0 - q) ** 3) / 6.0,
-                 np.where(q < 2.0, (2.0 - q) ** 3 / 6.0, 0.0))
-    return 15.0 / (7.0 * math.pi) / h**2 * np.maximum(w, 0.0)
+    cubic = kernel.CUBIC_SPLINE
+    return kernel.sigma(2, cubic) / h**2 * kernel.shape_on(np.asarray(r, dtype=float) / h, cubic)
 
 
 def particle_profile_error(snapshots, depth, nu, g=9.81, slope_deg=15.0, x0=0.05, half_width=0.002,
