@@ -95,3 +95,39 @@ def test_the_slurm_profile_plans_with_the_paper_counts(dry_run):
 @pytest.mark.full
 def test_the_slurm_profile_plans_validate(dry_run):
     assert "This was a dry-run" in dry_run("slurm", "default")
+
+
+def priorities(text):
+    """{(rule, wildcards): (priority, runtime)} of a dry run's job listing (priority 0 is not printed)."""
+    found = {}
+    for block in re.split(r"\n(?=\[[^\n]*\]\n(?:local)?rule )", text):
+        rule = re.search(r"^(?:local)?rule (\w+):", block, re.M)
+        if not rule:
+            continue
+        wildcards = re.search(r"^\s+wildcards: (.*)$", block, re.M)
+        priority = re.search(r"^\s+priority: (\d+)$", block, re.M)
+        runtime = re.search(r"runtime=(\d+)", block)
+        found[rule.group(1), wildcards.group(1) if wildcards else ""] = (
+            int(priority.group(1)) if priority else 0, int(runtime.group(1)) if runtime else 0)
+    return found
+
+
+@pytest.mark.full
+def test_the_longest_jobs_start_first_and_a_benchmarks_kernels_before_its_runs(dry_run):
+    """Priorities follow the predicted wall time (longest processing time first): among the SPH and
+    OpenFOAM runs a longer runtime never has a lower priority, each benchmark's sph_kernels job comes
+    before its longest run, and the stepped spillway's finest SPH run, the profile's longest run,
+    outranks every other run."""
+    listed = priorities(dry_run("local", "default"))
+    for rule in ("sph_run", "foam_run"):
+        runs = [v for (r, _), v in listed.items() if r == rule]
+        assert len({p for p, _ in runs}) > 1, (rule, runs)
+        by_runtime = sorted(runs, key=lambda v: (v[1], v[0]))
+        assert [p for p, _ in by_runtime] == sorted(p for p, _ in by_runtime), (rule, runs)
+    for (rule, wildcards), (priority, _) in listed.items():
+        if rule == "sph_kernels":
+            mine = [p for (r, w), (p, _) in listed.items() if r == "sph_run" and w.startswith(wildcards + ",")]
+            assert mine and priority > max(mine), (wildcards, priority, mine)
+    finest = listed["sph_run", "benchmark=stepped_spillway, res=r1"][0]
+    others = [p for (r, w), (p, _) in listed.items() if r in ("sph_run", "foam_run") and w != "benchmark=stepped_spillway, res=r1"]
+    assert finest > max(others)

@@ -19,6 +19,7 @@ rule dam_break_stability:
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
     # the rows run on one Numba thread (validation.benchmarks.dam_break_stability.ROW_THREADS)
     threads: 1
+    priority: stability_priority
     resources:
         mem_mb=study_mem_mb,
         runtime=stability_runtime,
@@ -70,6 +71,7 @@ rule dam_break_gate:
         speeds=DAM_BREAK_STUDY.get("gate_speeds", []),
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
     threads: 1
+    priority: gate_priority
     resources:
         mem_mb=gate_mem_mb,
         runtime=gate_runtime,
@@ -107,6 +109,7 @@ rule dam_break_study:
         obstacle_spacing=DAM_BREAK_STUDY.get("obstacle_spacing", DAM_BREAK_STUDY.get("spacing", 0.00365)),
         t_end=DAM_BREAK_STUDY.get("t_end", 1.0),
     threads: study_threads
+    priority: study_priority
     resources:
         mem_mb=study_mem_mb,
         runtime=study_runtime,

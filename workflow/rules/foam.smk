@@ -17,6 +17,7 @@ rule foam_run:
         fail_on_error=config.get("fail_on_solver_error", False),
     # MPI ranks: one per 40,000 cells; one rank below (workflow/rules/resources.smk)
     threads: foam_threads
+    priority: foam_run_priority
     resources:
         mem_mb=foam_mem_mb,
         runtime=foam_runtime,

@@ -319,3 +319,41 @@ def study_runtime(wildcards, attempt):
     threads = study_threads()
     seconds = sum(count * (sph_seconds(scene, threads) - SPH_START_S) for scene, count in runs) + SPH_START_S
     return _minutes(seconds, attempt)
+
+
+# ---- priorities: the longest job first
+# Snakemake starts, among the jobs whose inputs exist, those of highest priority first; without one it
+# starts them in the DAG's order, and on two cores the longest runs (the stepped spillway's finest SPH
+# run, the stability table) began an hour into the default profile and ran alone at its end. Each
+# heavy rule's priority is its predicted wall time in minutes (the runtime above, before SAFETY and
+# the attempt), so the longest start first and the short ones fill the other core (longest processing
+# time first, Graham 1969); sph_kernels takes its benchmark's longest run's, which waits for it.
+def _priority(seconds):
+    return int(math.ceil(seconds / 60.0))
+
+
+def sph_run_priority(wildcards):
+    scene = _sph_job_scene(wildcards)
+    return 0 if scene is None else _priority(sph_seconds(scene, sph_threads_for(scene)))
+
+
+def sph_kernels_priority(wildcards):
+    scenes = [s for s in _sph_run_scenes(wildcards.benchmark) if s is not None]
+    return max([_priority(sph_seconds(s, sph_threads_for(s))) for s in scenes] or [0]) + 1
+
+
+def foam_run_priority(wildcards):
+    return _priority(foam_seconds(*_foam_job(wildcards), foam_threads(wildcards)))
+
+
+def stability_priority(wildcards):
+    """The capped rows' bound: the table is the profile's longest single job wherever it runs rows of real air."""
+    return int(stability_runtime(wildcards, 1) / 1.25)
+
+
+def gate_priority(wildcards):
+    return int(gate_runtime(wildcards, 1) / SAFETY)
+
+
+def study_priority(wildcards):
+    return int(study_runtime(wildcards, 1) / SAFETY)

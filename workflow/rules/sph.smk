@@ -24,6 +24,8 @@ rule sph_kernels:
         runs=sph_runs_settings,
     # Numba compiles on one thread
     threads: 1
+    # before its benchmark's runs, the longest first (workflow/rules/resources.smk)
+    priority: sph_kernels_priority
     resources:
         mem_mb=sph_kernels_mem_mb,
         runtime=sph_kernels_runtime,
@@ -50,6 +52,7 @@ rule sph_run:
         fail_on_error=config.get("fail_on_solver_error", False),
     # Numba threads: one per 20,000 particles (workflow/rules/resources.smk)
     threads: sph_threads
+    priority: sph_run_priority
     resources:
         mem_mb=sph_mem_mb,
         runtime=sph_runtime,
