@@ -94,9 +94,8 @@ benchmarks:
         threshold: 0.01
         source: >
           project choice (the lead's target): 1 % relative L2 at x = L/2, i.e. the inflow and
-          outflow may not spoil the periodic layer (laminar_channel SPH: 1.18 % at r0 = H/10,
-          0.39 % at H/20, README); the OpenFOAM twin is at 0.15 % (ny = 10), 0.04 % (20), 0.01 % (40)
-          at its cell centres, 0.45 %, 0.09 %, 0.02 % on this grid (cellPoint sampling)
+          outflow may not spoil the periodic layer, which the periodic laminar_channel reaches at
+          H/10 (its page; docs/findings/laminar_channel.md)
       - name: depth_max_rel_error
         kind: open_channel_depth
         threshold: 0.01
@@ -147,15 +146,14 @@ benchmarks:
     parameters: {depth: 0.1, nu: 1.0e-6, u_star: 0.008, kappa: 0.41, B: 5.2}
     sph:
       # the lid variant (sph/scenes/turbulent_channel.yaml: free-slip lid, body force, c0 = 2 m/s),
-      # the twin's form; measured on one thread of a busy machine (issue 12 probes): H/10, 4,000
-      # particles, 13,430 steps to 20 s in 262-305 s; H/13, 8,957 particles, 8,957 steps to 10 s in
-      # 255 s; so 10 s of H/8, H/10, H/13 is ~1 + ~2.5 + ~4.5 min; H/20 (32,000 particles, ~13,500
-      # steps) would be ~40-60 min, beyond the profile's hour
+      # the twin's form; H/8 to H/13 for 10 s fit the profile's hour on one thread each, H/20 does not
+      # (each run's cost: the report's cost table and results/<profile>/benchmarks; the channel's cost per
+      # H/u* at each resolution: docs/findings/solver.md)
       scene: turbulent_channel
       set: {time.end: 10.0, time.output_interval: 0.25}
       spacings: [0.0125, 0.01, 0.0075]
       # the scene's options beside it on the page (issue 12), each at the first spacing (H/8) over
-      # the same 10 s, ~1-2 min each on one thread; the long runs behind them: README, section 2c
+      # the same 10 s; the long runs behind them: docs/findings/turbulent_channel.md
       variants:
         - {name: no_les, label: "Smagorinsky off", set: {physics.les: "null"}}
         - {name: wide_kernel, label: "h = 1.8 r0", set: {particles.h_over_spacing: 1.8}}
@@ -360,12 +358,10 @@ benchmarks:
     parameters: {L: 0.05, g: 9.81}
     sph:
       scene: stepped_spillway
-      # Measured wall time per simulated second on one thread (the machine shared): 89 s at
-      # 6 mm (1,800 particles, dt 1.8e-5 s), 360-630 s at 4 mm (3,700-4,100, dt 1.2e-5 s), ~720-980 s
-      # at 3 mm (7,250, dt 9.3e-6 s), 3,300-5,200 s at 2 mm (16,800, dt 6.2e-6 s; c0_air = 100 m/s
-      # sets dt). Issue 9 asks for 8 particles across the inflow depth d = 0.01575 m (2 mm) at this
-      # profile: 2.5 s of it is 2.5-3.5 h, beyond the profile's hour; here 2.6 and 3.9 across (6, 4 mm),
-      # ~4 min and ~15-25 min; the 2 mm run is the paper profile's (config/paper.yaml).
+      # Issue 9 asks for 8 particles across the inflow depth d = 0.01575 m (2 mm); c0_air = 100 m/s
+      # sets dt, and 2.5 s at 2 mm is hours on one thread (docs/findings/stepped_spillway.md), beyond
+      # the profile's hour: here 2.6 and 3.9 across (6, 4 mm); the 2 mm run is the paper profile's
+      # (config/paper.yaml).
       # 2.5 s: the statistics window from 1.0 s is 6.4 passes of 0.236 s; whether it is steady, and
       # how well a 2.5 s run knows its flux balance: docs/findings/stepped_spillway.md (issue 25 item 6)
       set: {time.end: 2.5, time.output_interval: 0.05}
@@ -426,10 +422,10 @@ benchmarks:
     trade_metric: surface_vs_openfoam_over_L
 
 # Dam-break study (issue 5; workflow/rules/dam_break.smk): the three wall treatments,
-# outlines at 0.1 ... 0.8 s beside the VOF contour and the trapped air at L/40 (5 runs of
-# ~2 min on 2 cores; the obstacle cases at L/20: the air case has twice the particles and
-# c0_air = 2 c0_water, ~15 min at L/40), and the full stability table at L/20 (22 runs on one
-# thread, each capped at 300 s of wall time; ~12 min, real air at 1/1000 twice ~3 min).
+# outlines at 0.1 ... 0.8 s beside the VOF contour and the trapped air at L/40 (the obstacle
+# cases at L/20: the air case has twice the particles and c0_air = 2 c0_water), and the full
+# stability table at L/20 (one thread, each row capped at stability_max_wall seconds of wall
+# time; what each row and job cost: the study page and results/<profile>/benchmarks/dam_break_study).
 dam_break_study:
   enabled: true
   spacing: 0.00365
@@ -438,7 +434,7 @@ dam_break_study:
   stability_rows: full
   stability_max_wall: 300.0
   # the release by a lifted gate (issue 10 item 3): laboratory gates move at 0.2-2.5 m/s
-  # (Ye et al. 2021, J. Mar. Sci. Eng. 9(1), 67); L/40, ~80 s a run on one thread
+  # (Ye et al. 2021, J. Mar. Sci. Eng. 9(1), 67); at L/40
   gate_spacing: 0.00365
   gate_speeds: [0.75, 1.5, 3.0, 6.0]
   t_end: 1.0

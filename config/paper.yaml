@@ -31,12 +31,10 @@ benchmarks:
         - {dx: 0.00025, set: {nx: 200, ny: 80}}
     grid: {x: [0.0, 0.1, 40], y: [0.0, 0.02, 40]}
   turbulent_channel:
-    # 10 H/u* (125 s) of spin-up, then 10 H/u* of statistics (issue 12 item 4). Not a stationary
-    # state at H/8 (lid, LES, 275 s; validation.benchmarks.turbulent_channel): the bulk velocity rose 4 % to
-    # ~130 s, then fell 6 % by 275 s as the bed's wall layer gained particles (256 -> 387).
-    # Cost at H/28 (87,808 particles, the isotropic lattice of the paper's 28 rows), measured: dt
-    # 5.33e-4 s, 0.246 s a step on one thread, 461 s per simulated s, 1.6 h per H/u*: 250 s is ~32 h
-    # on one thread (the workflow gives it 4)
+    # 10 H/u* (125 s) of spin-up, then 10 H/u* of statistics (issue 12 item 4); whether the
+    # channel is stationary over it, and its cost per H/u* at H/28 (87,808 particles, the paper's 28
+    # rows; a day and more on one thread, the workflow gives it 4): docs/findings/turbulent_channel.md
+    # and docs/findings/solver.md
     sph:
       set: {time.end: 250.0, time.output_interval: 1.0}
       spacings: [0.00714, 0.005, 0.003571]
@@ -70,7 +68,7 @@ benchmarks:
         - {dx: 0.00318, set: {nx: 184, ny: 200}}
   stepped_spillway:
     sph:
-      # 2 mm: 8 particles across the inflow depth (issue 9); ~3-4 h of wall time on one thread
+      # 2 mm: 8 particles across the inflow depth (issue 9); hours on one thread (docs/findings/stepped_spillway.md)
       set: {time.end: 3.0, time.output_interval: 0.05}
       spacings: [0.004, 0.003, 0.002]
     foam:

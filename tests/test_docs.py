@@ -75,10 +75,25 @@ def test_every_pointer_from_code_and_scenes_into_docs_exists():
     """Scenes and docstrings point to their findings (docs/findings/<benchmark>.md): those files exist."""
     pointer = re.compile(r"docs/[\w/.-]+\.md")
     missing = set()
-    for folder in ("sph", "validation", "workflow", "scripts", "tests"):
+    for folder in ("sph", "validation", "workflow", "scripts", "tests", "config"):
         for path in (ROOT / folder).rglob("*"):
             if path.suffix in (".py", ".yaml", ".smk", ".md") and path.is_file():
                 for target in pointer.findall(path.read_text(errors="ignore")):
                     if not (ROOT / target).exists():
                         missing.add(f"{path.relative_to(ROOT)}: {target}")
     assert not missing, sorted(missing)
+
+
+def test_no_scene_or_profile_comment_carries_a_measured_cost_or_result():
+    """Scene files and the workflow's profiles say why a setting is what it is and point to the
+    finding; a measured cost or result written beside them goes stale (issue 22 item 3): the report,
+    results/<profile>/benchmarks and docs/findings/ hold those."""
+    stale = re.compile(r"\bmeasured\b(?!:\s*docs/)|wall time|per simulated second|\b\d[\d,.]* (?:s|min|h) (?:a|per) (?:run|step)\b",
+                       re.IGNORECASE)
+    found = []
+    for path in sorted((ROOT / "sph" / "scenes").glob("*.yaml")) + sorted((ROOT / "config").glob("*.yaml")):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            comment = line.split("#", 1)[1] if "#" in line else ""
+            if stale.search(comment):
+                found.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+    assert not found, found
