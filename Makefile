@@ -29,8 +29,9 @@ baseline: $(SETUP)
 # compiled kernels are kept on one worker (xdist_group); the long physics runs are marked full
 PYTEST  := .venv/bin/python -m pytest -q -n auto --dist loadgroup
 
+# the fast tier's kernels compile without Numba's parallel transform (sph/jit.py: SPH_SERIAL_KERNELS), in their own cache
 test: $(SETUP)
-	$(PYTEST) -m "not full" --durations=10
+	SPH_SERIAL_KERNELS=1 $(PYTEST) -m "not full" --durations=10
 
 test-full: $(SETUP)
 	$(PYTEST) -m full --durations=10

@@ -9,6 +9,12 @@ a hash of every source file of the package (``$SPH_NUMBA_CACHE``, default
 
 ``fastmath`` is restricted to the flags that keep NaN and inf semantics,
 because the blow-up checks rely on ``np.isfinite``.
+
+``SPH_SERIAL_KERNELS=1`` compiles the parallel kernels without Numba's
+parallel transform (``prange`` is then ``range``), into a cache of their own:
+the fast test tier runs one Numba thread per worker anyway, and a kernel set
+compiles in about two thirds of the time (docs/findings/solver.md).  Runs and
+the full tier keep ``parallel=True``.
 """
 import hashlib
 import os
@@ -25,13 +31,15 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
+SERIAL = os.environ.get("SPH_SERIAL_KERNELS", "") == "1"
+
 _root = Path(os.environ.get("SPH_NUMBA_CACHE", Path.home() / ".cache" / "sph-les" / "numba"))
-numba.config.CACHE_DIR = str(_root / _source_hash())
+numba.config.CACHE_DIR = str(_root / (_source_hash() + ("-serial" if SERIAL else "")))
 
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 jit = numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
-jit_parallel = numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy", parallel=True)
+jit_parallel = numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy", parallel=not SERIAL)
 prange = numba.prange
 
 # Cached kernels that call parallel kernels need Numba's thread pool to be

@@ -112,13 +112,16 @@ WRITTEN = ("pairs", "drho", "listed", "nu_t", "layer_depth", "visc_c", "div_t", 
 
 
 @pytest.mark.parametrize("name", [p for n in scene.builtin_names() for p in _both_tiers(n)])
-def test_every_builtin_scene_steps(name):
-    """Each built-in scene, as shipped, takes three steps and stays finite (so none rots)."""
+def test_every_builtin_scene_steps(name, request):
+    """Each built-in scene, as shipped, takes three steps compiled, two interpreted (the second
+    from the state the first left; an interpreted step of the largest scenes takes 10-15 s), and
+    stays finite (so none rots)."""
     from sph import integrators, simulation
 
+    wanted = 2 if request.node.get_closest_marker("interpreted") else 3
     sim = simulation.Simulation(scene.load(name))
-    status, bad, steps = sim.advance(1.0, 3)
-    assert status == integrators.RUNNING and steps == 3, sim.failure_message(status, bad)
+    status, bad, steps = sim.advance(1.0, wanted)
+    assert status == integrators.RUNNING and steps == wanted, sim.failure_message(status, bad)
     assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.rho))
     for field in WRITTEN:
         values = sim.state.get(field)
