@@ -266,3 +266,22 @@ def test_the_cost_finding_compares_only_errors_against_a_reference_and_says_so_w
     # once both reach it on the dam break, the comparison is back, over that benchmark alone
     both = V.findings(_summary(_record(), ob))
     assert [line for line in both if "gets there cheaper in 0 of 1 benchmarks and SPH in 1" in line]
+
+
+def test_a_run_that_did_not_finish_is_named_with_how_far_it_got_and_what_is_left():
+    """A blown-up run drops out of the scoring silently unless a flag names it: the lead box and the
+    index say which run, where it stopped and on which runs the checks rest."""
+    rec = _record("stepped_spillway")
+    bad = rec["runs"][0]
+    bad.update(status="blown_up", ok=False, t_reached=1.63229, metrics={k: None for k in bad["metrics"]},
+               message="blow-up at step 90661, t = 1.63229 s: density outside the band; particle 7095 (air)")
+    s = _summary(rec)
+    failed = [f for f in V.flags(s) if f["kind"] == "failed"]
+    assert len(failed) == 1 and failed[0]["solver"] == "sph" and failed[0]["res"] == "r0"
+    text = failed[0]["text"]
+    assert "r0" in text and "blown_up" in text and "1.63" in text and "r1, r2" in text
+    # ordered after the failing checks, before the caveats
+    kinds = [f["kind"] for f in V.flags(s)]
+    assert kinds.index("failed") < kinds.index("grows")
+    # every run finished: no such flag
+    assert not [f for f in V.flags(_summary(_record("stepped_spillway"))) if f["kind"] == "failed"]

@@ -56,7 +56,7 @@ def flat_record(obj, prefix="") -> str:
     return "\n".join(lines)
 
 
-FLAG_TAG = {"regression": "regression", "fail": "fail", "noise": "within noise", "window": "short window",
+FLAG_TAG = {"regression": "regression", "fail": "fail", "failed": "run failed", "noise": "within noise", "window": "short window",
             "grows": "grows", "reference": "reference", "timing": "timing"}
 
 

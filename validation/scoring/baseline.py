@@ -107,6 +107,8 @@ def build(records: list[dict], profile: str, versions: dict, skipped=(), disable
                       "solver_time_s": _finite(r.get("solver_time_s", r["wall_time_s"])), "status": r["status"],
                       "steps": _finite(r.get("steps")),
                       "ok": r.get("ok", r["status"] == "finished"),
+                      **({"t_reached": _finite(r.get("t_reached")), "message": r.get("message")}
+                         if not r.get("ok", r["status"] == "finished") else {}),
                       "metrics": {k: _finite(v) for k, v in (r.get("metrics") or {}).items() if not k.startswith("_")}}
                      for r in rec["runs"]],
             "discretisation": {

@@ -711,6 +711,8 @@ def evaluate(bench: dict, runs: list[Run], reference_data) -> dict:
             "solver_time_s": run.solver_time,
             "steps": run.info.get("steps", run.info.get("time_steps")),
             "status": run.info.get("status", "finished" if run.ok else "failed"), "ok": run.ok,
+            # how far a run that did not finish got, and why (SPH's run.json: time, message)
+            "t_reached": run.info.get("time"), "message": run.info.get("message"),
             "metrics": values, "noise": noise,
         })
     summary = []

@@ -148,8 +148,8 @@ def _grows(m: dict) -> list | None:
 
 def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | None = None) -> list[dict]:
     """What a reader must not miss, most serious first: {benchmark, solver, kind, text}. kind is
-    regression, fail, noise (a check within its own noise of the threshold), window, grows,
-    reference, timing."""
+    regression, fail, failed (a run that did not finish: its checks are scored on the other runs),
+    noise (a check within its own noise of the threshold), window, grows, reference, timing."""
     out, fails = [], {}
     regressed = {r["key"]: r for r in diff_rows or [] if r["status"] == "regression"}
     for m in checks(summary, benchmark):
@@ -190,6 +190,17 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
     for b, info in summary.get("benchmarks", {}).items():
         if benchmark is not None and b != benchmark:
             continue
+        for r in info.get("runs", []):
+            if r.get("ok", True):
+                continue
+            name = vocabulary.SOLVER_NAME.get(r["solver"], r["solver"])
+            t = f" at t = {fmt(r['t_reached'])} s" if _finite(r.get("t_reached")) else ""
+            why = f" ({r['message'].split(':')[0]})" if r.get("message") else ""
+            left = [x["res"] for x in info.get("runs", []) if x["solver"] == r["solver"] and x.get("ok", True)]
+            out.append({"benchmark": b, "solver": r["solver"], "kind": "failed", "metric": None, "res": r["res"],
+                        "text": f"{name} {r['res']} (spacing {fmt(r['dx'])}) did not finish: {r['status']}{t}{why}; "
+                                f"its checks are scored on {', '.join(left) or 'no run'} only"
+                                + (" (one resolution: no discretisation error)" if len(left) == 1 else "")})
         for s, w in (info.get("windows") or {}).items():
             if _finite(w.get("turnovers")) and w["turnovers"] < MIN_TURNOVERS:
                 out.append({"benchmark": b, "solver": s, "kind": "window", "metric": None,
@@ -208,7 +219,7 @@ def flags(summary: dict, diff_rows: list[dict] | None = None, benchmark: str | N
         who = " and ".join(vocabulary.SOLVER_NAME.get(x, x) for x in f["solvers"])
         f["text"] = (f"{who} {'fail' if len(f['solvers']) > 1 else 'fails'} {label(m)}: "
                      f"{', '.join(f.pop('values'))} against {f.pop('sense')} {fmt(m['threshold'])}")
-    order = {"regression": 0, "fail": 1, "noise": 2, "window": 3, "grows": 4, "reference": 5, "timing": 6}
+    order = {"regression": 0, "fail": 1, "failed": 2, "noise": 3, "window": 4, "grows": 5, "reference": 6, "timing": 7}
     return sorted(out, key=lambda f: order[f["kind"]])
 
 
