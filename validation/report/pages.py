@@ -215,7 +215,7 @@ def discretisation_rows(record: dict, estimated: dict | None = None) -> tuple[li
                 t += f" (estimated {fmt(estimated[(s, r['res'])], 2)}*)"
             rows.append([SOLVER_NAME[s], r["res"], fmt(r["dx"]), fmt(r["size"]), t, fmt(r["wall_time_s"]),
                          fmt(r["difference_to_finest"]), fmt(r["error"])])
-    notes = [f"{SOLVER_NAME[s]}: {d.get('quantity')} ({d.get('norm', '')}); reference: {d.get('reference')}; "
+    notes = [f"{SOLVER_NAME[s]}: {d.get('quantity')} ({d.get('norm', '')}); reference: {d.get('reference') or 'none (one run: nothing to compare it with)'}; "
              f"observed order {fmt(d.get('order'), 2)}" + (f" ({d['note']})" if d.get("note") else "")
              for s, d in disc.items() if d.get("runs")]
     return rows, notes
