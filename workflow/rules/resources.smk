@@ -332,14 +332,16 @@ def _priority(seconds):
     return int(math.ceil(seconds / 60.0))
 
 
-def sph_run_priority(wildcards):
-    scene = _sph_job_scene(wildcards)
+def _sph_priority(scene):
     return 0 if scene is None else _priority(sph_seconds(scene, sph_threads_for(scene)))
 
 
+def sph_run_priority(wildcards):
+    return _sph_priority(_sph_job_scene(wildcards))
+
+
 def sph_kernels_priority(wildcards):
-    scenes = [s for s in _sph_run_scenes(wildcards.benchmark) if s is not None]
-    return max([_priority(sph_seconds(s, sph_threads_for(s))) for s in scenes] or [0]) + 1
+    return max([_sph_priority(s) for s in _sph_run_scenes(wildcards.benchmark)] or [0]) + 1
 
 
 def foam_run_priority(wildcards):
