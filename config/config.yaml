@@ -153,13 +153,19 @@ benchmarks:
       set: {time.end: 10.0, time.output_interval: 0.25}
       spacings: [0.0125, 0.01, 0.0075]
       # the scene's options beside it on the page (issue 12), each at the first spacing (H/8) over
-      # the same 10 s; the long runs behind them: docs/findings/turbulent_channel.md
+      # the same 10 s, and over the long window (issue 21) the paper's scheme beside the best
+      # combination found so far (sph/scenes/turbulent_channel_resolved.yaml); the long runs behind them:
+      # docs/findings/turbulent_channel.md
       variants:
         - {name: no_les, label: "Smagorinsky off", set: {physics.les: "null"}}
-        - {name: wide_kernel, label: "h = 1.8 r0", set: {particles.h_over_spacing: 1.8}}
         - name: layer_remedy
           label: "wall law at r0/2, layer shifting"
           set: {walls.wall_law_height: first_row, physics.shifting: "{region: wall_layer}"}
+        - {name: paper_long, label: "the paper's scheme", window: long}
+        - name: resolved
+          label: "turbulent_channel_resolved (h = 1.8 r0)"
+          scene: turbulent_channel_resolved
+          window: long
     foam:
       case: turbulent_channel
       set: {endTime: 10.0, writeInterval: 2.5, averageStart: 5.0}
@@ -167,6 +173,13 @@ benchmarks:
         - {dx: 0.01, set: {nx: 40, ny: 10, nz: 10}}
         - {dx: 0.0075, set: {nx: 54, ny: 14, nz: 14}}
         - {dx: 0.005, set: {nx: 80, ny: 20, nz: 20}}
+      # the twin over the long window, on the coarsest grid (the SPH long runs' neighbour in cost)
+      variants:
+        - {name: long, label: "the paper's LES twin", resolution: 0, window: long}
+    # issue 21: statistics over >= 10 H/u* after 5 H/u* of spin-up (H/u* = 12.5 s) for the variants
+    # that say window: long; SPH snapshots every 0.5 s (the bulk's and the budget's samples), the
+    # twin's running averages written every H/u* (its halves split at the written time mid-window)
+    long_window: {start: 62.5, end: 187.5, output_interval: 0.5, write_interval: 12.5}
     grid: {x: [0.0, 0.4, 60], y: [0.0, 0.1, 20], z: [0.0, 0.1, 20]}
     normalisation: shepard
     statistics: {start: 5.0, interval: 0.25}

@@ -53,6 +53,7 @@ benchmarks:
     grid: {x: [0.0, 0.4, 16], y: [0.0, 0.1, 8], z: [0.0, 0.1, 4]}
     statistics: {start: 0.2, interval: 0.1}
     snapshot_times: [0.5]
+    long_window: {start: 0.2, end: 0.5, output_interval: 0.1, write_interval: 0.1}   # the profile's window: the variants' code path, not their length
   dam_break:
     sph:
       set: {time.end: 0.3, time.output_interval: 0.05}

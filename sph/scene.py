@@ -166,6 +166,10 @@ SCHEMA = _object(
     {
         "name": _d({"type": "string"}, "the scene's name (a built-in loads by it)"),
         "description": _d({"type": "string"}, "what the scene is, in prose"),
+        "base": _d({"type": "string"},
+                   "a built-in scene this one extends: the base's keys are read first and this scene's "
+                   "replace them, mappings key by key, lists whole (a variant kept as the base plus "
+                   "what it changes)"),
         "dimension": _d({"type": "integer", "enum": [2, 3]}, "2D or 3D"),
         "domain": _object(
             {"lo": _d(VECTOR, "lower corner (m)"), "hi": _d(VECTOR, "upper corner (m)"),
@@ -620,17 +624,8 @@ def apply_override(raw: dict, keys: list[str], value) -> None:
         node, schema = node[k], {"anyOf": children}
 
 
-def load(scene: str | Path, overrides: list[str] | tuple = ()) -> dict:
-    """Read, override, validate and resolve a scene (built-in name or YAML path)."""
-    path = Path(scene)
-    if not path.suffix:
-        path = builtin_dir() / f"{scene}.yaml"
-        if not path.exists():
-            raise SceneError(f"scene {scene!r}: no such built-in scene; built-in scenes: {', '.join(builtin_names())}")
-    if not path.exists():
-        raise SceneError(f"scene file {str(path)!r} does not exist")
-    if path.is_dir():
-        raise SceneError(f"scene file {str(path)!r} is a folder, not a YAML file")
+def _read(path: Path) -> dict:
+    """A scene file's raw mapping; every failure one line naming the file."""
     try:
         raw = read_yaml(path.read_text())
     except OSError as e:
@@ -643,15 +638,55 @@ def load(scene: str | Path, overrides: list[str] | tuple = ()) -> dict:
         raise SceneError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from None
     if not isinstance(raw, dict):
         raise SceneError(f"{path}: a scene is a mapping of keys, got {type(raw).__name__}")
+    return raw
+
+
+def _absolute_files(raw: dict, folder: Path) -> None:
+    """Velocity files are named relative to their scene file's folder: make them absolute."""
+    for key in ("fluid", "open_boundaries"):
+        items = raw.get(key)
+        for item in items if isinstance(items, list) else ():
+            spec = item.get("velocity") if isinstance(item, dict) else None
+            if isinstance(spec, dict) and isinstance(spec.get("file"), str) and not Path(spec["file"]).is_absolute():
+                spec["file"] = str((folder / spec["file"]).resolve())
+
+
+def _with_base(raw: dict, origin: str, chain=()) -> dict:
+    """``raw`` over the built-in scene its ``base`` names (and that one's base, in turn)."""
+    name = raw.get("base")
+    if name is None:
+        return raw
+    if not isinstance(name, str) or name not in builtin_names():
+        raise SceneError(f"{origin}: base: {name!r} is not a built-in scene; built-in scenes: "
+                         f"{', '.join(builtin_names())}")
+    if name in chain:
+        raise SceneError(f"{origin}: base: {name!r} extends itself ({' -> '.join(chain + (name,))})")
+    path = builtin_dir() / f"{name}.yaml"
+    parent = _read(path)
+    _absolute_files(parent, path.parent)
+    parent = _with_base(parent, name, chain + (name,))
+    for own in ("name", "description"):     # the variant's own: never the base's name or prose
+        parent.pop(own, None)
+    return _merge(parent, raw)
+
+
+def load(scene: str | Path, overrides: list[str] | tuple = ()) -> dict:
+    """Read, override, validate and resolve a scene (built-in name or YAML path); a scene with a
+    ``base`` is read over that built-in scene first."""
+    path = Path(scene)
+    if not path.suffix:
+        path = builtin_dir() / f"{scene}.yaml"
+        if not path.exists():
+            raise SceneError(f"scene {scene!r}: no such built-in scene; built-in scenes: {', '.join(builtin_names())}")
+    if not path.exists():
+        raise SceneError(f"scene file {str(path)!r} does not exist")
+    if path.is_dir():
+        raise SceneError(f"scene file {str(path)!r} is a folder, not a YAML file")
+    raw = _with_base(_read(path), path.stem, (path.stem,) if path.parent == builtin_dir() else ())
     for text in overrides:
         apply_override(raw, *parse_override(text))
-    s = resolve(raw, origin=path.stem)
-    # velocity files are named relative to the scene file's folder: make them absolute
-    for item in list(s["fluid"]) + list(s.get("open_boundaries") or []):
-        spec = item.get("velocity")
-        if spec and "file" in spec and not Path(spec["file"]).is_absolute():
-            spec["file"] = str((path.parent / spec["file"]).resolve())
-    return s
+    _absolute_files(raw, path.parent)   # this file's and the overrides' (a base's are absolute already)
+    return resolve(raw, origin=path.stem)
 
 
 def resolve(raw: dict, origin: str = "scene") -> dict:

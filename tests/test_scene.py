@@ -109,6 +109,55 @@ def test_every_builtin_scene_loads():
         assert s["name"] == name
 
 
+def _without(s, *keys):
+    return {k: v for k, v in s.items() if k not in keys}
+
+
+def test_a_scene_with_a_base_is_the_base_with_its_own_keys_over_it(tmp_path):
+    """``base``: the built-in's keys first, mappings merged key by key, lists replaced whole; the
+    name and the prose are the variant's own, and --set applies on top of both."""
+    raw = {"name": "finer", "base": "laminar_channel", "particles": {"spacing": 0.0015},
+           "time": {"end": 0.5}}
+    path = tmp_path / "finer.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    derived = scene.load(path, ["numerics.integrator=symplectic"])
+    plain = scene.load("laminar_channel", ["particles.spacing=0.0015", "time.end=0.5",
+                                           "numerics.integrator=symplectic"])
+    assert derived["name"] == "finer" and derived["base"] == "laminar_channel"
+    assert derived["description"] == ""                  # not the base's prose
+    assert derived["time"]["output_interval"] == plain["time"]["output_interval"]   # merged, not replaced
+    assert _without(derived, "name", "base", "description") == _without(plain, "name", "description")
+
+
+def test_the_resolved_channel_is_the_turbulent_channel_with_its_wider_kernel():
+    """turbulent_channel_resolved carries no copy of the channel: what it changes is h alone."""
+    resolved, channel = scene.load("turbulent_channel_resolved"), scene.load("turbulent_channel")
+    assert resolved["particles"]["h_over_spacing"] == 1.8 != channel["particles"]["h_over_spacing"]
+    resolved["particles"]["h_over_spacing"] = channel["particles"]["h_over_spacing"]
+    assert _without(resolved, "name", "base", "description") == _without(channel, "name", "description")
+
+
+@pytest.mark.parametrize("base, words", [("no_such_scene", ["base: 'no_such_scene'", "laminar_channel"]),
+                                         (3, ["base: 3", "not a built-in scene"])])
+def test_a_base_that_is_not_a_builtin_scene_is_named(tmp_path, capsys, base, words):
+    path = write(tmp_path, {"name": "x", "base": base})
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["run", path, "--out", str(tmp_path / "run"), "--quiet"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1, err
+    for word in words:
+        assert word in err, (word, err)
+
+
+def test_built_in_scenes_whose_bases_go_round_are_refused(tmp_path, monkeypatch):
+    for name, base in (("a", "b"), ("b", "a")):
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump({"name": name, "base": base}))
+    monkeypatch.setattr(scene, "builtin_dir", lambda: tmp_path)
+    with pytest.raises(scene.SceneError, match=r"extends itself \(a -> b -> a\)"):
+        scene.load("a")
+
+
 def _both_tiers(name):
     """Fast tier: interpreted (no kernel set compiled per scene). Full tier: compiled, the three
     single-phase dam breaks (the same kernels) on one xdist worker, so the second and third load
@@ -124,7 +173,14 @@ WRITTEN = ("pairs", "drho", "listed", "nu_t", "layer_depth", "visc_c", "div_t", 
            "rn", "signed")
 
 
-@pytest.mark.parametrize("name", [p for n in scene.builtin_names() for p in _both_tiers(n)])
+def _steps_tiers(name):
+    """A scene over a base steps in the full tier only: the fast tier steps its base, and
+    test_the_resolved_channel_... says what it changes."""
+    tiers = _both_tiers(name)
+    return tiers[1:] if "base" in yaml.safe_load((scene.builtin_dir() / f"{name}.yaml").read_text()) else tiers
+
+
+@pytest.mark.parametrize("name", [p for n in scene.builtin_names() for p in _steps_tiers(n)])
 def test_every_builtin_scene_steps(name, request):
     """Each built-in scene, as shipped, takes three steps compiled, two interpreted (the second
     from the state the first left; an interpreted step of the largest scenes takes 10-15 s), and

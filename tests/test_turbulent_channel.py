@@ -464,6 +464,14 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
     assert "first half" in text and "second half" in text and "0.08 H/u*" in text
     # the stress table: four planes, nothing from the pressure at p = 0
     assert "Who carries the shear stress" in text and text.count("0.0000</td>") >= 4
+    # a run with a window of its own (the long window of issue 21): its own history and window figures,
+    # both windows named with their lengths, its halves split at the middle of its own window
+    (tmp_path / "two").mkdir()
+    figures, text = TC.page([run, run], 1.0, 2.0, tmp_path / "two", labels=[None, "long"], windows=[(1.0, 2.0), (0.0, 2.0)])
+    assert [f.name for f in figures] == ["history.png", "particle_window.png", "history_long.png",
+                                         "particle_window_long.png", "stress_budget.png"]
+    assert "1-2 s (0.08 H/u*); 0-2 s (0.16 H/u*)" in text
+    assert "<td>0.00-1.00</td>" in text and "<td>1.00-2.00</td>" in text
 
 
 def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():

@@ -3,6 +3,7 @@
 Neither needs an SPH or OpenFOAM run to exist; benchmarks whose scene or
 case is missing are skipped at parse time.
 """
+import re
 import shutil
 import subprocess
 import sys
@@ -63,3 +64,28 @@ def test_a_twin_variant_runs_once_at_its_resolution_and_reaches_the_page(tmp_pat
     resources = {k: next(line for line in b.splitlines() if "resources:" in line) for k, b in blocks.items()}
     les, r2 = (f"{tmp_path}/results/stepped_spillway/foam/{r}/case" for r in ("v_les", "r2"))
     assert resources[les] == resources[r2]
+
+
+@pytest.mark.full
+def test_the_long_window_variants_run_to_its_end_and_reach_the_page(tmp_path):
+    """config turbulent_channel.long_window and the variants that say window: long (issue 21): the
+    paper's scheme and turbulent_channel_resolved at H/8, and the twin at its coarsest grid, each an
+    input of the page; the SPH runs' run-time requests follow from the long window's end (longer than
+    their 10 s neighbours'), and the resolved variant's from its own scene's wider kernel (the twin's
+    stays at the 10-minute floor either way)."""
+    out = snakemake(f"{tmp_path}/html/turbulent_channel.html", "-n", tmp_path=tmp_path)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    # a job: its unindented "rule NAME:" line and the indented lines below it
+    blocks = {b.split("output: ")[1].split()[0].rstrip(","): b for b in re.split(r"\n(?=\S)", text) if "output: " in b}
+
+    def runtime(path):
+        line = next(line for line in blocks[f"{tmp_path}/results/turbulent_channel/{path}"].splitlines()
+                    if "resources:" in line)
+        return int(line.split("runtime=")[1].split(",")[0])
+
+    page = blocks[f"{tmp_path}/html/turbulent_channel.html"]
+    for path in ("sph/v_paper_long/run", "sph/v_resolved/run", "foam/v_long/fields.nc"):
+        assert f"{tmp_path}/results/turbulent_channel/{path}" in page, path
+    assert runtime("sph/v_paper_long/run") > runtime("sph/v_no_les/run")
+    assert runtime("sph/v_resolved/run") > runtime("sph/v_paper_long/run")

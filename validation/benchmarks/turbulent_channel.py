@@ -474,28 +474,38 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
 
 
 def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labels=None,
-         foam=()) -> tuple[list[Path], str]:
+         foam=(), windows=None) -> tuple[list[Path], str]:
     """(figures, HTML) of the turbulent_channel page: every SPH run's history and its statistics
-    window start..end with its two halves, straight from the particles; ``labels``: one per run
-    (default: r0 and particles).  ``foam``: the twin's runs as dicts (label, fields: the sampled
+    window with its two halves, straight from the particles; ``labels``: one per run (default: r0
+    and particles); ``windows``: one (t0, t1) per run (default start..end for each). Runs whose
+    window is not start..end (the long window of issue 21) get their own history and window
+    figures after the others'.  ``foam``: the twin's runs as dicts (label, fields: the sampled
     case, log: its log.pimpleFoam, start: its averageStart; end and depth, default the SPH window's
-    end and 0.1 m), whose window and halves
-    (``foam_window_halves``, u* from ``foam_u_star``) join the table."""
+    end and 0.1 m), whose window and halves (``foam_window_halves``, u* from ``foam_u_star``) join
+    the table."""
     from validation.report.tables import html_table
 
+    windows = list(windows) if windows is not None else [(start, end)] * len(run_dirs)
     records = []
     for k, d in enumerate(run_dirs):
         r = run_history(d, u_star, nu)
         if labels:
             r["label"] = labels[k]
-        if any(start - 1e-9 <= s["time"] for s in r["history"]):
-            r["window"] = window_halves(r["history"], start, end, r["depth"], u_star, nu)
+        r["t0"], r["t1"] = (float(x) for x in windows[k])
+        if any(r["t0"] - 1e-9 <= s["time"] for s in r["history"]):
+            r["window"] = window_halves(r["history"], r["t0"], r["t1"], r["depth"], u_star, nu)
         records.append(r)
-    budgets = _stress_budgets(records, start, end, u_star)
-    figures = [f for f in (fig_history(records, Path(fig_dir) / "history.png", u_star),
-                           fig_window(records, Path(fig_dir) / "particle_window.png", u_star=u_star, nu=nu),
-                           fig_stress(budgets, Path(fig_dir) / "stress_budget.png"))
-               if f is not None]
+    budgets = _stress_budgets(records, u_star)
+    fig_dir = Path(fig_dir)
+    own = [r for r in records if not _same_window(r, start, end)]
+    profile = [r for r in records if r not in own]
+    made = [fig_history(profile, fig_dir / "history.png", u_star),
+            fig_window(profile, fig_dir / "particle_window.png", u_star=u_star, nu=nu)]
+    if own:     # the long window's runs (issue 21), on an axis of their own length
+        made += [fig_history(own, fig_dir / "history_long.png", u_star),
+                 fig_window(own, fig_dir / "particle_window_long.png", u_star=u_star, nu=nu)]
+    made.append(fig_stress(budgets, fig_dir / "stress_budget.png"))
+    figures = [f for f in made if f is not None]
     rows = []
     for r in records:
         for part, w in (r.get("window") or {}).items():
@@ -503,11 +513,14 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             rows.append([_label(r), part.replace("_", " "), f"{w['t0']:.2f}-{w['t1']:.2f}", w["snapshots"],
                          f"{w['bulk']:.4f}", f"{w['u_star_wall'] / u_star:.3f}", f"{w['log_law_rel_l2']:.3f}",
                          f"{q['u']:.2f} / {q['v']:.2f} / {q['w']:.2f}"])
+    spans = {(r["t0"], r["t1"]) for r in records}
     for f in foam:
+        f_end = f.get("end", end)
+        spans.add((float(f["start"]), float(f_end)))
         try:
-            halves = foam_window_halves(f["fields"], f["start"], f.get("end", end), f.get("depth", 0.1), u_star, nu)
+            halves = foam_window_halves(f["fields"], f["start"], f_end, f.get("depth", 0.1), u_star, nu)
         except (ValueError, KeyError) as e:        # no running averages or no time to split at
-            rows.append([f["label"], "whole", f"{f['start']:g}-{end:g}", "-", "-", "-", "-", f"not split: {e}"])
+            rows.append([f["label"], "whole", f"{f['start']:g}-{f_end:g}", "-", "-", "-", "-", f"not split: {e}"])
             continue
         for part, w in halves.items():
             try:
@@ -523,9 +536,10 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
     table = html_table(head, rows)
     text = (f"<h2>Straight from the particles: history and the window's two halves</h2>"
             f"<p>validation/benchmarks/turbulent_channel.py: rows of particles binned by r0 in y, no kernel interpolation "
-            f"(the grid's RMS above is the interpolated field's, which the kernel smooths). The window "
-            f"{start:g}-{end:g} s is {(end - start) * u_star / 0.1:.2f} H/u* (H/u* = {0.1 / u_star:g} s; issue 12 "
-            f"asks for at least 10); the same numbers over its two halves show whether the average has "
+            f"(the grid's RMS above is the interpolated field's, which the kernel smooths). The windows: "
+            f"{'; '.join(_window_text(t0, t1, u_star) for t0, t1 in sorted(spans, key=lambda s: s[1] - s[0]))} "
+            f"(H/u* = {0.1 / u_star:g} s; issue 12 asks for at least 10 H/u*, issue 21 for 10 after 5 of "
+            f"spin-up); the same numbers over each window's two halves show whether the average has "
             f"converged. u* of the wall model: the wall law solved at each wall-layer particle (at max(r_n, "
             f"r0/2) in runs with walls.wall_law_height: first_row)."
             + (" The twin (OpenFOAM, its averaging window on the sampling grid's rows): its running averages "
@@ -535,14 +549,23 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
     return figures, text
 
 
-def _stress_budgets(records, start, end, u_star) -> list[tuple[dict, dict]]:
-    """(record, ``stress_budget`` over the window) for each SPH run whose snapshots allow one."""
+def _same_window(record, start, end) -> bool:
+    return abs(record["t0"] - start) < 1e-9 and abs(record["t1"] - end) < 1e-9
+
+
+def _window_text(t0, t1, u_star) -> str:
+    """A window as the page names it: its span and its length in H/u*."""
+    return f"{t0:g}-{t1:g} s ({(t1 - t0) * u_star / 0.1:.2f} H/u*)"
+
+
+def _stress_budgets(records, u_star) -> list[tuple[dict, dict]]:
+    """(record, ``stress_budget`` over its window t0..t1) for each SPH run whose snapshots allow one."""
     out = []
     for r in records:
         if "window" not in r:
             continue
         try:
-            out.append((r, stress_budget(r["run"], start, end, u_star=u_star)))
+            out.append((r, stress_budget(r["run"], r["t0"], r["t1"], u_star=u_star)))
         except (ValueError, KeyError, OSError):
             continue
     return out

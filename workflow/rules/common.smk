@@ -6,6 +6,9 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
+import yaml
+from snakemake.exceptions import WorkflowError
+
 RESULTS = config["results"]
 REPORT = config["report_dir"]
 BENCHMARKS = config["benchmarks"]
@@ -24,11 +27,34 @@ REPORT_CODE = ["validation/report/figures.py", "validation/report/pages.py", "va
 FOAM_SAMPLE_CODE = ["validation/foam/read.py"]
 
 
+def sph_scene(wildcards):
+    """The scene of an SPH run: a variant's own (config sph.variants[].scene) or the benchmark's."""
+    b = BENCHMARKS[wildcards.benchmark]["sph"]
+    res = getattr(wildcards, "res", "")
+    return _variant(wildcards.benchmark, "sph", res).get("scene", b["scene"]) if res.startswith("v_") else b["scene"]
+
+
+def _builtin_scene_files(name):
+    """A built-in scene's YAML and those of the scenes it extends (its key ``base``, in turn)."""
+    files = []
+    path = Path("sph/scenes") / f"{name}.yaml"
+    while path.is_file() and str(path) not in files:     # a base that goes round: the loader says so
+        files.append(str(path))
+        base = (yaml.safe_load(path.read_text()) or {}).get("base")
+        path = Path("sph/scenes") / f"{base}.yaml"
+    return files
+
+
 def sph_scene_file(wildcards):
-    """The built-in scene's YAML (sph/scenes/<scene>.yaml), if it is one: an edit to it re-runs the
-    SPH side (a change to the solver's code does not: re-run those by deleting the runs)."""
-    path = Path("sph/scenes") / f"{BENCHMARKS[wildcards.benchmark]['sph']['scene']}.yaml"
-    return [str(path)] if path.is_file() else []
+    """The built-in scene YAML of a run (and of its base), if it is one; for the benchmark's
+    kernel job (no run named) every run's: an edit to one re-runs the SPH side (a change to the
+    solver's code does not: re-run those by deleting the runs)."""
+    if hasattr(wildcards, "res"):
+        scenes = [sph_scene(wildcards)]
+    else:
+        b = wildcards.benchmark
+        scenes = [sph_scene(SimpleNamespace(benchmark=b, res=r)) for r in resolutions(b, "sph") + variants(b, "sph")]
+    return sorted({f for name in scenes for f in _builtin_scene_files(name)})
 
 
 def foam_case_files(wildcards):
@@ -113,14 +139,29 @@ def _variant(benchmark, solver, res):
     return next(v for v in BENCHMARKS[benchmark][solver].get("variants", []) if f"v_{v['name']}" == res)
 
 
+def long_window(benchmark):
+    """config <benchmark>.long_window ({start, end[, output_interval, write_interval]}, s): the statistics window
+    of the runs whose variant says ``window: long``, after its spin-up; none where not set."""
+    window = BENCHMARKS[benchmark].get("long_window")
+    if window is None:
+        raise WorkflowError(f"{benchmark}: a variant asks for window: long, but {benchmark}.long_window is not set")
+    return window
+
+
 def sph_settings(wildcards):
     """The scene's overrides for a resolution r<i>, or for a variant v_<name>: the profile's
-    settings, the spacing of its resolution (default the coarsest) and then its own."""
+    settings, the spacing of its resolution (default the coarsest), the long window's end (and
+    snapshot interval) if it asks for ``window: long``, and then its own."""
     b = BENCHMARKS[wildcards.benchmark]
     settings = dict(b["sph"].get("set", {}))
     if wildcards.res.startswith("v_"):
         variant = _variant(wildcards.benchmark, "sph", wildcards.res)
         settings["particles.spacing"] = b["sph"]["spacings"][variant.get("resolution", 0)]
+        if variant.get("window") == "long":
+            window = long_window(wildcards.benchmark)
+            settings["time.end"] = window["end"]
+            if "output_interval" in window:
+                settings["time.output_interval"] = window["output_interval"]
         settings.update(variant.get("set", {}))
         return settings
     settings["particles.spacing"] = b["sph"]["spacings"][_index(wildcards.res)]
@@ -134,6 +175,12 @@ def sph_runs_settings(wildcards):
             for res in resolutions(b, "sph") + variants(b, "sph")}
 
 
+def sph_runs_scenes(wildcards):
+    """{label: scene} of every SPH run of a benchmark, as sph_runs_settings."""
+    b = wildcards.benchmark
+    return {res: sph_scene(SimpleNamespace(benchmark=b, res=res)) for res in resolutions(b, "sph") + variants(b, "sph")}
+
+
 def sph_kernels_input(wildcards):
     """The benchmark's kernels.json for a run still to be made, nothing for a run that exists: so
     an existing results folder (made before this rule existed, or after kernels.json, a temporary
@@ -145,12 +192,18 @@ def sph_kernels_input(wildcards):
 
 def foam_settings(wildcards):
     """The twin's parameters for a resolution r<i>, or for a variant v_<name>: the settings of
-    its resolution (default the finest) and then its own."""
+    its resolution (default the finest), the long window's end and averaging start if it asks for
+    ``window: long``, and then its own."""
     b = BENCHMARKS[wildcards.benchmark]
     settings = dict(b["foam"].get("set", {}))
     if wildcards.res.startswith("v_"):
         variant = _variant(wildcards.benchmark, "foam", wildcards.res)
         settings.update(b["foam"]["resolutions"][variant.get("resolution", -1)]["set"])
+        if variant.get("window") == "long":     # the case's own names (foam_cases/<case>/README)
+            window = long_window(wildcards.benchmark)
+            settings.update({"endTime": window["end"], "averageStart": window["start"]})
+            if "write_interval" in window:
+                settings["writeInterval"] = window["write_interval"]
         settings.update(variant.get("set", {}))
         return settings
     settings.update(b["foam"]["resolutions"][_index(wildcards.res)]["set"])

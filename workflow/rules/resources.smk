@@ -90,9 +90,8 @@ def _scene(name, overrides):
 
 
 def _sph_job_scene(wildcards):
-    b = BENCHMARKS[wildcards.benchmark]
     overrides = tuple(_override_text(k, v) for k, v in sph_settings(wildcards).items())
-    return _scene(b["sph"]["scene"], overrides)
+    return _scene(sph_scene(wildcards), overrides)
 
 
 def sph_particles(scene):
@@ -118,7 +117,10 @@ def sph_seconds(scene, threads):
     steps = float(scene["time"]["end"]) / dt
     n = sph_particles(scene)
     snapshots = float(scene["time"]["end"]) / float(scene["time"].get("output_interval") or scene["time"]["end"])
-    step = SPH_STEP_S + n * SPH_PARTICLE_STEP_S[scene["dimension"]]
+    # the per-particle cost is the paper's h = 1.3 r0's; a wider kernel has (h / 1.3 r0)^d times the
+    # neighbours (an upper bound: part of a step's cost is per particle, not per pair)
+    neighbours = max(1.0, float(p.get("h_over_spacing", 1.3)) / 1.3) ** scene["dimension"]
+    step = SPH_STEP_S + n * SPH_PARTICLE_STEP_S[scene["dimension"]] * neighbours
     return SPH_START_S + steps * step / _speedup(threads) + snapshots * (0.05 + 2e-7 * n)
 
 
@@ -146,9 +148,10 @@ def sph_runtime(wildcards, attempt):
 
 
 def _sph_run_scenes(benchmark):
-    b = BENCHMARKS[benchmark]
-    return [_scene(b["sph"]["scene"], tuple(_override_text(k, v) for k, v in settings.items()))
-            for settings in sph_runs_settings(SimpleNamespace(benchmark=benchmark)).values()]
+    w = SimpleNamespace(benchmark=benchmark)
+    scenes = sph_runs_scenes(w)
+    return [_scene(scenes[res], tuple(_override_text(k, v) for k, v in settings.items()))
+            for res, settings in sph_runs_settings(w).items()]
 
 
 def sph_kernels_mem_mb(wildcards):

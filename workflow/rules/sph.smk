@@ -22,6 +22,7 @@ rule sph_kernels:
     params:
         scene=lambda w: BENCHMARKS[w.benchmark]["sph"]["scene"],
         runs=sph_runs_settings,
+        scenes=sph_runs_scenes,
     # Numba compiles on one thread
     threads: 1
     # before its benchmark's runs, the longest first (workflow/rules/resources.smk)
@@ -47,7 +48,7 @@ rule sph_run:
         f"{RESULTS}/benchmarks/{{benchmark}}/sph_run_{{res}}.tsv"
     params:
         command=sph_command(),
-        scene=lambda w: BENCHMARKS[w.benchmark]["sph"]["scene"],
+        scene=sph_scene,
         settings=sph_settings,
         fail_on_error=config.get("fail_on_solver_error", False),
     # Numba threads: one per 20,000 particles (workflow/rules/resources.smk)

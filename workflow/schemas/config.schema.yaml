@@ -42,6 +42,12 @@ $defs:
     prefixItems: [{type: number}, {type: number}, {type: integer, minimum: 1}]
     minItems: 3
     maxItems: 3
+  window:
+    enum: [long]
+    description: >
+      long: the variant runs to the benchmark's long_window.end (SPH: time.end and, if given,
+      time.output_interval; the twin: endTime, averageStart and, if given, writeInterval) and its
+      page's statistics are taken over long_window; absent: the profile's window
   settings:
     type: object
     description: "key.path: value overrides passed as --set"
@@ -54,6 +60,16 @@ $defs:
       title: {type: string}
       description: {type: string}
       parameters: {type: object, description: "physical constants the metrics use (SI units)"}
+      long_window:
+        type: object
+        required: [start, end]
+        additionalProperties: false
+        description: "the statistics window (s) of the variants with window: long, after their spin-up"
+        properties:
+          start: {type: number, minimum: 0}
+          end: {type: number, exclusiveMinimum: 0}
+          output_interval: {type: number, exclusiveMinimum: 0, description: "the SPH runs' snapshot interval (s)"}
+          write_interval: {type: number, exclusiveMinimum: 0, description: "the twin's writeInterval (s)"}
       sph:
         type: object
         required: [scene, spacings]
@@ -73,12 +89,14 @@ $defs:
               for them (turbulent_channel); not part of its metrics
             items:
               type: object
-              required: [name, set]
+              required: [name]
               additionalProperties: false
               properties:
                 name: {type: string, pattern: "^[a-z0-9_]+$"}
                 label: {type: string}
+                scene: {type: string, description: "a built-in scene of its own (default the benchmark's sph.scene)"}
                 resolution: {type: integer, description: "index into spacings (default 0, the coarsest)"}
+                window: {$ref: "#/$defs/window"}
                 set: {$ref: "#/$defs/settings"}
       foam:
         type: object
@@ -102,12 +120,13 @@ $defs:
               and shown beside the twin on the benchmark's page; not part of its metrics
             items:
               type: object
-              required: [name, set]
+              required: [name]
               additionalProperties: false
               properties:
                 name: {type: string, pattern: "^[a-z0-9_]+$"}
                 label: {type: string}
                 resolution: {type: integer, description: "index into resolutions (default -1, the finest)"}
+                window: {$ref: "#/$defs/window"}
                 set: {$ref: "#/$defs/settings"}
       grid:
         type: object

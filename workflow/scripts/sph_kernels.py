@@ -1,6 +1,6 @@
 """Rule sph_kernels: compile each distinct kernel set of a benchmark's SPH runs once.
 
-Every run's scene (its resolution's or variant's settings) is built here in turn, coarse
+Every run's scene (the benchmark's, or a variant's own, with its resolution's or variant's settings) is built here in turn, coarse
 first; its ``Simulation.kernel_signature`` (the Numba types of the step) says whether an
 earlier run already has its kernels.  Each new signature is compiled, or loaded from Numba's
 cache (``Simulation.compile_kernels``), and so is the interpolation kernel of ``sph_grid``.
@@ -33,13 +33,13 @@ runs, kernels = {}, {}
 for label, settings in p.runs.items():
     overrides = set_args(settings)[1::2]     # the KEY=VALUE of each --set sph_run passes
     try:
-        sim = simulation.Simulation(scene.load(p.scene, overrides))
+        sim = simulation.Simulation(scene.load(p.scenes.get(label, p.scene), overrides))
     except Exception as err:        # the run itself reports a bad scene, with its own exit status
         log.warning("%s: the scene cannot be built here (%s); its run compiles for itself", label, err)
         runs[label] = {"error": str(err)}
         continue
     signature = sim.kernel_signature()
-    runs[label] = {"signature": signature, "particles": int(sim.n)}
+    runs[label] = {"signature": signature, "particles": int(sim.n), "scene": sim.scene["name"]}
     if signature not in kernels:
         with open(locks / f"{signature}.lock", "w") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)     # another benchmark's job compiling the same set
