@@ -379,7 +379,7 @@ def _running_averages(y, times, t0, signal):
                       coords={"time": times, "x": [0.1, 0.3], "y": y, "z": [0.025, 0.075]})
 
 
-def test_the_twins_window_splits_its_running_averages_into_halves(tmp_path):
+def test_the_twins_window_splits_its_running_averages_into_halves(tmp_path, monkeypatch):
     """validation.benchmarks.turbulent_channel.foam_window_halves: running averages of a flow on the log law
     whose u fluctuates with Nezu & Nakagawa's RMS in the first half and is 10 % faster and steady in
     the second recover each half (log law 0 / 0.1, u RMS 0 / 1) from the whole and the first."""
@@ -415,6 +415,17 @@ def test_the_twins_window_splits_its_running_averages_into_halves(tmp_path):
     _, text = TC.page([], 0.0, 40.0, tmp_path, foam=[{"label": "short twin", "fields": fields.isel(time=[0, -1]),
                                                       "log": log, "start": 0.0}])
     assert "not split" in text
+    # beside an SPH run over the same window, the twin is drawn with it in the window figure; an SPH
+    # run that stopped before its window's second half has no window and no row, the rest stays
+    drawn = []
+    monkeypatch.setattr(TC, "fig_window", lambda records, path, **kw: drawn.append(
+        ([r.get("label") for r in records], [t["label"] for t in kw.get("twins", ())])))
+    run = _run_folder(tmp_path / "sph")
+    _, text = TC.page([run, run], 1.0, 2.0, tmp_path, labels=["sph", "stopped"], windows=[(1.0, 2.0), (1.0, 40.0)],
+                      foam=[{"label": "the twin", "log": log, "start": 1.0, "end": 2.0,
+                             "fields": _running_averages(y, np.arange(1.0, 2.01, 0.5), 1.0, signal)}])
+    assert drawn[0] == (["sph"], ["the twin"])
+    assert "<td>stopped</td>" not in text and "<td>sph</td>" in text
 
 
 def test_the_twins_friction_velocity_is_read_from_its_pressure_gradient(tmp_path):
@@ -430,17 +441,14 @@ def test_the_twins_friction_velocity_is_read_from_its_pressure_gradient(tmp_path
         TC.foam_u_star(log, 5.0, 6.0, H)
 
 
-def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window(tmp_path):
-    """validation.benchmarks.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
-    noise of 1 u*): three figures (history, window, who carries the shear), the window's table with both
-    halves and its length in H/u*."""
+def _run_folder(run):
+    """A run folder of three snapshots (t = 0, 1, 2 s) of 500 particles on the log law, noise of 1 u*."""
     import json
 
     import xarray as xr
 
     from validation.benchmarks import turbulent_channel as TC
 
-    run = tmp_path / "run"
     (run / "snapshots").mkdir(parents=True)
     r0 = 0.02
     json.dump({"scene": {"name": "turbulent_channel", "particles": {"spacing": r0, "h_over_spacing": 1.3},
@@ -458,6 +466,16 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
                     "w": ("particle", np.zeros(y.size)), "rho": ("particle", np.full(y.size, 1000.0)),
                     "p": ("particle", np.zeros(y.size)), "mass": ("particle", np.full(y.size, 1000.0 * r0 ** 3))},
                    attrs={"time": t, "step": k}).to_netcdf(run / "snapshots" / f"snap_{k:06d}.nc")
+    return run
+
+
+def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window(tmp_path):
+    """validation.benchmarks.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
+    noise of 1 u*): three figures (history, window, who carries the shear), the window's table with both
+    halves and its length in H/u*."""
+    from validation.benchmarks import turbulent_channel as TC
+
+    run = _run_folder(tmp_path / "run")
     figures, text = TC.page([run], 1.0, 2.0, tmp_path)
     assert [f.name for f in figures] == ["history.png", "particle_window.png", "stress_budget.png"]
     assert all(f.exists() for f in figures)

@@ -409,7 +409,6 @@ def fig_history(records: list[dict], path, u_star=U_STAR) -> Path | None:
         for j, ls in enumerate(("-", "--", ":")):
             axes[1, 1].plot(t, rms[:, j], color=c, ls=ls)
     axes[0, 0].set_ylabel("bulk velocity U_b (m/s)")
-    axes[0, 0].legend(fontsize=8)
     axes[0, 1].set_ylabel("first row u (m/s)")
     axes[0, 1].set_title("mean solid, the log law at its mean height dotted", fontsize=9)
     axes[1, 0].axhline(1.0, color="k", lw=0.8)
@@ -418,15 +417,25 @@ def fig_history(records: list[dict], path, u_star=U_STAR) -> Path | None:
     axes[1, 1].set_title("u' solid, v' dashed, w' dotted", fontsize=9)
     for ax in axes[1]:
         ax.set_xlabel(f"t (s); H/u* = {0.1 / u_star:g} s")
-    fig.tight_layout()
+    _legend_below(fig, axes[0, 0], len(records))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
 
 
-def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Path | None:
+def _legend_below(fig, ax, entries) -> None:
+    """The runs' legend under the axes, two columns (the labels are long), then the layout."""
+    rows = -(-entries // 2) if entries > 2 else entries
+    fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=2 if entries > 2 else 1,
+               fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.035 * rows + 0.01, 1, 1))
+
+
+def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU, twins=()) -> Path | None:
     """u+ against y+ and the RMS against y/H from the particle rows over the statistics window,
-    its two halves dashed and dotted, beside the log law and Nezu & Nakagawa (1993)."""
+    its two halves dashed and dotted, beside the log law and Nezu & Nakagawa (1993); ``twins``:
+    the twin's runs over the same window ({label, window}: ``foam_window_halves``) in OpenFOAM's
+    orange, on its sampling grid's rows."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -435,7 +444,7 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
     records = [r for r in records if r.get("window")]
     if not records:
         return None
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 5.2))
     yp = np.geomspace(20, depth * u_star / nu, 50)
     a.semilogx(yp, np.log(yp) / wall_law.KAPPA + wall_law.B_LOG, "k", lw=1, label="log law (0.41, 5.2)")
     eta = np.linspace(0.02, 1.0, 50)
@@ -445,9 +454,11 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
     from validation.report import style
 
     plain = [r for r in records if not r.get("label")]
-    for k, r in enumerate(records):
-        c = (style.shade("sph", plain.index(r), len(plain)) if r in plain
-             else style.OTHER[[x for x in records if x.get("label")].index(r) % len(style.OTHER)])
+    colours = [style.shade("sph", plain.index(r), len(plain)) if r in plain
+               else style.OTHER[[x for x in records if x.get("label")].index(r) % len(style.OTHER)] for r in records]
+    twins = list(twins)
+    colours += [style.shade("foam", k, len(twins)) for k in range(len(twins))]
+    for r, c in zip(records + twins, colours):
         for part, ls, mk in (("whole", "-", "o"), ("first_half", "--", ""), ("second_half", ":", "")):
             w = r["window"][part]
             y = np.array(w["row_y"])
@@ -462,12 +473,11 @@ def fig_window(records: list[dict], path, depth=0.1, u_star=U_STAR, nu=NU) -> Pa
     a.set_xlabel("y+")
     a.set_ylabel("u+ (particle rows)")
     a.set_title("the window solid, its first and second halves dashed and dotted", fontsize=9)
-    a.legend(fontsize=8)
     b.set_xlabel("RMS / u* over the window")
     b.set_title("u' solid, v' dashed, w' dotted", fontsize=9)
     b.set_ylabel("y/H")
     b.legend(fontsize=8)
-    fig.tight_layout()
+    _legend_below(fig, a, len(records) + len(twins) + 1)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
@@ -492,37 +502,46 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
         if labels:
             r["label"] = labels[k]
         r["t0"], r["t1"] = (float(x) for x in windows[k])
-        if any(r["t0"] - 1e-9 <= s["time"] for s in r["history"]):
+        try:        # a run that stopped before its window (or its second half) has none
             r["window"] = window_halves(r["history"], r["t0"], r["t1"], r["depth"], u_star, nu)
+        except ValueError:
+            pass
         records.append(r)
     budgets = _stress_budgets(records, u_star)
+    twins, rows = [], []
+    for f in foam:
+        twin = {"label": f["label"], "t0": float(f["start"]), "t1": float(f.get("end", end))}
+        try:
+            twin["window"] = foam_window_halves(f["fields"], twin["t0"], twin["t1"], f.get("depth", 0.1), u_star, nu)
+        except (ValueError, KeyError) as e:        # no running averages or no time to split at
+            twin["error"] = str(e)
+        twins.append((f, twin))
     fig_dir = Path(fig_dir)
     own = [r for r in records if not _same_window(r, start, end)]
     profile = [r for r in records if r not in own]
+    drawn = [t for _, t in twins if "window" in t]
     made = [fig_history(profile, fig_dir / "history.png", u_star),
-            fig_window(profile, fig_dir / "particle_window.png", u_star=u_star, nu=nu)]
-    if own:     # the long window's runs (issue 21), on an axis of their own length
+            fig_window(profile, fig_dir / "particle_window.png", u_star=u_star, nu=nu,
+                       twins=[t for t in drawn if _same_window(t, start, end)])]
+    if own:     # the long window's runs (issue 21), on an axis of their own length, with the twin's over it
         made += [fig_history(own, fig_dir / "history_long.png", u_star),
-                 fig_window(own, fig_dir / "particle_window_long.png", u_star=u_star, nu=nu)]
+                 fig_window(own, fig_dir / "particle_window_long.png", u_star=u_star, nu=nu,
+                            twins=[t for t in drawn if any(_same_window(t, r["t0"], r["t1"]) for r in own)])]
     made.append(fig_stress(budgets, fig_dir / "stress_budget.png"))
     figures = [f for f in made if f is not None]
-    rows = []
     for r in records:
         for part, w in (r.get("window") or {}).items():
             q = w["rms_rel_l2"]
             rows.append([_label(r), part.replace("_", " "), f"{w['t0']:.2f}-{w['t1']:.2f}", w["snapshots"],
                          f"{w['bulk']:.4f}", f"{w['u_star_wall'] / u_star:.3f}", f"{w['log_law_rel_l2']:.3f}",
                          f"{q['u']:.2f} / {q['v']:.2f} / {q['w']:.2f}"])
-    spans = {(r["t0"], r["t1"]) for r in records}
-    for f in foam:
-        f_end = f.get("end", end)
-        spans.add((float(f["start"]), float(f_end)))
-        try:
-            halves = foam_window_halves(f["fields"], f["start"], f_end, f.get("depth", 0.1), u_star, nu)
-        except (ValueError, KeyError) as e:        # no running averages or no time to split at
-            rows.append([f["label"], "whole", f"{f['start']:g}-{f_end:g}", "-", "-", "-", "-", f"not split: {e}"])
+    spans = {(r["t0"], r["t1"]) for r in records} | {(t["t0"], t["t1"]) for _, t in twins}
+    for f, twin in twins:
+        if "error" in twin:
+            rows.append([f["label"], "whole", f"{twin['t0']:g}-{twin['t1']:g}", "-", "-", "-", "-",
+                         f"not split: {twin['error']}"])
             continue
-        for part, w in halves.items():
+        for part, w in twin["window"].items():
             try:
                 star = f"{foam_u_star(f['log'], w['t0'], w['t1'], f.get('depth', 0.1)) / u_star:.3f}"
             except (OSError, ValueError):

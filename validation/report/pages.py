@@ -312,15 +312,17 @@ FIGURES = {
                 "has died down."),
     "particle_window": ("Statistics straight from the particles",
                         "u+ against y+ and the RMS intensities over the window (solid) and its two halves (dashed, "
-                        "dotted). Halves that differ mean the window is too short for converged statistics."),
+                        "dotted), the twin over its averaging window in orange. Halves that differ mean the window "
+                        "is too short for converged statistics."),
     "history_long": ("Time histories over the long window",
                      "As the time histories above, for the runs over the long window (issue 21: 10 H/u* of "
                      "statistics after 5 of spin-up): the paper's scheme beside the best combination measured. "
                      "Look for a bulk velocity that still drifts, and a first row that walks off the log law."),
     "particle_window_long": ("Statistics over the long window",
                              "u+ and the RMS intensities of the long window's runs over that window (solid) and "
-                             "its two halves (dashed, dotted), against the log law and Nezu & Nakagawa (black). "
-                             "Here the halves are long enough to say whether a run has converged."),
+                             "its two halves (dashed, dotted), the twin's over the same window in orange, against "
+                             "the log law and Nezu & Nakagawa (black). Here the halves are long enough to say "
+                             "whether a run has converged."),
     "stress_budget": ("Who carries the shear",
                       "For each SPH run, the streamwise momentum flux across the planes between the first rows "
                       "over the window: the pressure pairs' part (grey: the particle arrangement's), the viscous "
