@@ -175,7 +175,7 @@ benchmarks:
         - {dx: 0.005, set: {nx: 80, ny: 20, nz: 20}}
       # the twin over the long window, on the coarsest grid (the SPH long runs' neighbour in cost)
       variants:
-        - {name: long, label: "the paper's LES twin", resolution: 0, window: long}
+        - {name: long, label: "LES (pimpleFoam)", resolution: 0, window: long}
     # issue 21: statistics over >= 10 H/u* after 5 H/u* of spin-up (H/u* = 12.5 s) for the variants
     # that say window: long; SPH snapshots every 0.5 s (the bulk's and the budget's samples), the
     # twin's running averages written every H/u* (its halves split at the written time mid-window)
