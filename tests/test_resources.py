@@ -116,8 +116,9 @@ def priorities(text):
 def test_the_longest_jobs_start_first_and_a_benchmarks_kernels_before_its_runs(dry_run):
     """Priorities follow the predicted wall time (longest processing time first): among the SPH and
     OpenFOAM runs a longer runtime never has a lower priority, each benchmark's sph_kernels job comes
-    before its longest run, and the stepped spillway's finest SPH run, the profile's longest run,
-    outranks every other run."""
+    before its longest run, and the profile's two longest runs (results/<profile>/benchmarks), the
+    turbulent channel's long window at h = 1.8 r0 and the stepped spillway's finest SPH run, outrank
+    every other run."""
     listed = priorities(dry_run("local", "default"))
     for rule in ("sph_run", "foam_run"):
         runs = [v for (r, _), v in listed.items() if r == rule]
@@ -128,6 +129,7 @@ def test_the_longest_jobs_start_first_and_a_benchmarks_kernels_before_its_runs(d
         if rule == "sph_kernels":
             mine = [p for (r, w), (p, _) in listed.items() if r == "sph_run" and w.startswith(wildcards + ",")]
             assert mine and priority > max(mine), (wildcards, priority, mine)
-    finest = listed["sph_run", "benchmark=stepped_spillway, res=r1"][0]
-    others = [p for (r, w), (p, _) in listed.items() if r in ("sph_run", "foam_run") and w != "benchmark=stepped_spillway, res=r1"]
-    assert finest > max(others)
+    longest = ("benchmark=turbulent_channel, res=v_resolved", "benchmark=stepped_spillway, res=r1")
+    top = [listed["sph_run", w][0] for w in longest]
+    others = [p for (r, w), (p, _) in listed.items() if r in ("sph_run", "foam_run") and w not in longest]
+    assert min(top) > max(others), (top, max(others))
