@@ -58,8 +58,15 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
     try:
         start = float(bench.get("statistics", {}).get("start", 0.0))
         end = float(bench["sph"]["set"].get("time.end", start))
-        # the variants with window: long take theirs (config <benchmark>.long_window)
         long = bench.get("long_window") or {}
+
+        def window_of(variant, default):
+            """(t0, t1, label suffix) of a variant: config <benchmark>.long_window if it says window: long."""
+            if variant.get("window") != "long":
+                return (*default, "")
+            t0, t1 = float(long["start"]), float(long["end"])
+            return t0, t1, f", long window {t0:g}-{t1:g} s"
+
         dirs = [Path(inputs["sph_runs"][int(r.res[1:])]) for r in runs if r.solver == "sph" and r.ok]
         labels, windows = [None] * len(dirs), [(start, end)] * len(dirs)
         # the scene's variants (config sph.variants), one spacing each, labelled as the profile says
@@ -69,9 +76,9 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
             if (Path(path) / "run.json").exists():
                 dirs.append(Path(path))
                 spacing = bench["sph"]["spacings"][v.get("resolution", 0)]
-                windows.append((float(long["start"]), float(long["end"])) if v.get("window") == "long" else (start, end))
-                labels.append(f"{v.get('label', Path(path).parent.name)}, r0 = {spacing:g} m"
-                              + (f", long window {windows[-1][0]:g}-{windows[-1][1]:g} s" if v.get("window") == "long" else ""))
+                t0, t1, suffix = window_of(v, (start, end))
+                windows.append((t0, t1))
+                labels.append(f"{v.get('label', Path(path).parent.name)}, r0 = {spacing:g} m{suffix}")
         foam_start = float(bench["foam"].get("set", {}).get("averageStart", start))
         foam_end = float(bench["foam"].get("set", {}).get("endTime", end))
         depth = float(bench["parameters"]["depth"])
@@ -79,16 +86,13 @@ if sm.wildcards.benchmark == "turbulent_channel":  # history and the window's ha
                   "depth": depth, "log": Path(inputs["foam_cases"][int(r.res[1:])]) / "log.pimpleFoam"}
                  for r in runs if r.solver == "foam" and r.ok]
         foam_defs = {f"v_{v['name']}": v for v in bench["foam"].get("variants", [])}
+        cases = {Path(c).parent.name: Path(c) for c in inputs.get("foam_variant_cases", [])}
         for r in load_variants(inputs, bench):       # the twin's variants (config foam.variants)
             v = foam_defs.get(r.res, {})
-            t0, t1 = ((float(long["start"]), float(long["end"])) if v.get("window") == "long"
-                      else (foam_start, foam_end))
+            t0, t1, suffix = window_of(v, (foam_start, foam_end))
             if r.ok:
-                twins.append({"label": f"OpenFOAM dx = {r.dx:g} m, {v.get('label', r.res)}"
-                                       + (f", long window {t0:g}-{t1:g} s" if v.get("window") == "long" else ""),
-                              "fields": r.fields,
-                              "start": t0, "end": t1, "depth": depth,
-                              "log": Path(inputs["foam_variant_cases"][list(foam_defs).index(r.res)]) / "log.pimpleFoam"})
+                twins.append({"label": f"OpenFOAM dx = {r.dx:g} m, {v.get('label', r.res)}{suffix}", "fields": r.fields,
+                              "start": t0, "end": t1, "depth": depth, "log": cases[r.res] / "log.pimpleFoam"})
         more, html_tc = TC.page(dirs, start, end, fig_dir, float(bench["parameters"]["u_star"]),
                                 float(bench["parameters"]["nu"]), labels=labels, foam=twins, windows=windows)
         extra_figures += more  # drawn in their own section, after its heading and tables
