@@ -20,6 +20,9 @@ reported:
   its density band within a few dozen steps);
 - ``shifting``: particle shifting (``physics.shifting``, ``sph/shifting.py``): the
   concentration gradient in the continuity pass and the shift after the step.
+- ``rkgc``: the reverse kernel-gradient corrected pressure term
+  (``physics.pressure_gradient: rkgc``, ``sph/forces.py``): the correction
+  matrices' gather pass and the pair vector in the momentum pass.
 
 The lattice has at least MIN_PER_AXIS particles along each axis, so that the
 periodic box is longer than twice the kernel support and each phase's layer
@@ -64,7 +67,7 @@ def lattice_size(dim: int, particles: int) -> int:
     return int(round(particles ** (1.0 / dim)))
 
 
-VARIANTS = ("base", "les", "viscous_local", "wall_model", "two_phase", "shifting")
+VARIANTS = ("base", "les", "viscous_local", "wall_model", "two_phase", "shifting", "rkgc")
 
 
 def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "half",
@@ -110,6 +113,8 @@ def bench_scene(dim: int, particles: int, variant: str = "base", pairs: str = "h
                         {"phase": "air", "lo": top, "hi": hi}]
     elif variant == "shifting":
         raw["physics"] = {"shifting": {}}
+    elif variant == "rkgc":
+        raw["physics"] = {"pressure_gradient": "rkgc"}
     elif variant != "base":
         raise ValueError(f"unknown bench variant {variant!r}")
     return scene_mod.resolve(raw, origin="bench")

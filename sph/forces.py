@@ -333,7 +333,7 @@ def _viscous_moments(i, xi, yi, zi, x, y, z, mass, rho, L, NL, K, G):
 
 
 # ``interface_form`` codes of the pressure term (None: (8) as printed)
-INTERFACE, DIFFERENCE = 1, 2
+INTERFACE, DIFFERENCE, RKGC = 1, 2, 3
 
 # neighbour-list entries: the particle index in the low bits, the index of
 # its link-cell range among the cell's ranges (< 81 for k <= 4 in 3D) above
@@ -376,6 +376,8 @@ def _momentum_pair(a, j, B, w, d, K, av_alpha, interface_form):
     if interface_form is not None:
         if interface_form == DIFFERENCE:
             pp = (p[j] - pi) * pi_rho2 * p_rho2[j]            # zeroth-order consistent (see ``momentum``)
+        elif interface_form == RKGC:
+            pp = 0.0                                           # a vector of its own: ``rkgc_pair``
         else:
             pp = (pi + p[j]) * pi_rho2 * p_rho2[j]            # Colagrossi & Landrini (2003)
     else:
@@ -383,8 +385,106 @@ def _momentum_pair(a, j, B, w, d, K, av_alpha, interface_form):
     return -mj * (pp + Pi) * F, -mj * pp * F                   # (8)
 
 
+@jit
+def rkgc_pair(bxx, bxy, bxz, byy, byz, bzz, i, j, pi, pj, dx, dy, dz, F):
+    """q_ab = F (p_a B_b + p_b B_a) r_ab, the pair's vector of the reverse kernel-gradient corrected
+    pressure term (``momentum``, RKGC): a_a += -V_b q_ab / rho_a, a_b += V_a q_ab / rho_b.
+    ``bxx ... bzz``: the particles' correction matrices (``correction_matrices``; the z entries
+    None in 2D, arguments of their own so that Numba prunes them)."""
+    cxx = pi * bxx[j] + pj * bxx[i]
+    cxy = pi * bxy[j] + pj * bxy[i]
+    cyy = pi * byy[j] + pj * byy[i]
+    qx = cxx * dx + cxy * dy
+    qy = cxy * dx + cyy * dy
+    qz = 0.0
+    if bzz is not None:
+        cxz = pi * bxz[j] + pj * bxz[i]
+        cyz = pi * byz[j] + pj * byz[i]
+        czz = pi * bzz[j] + pj * bzz[i]
+        qx += cxz * dz
+        qy += cyz * dz
+        qz = cxz * dx + cyz * dy + czz * dz
+    return F * qx, F * qy, F * qz
+
+
+@jit
+def rkgc_scaled(Bc, i, j, p, p_rho2, d, K):
+    """``rkgc_pair`` over rho_a rho_b (``p_rho2`` = 1/rho in the forms other than (8)), its kernel
+    factor from ``d`` = (r_ab, |r_ab|^2) and ``K`` as in ``_momentum_pair``: the pair's pressure
+    acceleration is -m_b times this on a, m_a times it on b."""
+    dx, dy, dz, r2 = d
+    coef, inv_h, h, C_mu, c_ab, kind = K
+    F = coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind) * p_rho2[i] * p_rho2[j]
+    bxx, bxy, bxz, byy, byz, bzz = Bc
+    return rkgc_pair(bxx, bxy, bxz, byy, byz, bzz, i, j, p[i], p[j], dx, dy, dz, F)
+
+
 @jit_parallel
-def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
+def correction_matrices(P, z, L, C, bxx, rn):
+    """The kernel-gradient correction B_a = M_a^-1, M_a = -sum_b V_b F_ab r_ab (x) r_ab (the moment of
+    ``renormalised``; Bonet & Lok 1999), into ``P.bxx ... P.bzz`` for the pressure term's RKGC form
+    (``momentum``; ``bxx`` = ``P.bxx``, passed on its own so that Numba compiles this pass only where
+    the scene asks for it).  B_a is the identity where M_a is singular and, with walls (``rn`` not
+    None), within 2h of a wall: there the fluid's sum lacks the wall's side, whose pressure the wall
+    treatment supplies from the uncorrected sum (``boundaries.wall_forces``), and M^-1 would
+    amplify the missing side.  A gather over the link cells, from the positions the momentum pass
+    uses."""
+    x = P.x                           # one per statement: see ``walls.geometry``
+    y = P.y
+    rho = P.rho
+    mass = P.mass
+    bxy = P.bxy
+    byy = P.byy
+    bxz = P.bxz
+    byz = P.byz
+    bzz = P.bzz
+    cell = L.cell
+    first = L.first
+    rlo = L.rlo
+    rhi = L.rhi
+    shift = L.shift
+    h = C.h
+    dim = 2 if z is None else 3
+    coef = C.sigma_d / h ** (dim + 2)
+    kind = C.kernel
+    s2 = (kernel.SUPPORT * h) ** 2
+    inv_h = 1.0 / h
+    identity = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    for i in prange(x.shape[0]):
+        B = identity
+        if rn is None or rn[i] >= kernel.SUPPORT * h:
+            xi = x[i]
+            yi = y[i]
+            zi = component(z, i)
+            c = cell[i]
+            m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+            for r in range(first[c], first[c + 1]):
+                for j in range(rlo[r], rhi[r]):
+                    dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
+                    if r2 >= s2 or r2 == 0.0:
+                        continue
+                    VF = mass[j] / rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind)
+                    m00 -= VF * dx * dx
+                    m01 -= VF * dx * dy
+                    m11 -= VF * dy * dy
+                    if z is not None:
+                        m02 -= VF * dx * dz
+                        m12 -= VF * dy * dz
+                        m22 -= VF * dz * dz
+            if z is None:
+                m22 = 1.0
+            B = renormalised(identity, (m00, m01, m02, m11, m12, m22))      # I M^-1
+        bxx[i] = B[0]
+        bxy[i] = B[1]
+        byy[i] = B[4]
+        if z is not None:
+            bxz[i] = B[2]
+            byz[i] = B[5]
+            bzz[i] = B[8]
+
+
+@jit_parallel
+def momentum(P, z, L, C, NL, av_alpha, interface_form, apx, kgc):
     """(8) without body forces into ``P.ax, P.ay, (P.az)`` for every particle.
 
     ``P``, ``z``, ``L``, ``C``, ``NL``: as in ``continuity_gradient``; with a
@@ -425,6 +525,21 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
     repulsion, which it drops, is what keeps particles apart, and without it
     the particle noise grows.  Measured: docs/findings/turbulent_channel.md.
 
+    ``interface_form`` RKGC (``physics.pressure_gradient: rkgc``): the reverse
+    kernel-gradient correction of Zhang, Adams & Hu (2024, arXiv 2406.02576,
+    "Towards high-order consistency and convergence of conservative SPH
+    approximations"), -(1/rho_a) sum_b V_b (p_a B_b + p_b B_a) grad_a W_ab with
+    B the correction matrices (``correction_matrices``, Bonet & Lok 1999):
+    the interface form with each particle's pressure weighed by its
+    neighbour's matrix; pairs antisymmetric (momentum conserved), and the
+    gradient of a linear pressure exact where the neighbourhood's matrices
+    agree (a lattice: the (8)'s sum is off there by M - I, 1 % at h = 1.3 r0).
+    Its uniform-pressure force -(p/rho_a) sum_b V_b (B_a + B_b) grad_a W_ab
+    vanishes only on arrangements relaxed for it (the authors relax the
+    particles first); on a disordered one it is not smaller than (8)'s
+    (docs/findings/turbulent_channel.md).  ``kgc``: None, or ``P.bxx`` (the
+    matrices' arrays live in ``P``) with this form.
+
     ``apx``: None, or ``P.apx``: then ``P.apx, P.apy, (P.apz)`` receive the
     pressure part of the acceleration alone (the wall treatment corrects it
     near walls).
@@ -458,6 +573,11 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
     s2 = (kernel.SUPPORT * h) ** 2
     K = (coef, 1.0 / h, h, C.C_mu, C.c_max, C.kernel)
     n = x.shape[0]
+    bxy = P.bxy                       # the correction matrices (RKGC), read in the loop through ``Bc``
+    byy = P.byy
+    bxz = P.bxz
+    byz = P.byz
+    bzz = P.bzz
     p_rho2 = np.empty(n)              # p/rho^2 (or 1/rho, interface form) once per particle, not once per pair
     for i in prange(n):
         if interface_form is not None:
@@ -493,6 +613,14 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
                 if z is not None:
                     accz += fac * dz
                     paz += fp * dz
+                if kgc is not None:
+                    qx, qy, qz = rkgc_scaled((kgc, bxy, bxz, byy, byz, bzz), i, j, p, p_rho2, (dx, dy, dz, r2), K)
+                    accx -= mass[j] * qx
+                    accy -= mass[j] * qy
+                    accz -= mass[j] * qz
+                    pax -= mass[j] * qx
+                    pay -= mass[j] * qy
+                    paz -= mass[j] * qz
         else:
             for r in range(first[c], first[c + 1]):
                 shx = shift[r, 0]
@@ -511,6 +639,15 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
                     if z is not None:
                         accz += fac * dz
                         paz += fp * dz
+                    if kgc is not None:
+                        qx, qy, qz = rkgc_scaled((kgc, bxy, bxz, byy, byz, bzz), i, j, p, p_rho2, (dx, dy, dz, r2),
+                                                 K)
+                        accx -= mass[j] * qx
+                        accy -= mass[j] * qy
+                        accz -= mass[j] * qz
+                        pax -= mass[j] * qx
+                        pay -= mass[j] * qy
+                        paz -= mass[j] * qz
         ax[i] = accx
         ay[i] = accy
         if z is not None:

@@ -41,7 +41,8 @@ What each side gets (a the particle, b its neighbour, r = r_ab):
   velocity gradients of all particles are known;
 - momentum (8): the pressure products pp_ab (symmetric, or antisymmetric in
   the difference form) and Pi_ab (symmetric), a_a += -m_b (pp_ab + Pi) F r,
-  a_b += m_a (pp_ba + Pi) F r.
+  a_b += m_a (pp_ba + Pi) F r; the RKGC form's pressure vector q_ab
+  (``forces.rkgc_pair``, not along r): a_a += -m_b q_ab, a_b += m_a q_ab.
 
 With the neighbour list on, the continuity pass lists the candidates j > i,
 and the momentum pass visits those.
@@ -497,7 +498,7 @@ def _moment_finish(z, acc, G9, visc):
 
 
 @jit
-def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
+def momentum(P, z, L, C, NL, av_alpha, interface_form, apx, kgc):
     """``forces.momentum`` with each pair once: the same arguments, the same results."""
     n = P.x.shape[0]
     nt, bounds = chunks(n, L.chunks)
@@ -507,7 +508,7 @@ def momentum(P, z, L, C, NL, av_alpha, interface_form, apx):
         p_rho2 = 1.0 / P.rho
     else:
         p_rho2 = P.p / (P.rho * P.rho)
-    _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, p_rho2)
+    _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, kgc, acc, bounds, p_rho2)
     _momentum_finish(P, z, apx, acc)
 
 
@@ -533,6 +534,9 @@ def _momentum_both(ai, j, B, w, d, K, av_alpha, interface_form):
         if interface_form == forces.DIFFERENCE:
             pp = (p[j] - pi) * pi_rho2 * p_rho2[j]            # antisymmetric: pp_ba = -pp_ab
             ppb = -pp
+        elif interface_form == forces.RKGC:
+            pp = 0.0                                           # a vector of its own: ``forces.rkgc_pair``
+            ppb = 0.0
         else:
             pp = (pi + p[j]) * pi_rho2 * p_rho2[j]            # Colagrossi & Landrini (2003)
             ppb = pp
@@ -544,7 +548,7 @@ def _momentum_both(ai, j, B, w, d, K, av_alpha, interface_form):
 
 
 @jit_parallel
-def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, p_rho2):
+def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, kgc, acc, bounds, p_rho2):
     x = P.x                        # one per statement: see ``forces``
     y = P.y
     u = P.u
@@ -555,6 +559,11 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, 
     mass = P.mass
     mu_eff = P.mu_eff
     pairs = P.pairs
+    bxy = P.bxy                    # the correction matrices (RKGC: ``forces.rkgc_pair``)
+    byy = P.byy
+    bxz = P.bxz
+    byz = P.byz
+    bzz = P.bzz
     cell = L.cell
     first = L.first
     rlo = L.rlo
@@ -602,6 +611,15 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, 
                         accz += fi * dz
                         paz += pi_ * dz
                     _add_momentum(acc, t, j, z, apx, fj, pj, dx, dy, dz)
+                    if kgc is not None:
+                        qx, qy, qz = forces.rkgc_scaled((kgc, bxy, bxz, byy, byz, bzz), i, j, p, p_rho2, (dx, dy, dz, r2), K)
+                        accx -= mass[j] * qx
+                        accy -= mass[j] * qy
+                        accz -= mass[j] * qz
+                        pax -= mass[j] * qx
+                        pay -= mass[j] * qy
+                        paz -= mass[j] * qz
+                        _add_vector(acc, t, j, z, apx, mass[i] * qx, mass[i] * qy, mass[i] * qz)
             else:
                 for r in range(first[c], first[c + 1]):
                     shx = shift[r, 0]
@@ -621,6 +639,15 @@ def _momentum_pairs(P, z, L, C, NL, av_alpha, interface_form, apx, acc, bounds, 
                             accz += fi * dz
                             paz += pi_ * dz
                         _add_momentum(acc, t, j, z, apx, fj, pj, dx, dy, dz)
+                        if kgc is not None:
+                            qx, qy, qz = forces.rkgc_scaled((kgc, bxy, bxz, byy, byz, bzz), i, j, p, p_rho2, (dx, dy, dz, r2), K)
+                            accx -= mass[j] * qx
+                            accy -= mass[j] * qy
+                            accz -= mass[j] * qz
+                            pax -= mass[j] * qx
+                            pay -= mass[j] * qy
+                            paz -= mass[j] * qz
+                            _add_vector(acc, t, j, z, apx, mass[i] * qx, mass[i] * qy, mass[i] * qz)
             acc[t, i, _AX] += accx
             acc[t, i, _AX + 1] += accy
             acc[t, i, _AX + 2] += accz
@@ -642,6 +669,21 @@ def _add_momentum(acc, t, j, z, apx, fj, pj, dx, dy, dz):
         acc[t, j, _APX + 1] += pj * dy
         if z is not None:
             acc[t, j, _APX + 2] += pj * dz
+
+
+@jit
+def _add_vector(acc, t, j, z, apx, qx, qy, qz):
+    """Particle j's share of a pair's acceleration that is not along r_ab (RKGC), to a and to its
+    pressure part."""
+    acc[t, j, _AX] += qx
+    acc[t, j, _AX + 1] += qy
+    if z is not None:
+        acc[t, j, _AX + 2] += qz
+    if apx is not None:
+        acc[t, j, _APX] += qx
+        acc[t, j, _APX + 1] += qy
+        if z is not None:
+            acc[t, j, _APX + 2] += qz
 
 
 @jit_parallel

@@ -211,13 +211,22 @@ def _rates_density(P, C, T, W, G, NL, gather):
 def _rates_velocity(P, C, W, NL, L, dt, gather):
     eos.pressures(P.rho, P.phase, C.phase_rho0, C.phase_B, C.phase_gamma, C.p_background, P.p)
     effective_viscosity(P.mu_eff, P.rho, P.phase, C.phase_mu, P.nu_t, P.visc_c)
+    _correction_matrices(P, L, C, P.bxx)
     if gather is not None:
-        forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+        forces.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx, P.bxx)
     else:
-        half_pairs.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx)
+        half_pairs.momentum(P, P.z, L, C, NL, C.av_alpha, C.interface_form, P.apx, P.bxx)
     boundaries.wall_forces(P, P.z, C, W, P.rn)
     add_gravity(P.ax, P.ay, P.az, C.gravity)
     boundaries.implicit_wall_friction(P, P.z, C, W, P.rn, C.implicit_friction, dt)
+
+
+@jit
+def _correction_matrices(P, L, C, kgc):
+    """The pressure term's correction matrices (``physics.pressure_gradient: rkgc``), from the
+    positions the momentum pass sees; nothing where the scene has no such form (``kgc`` None)."""
+    if kgc is not None:
+        forces.correction_matrices(P, P.z, L, C, kgc, P.rn)
 
 
 @jit

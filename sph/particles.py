@@ -109,6 +109,12 @@ FIELDS = (
     Field("gmx", "m-1", "concentration gradient of the wall layer's mirror images x", role=SCRATCH),
     Field("gmy", "m-1", "concentration gradient of the wall layer's mirror images y", role=SCRATCH),
     Field("gmz", "m-1", "concentration gradient of the wall layer's mirror images z", role=SCRATCH, axis=2),
+    Field("bxx", "1", "kernel-gradient correction matrix xx", role=SCRATCH, fill=1.0),
+    Field("bxy", "1", "kernel-gradient correction matrix xy", role=SCRATCH),
+    Field("bxz", "1", "kernel-gradient correction matrix xz", role=SCRATCH, axis=2),
+    Field("byy", "1", "kernel-gradient correction matrix yy", role=SCRATCH, fill=1.0),
+    Field("byz", "1", "kernel-gradient correction matrix yz", role=SCRATCH, axis=2),
+    Field("bzz", "1", "kernel-gradient correction matrix zz", role=SCRATCH, fill=1.0, axis=2),
 )
 BY_NAME = {f.name: f for f in FIELDS}
 
@@ -125,6 +131,7 @@ TERMS = {
     "wall_stress_layer": ("layer_depth",),              # walls.wall_stress: layer (sph/boundaries.py)
     "shifting": ("gcx", "gcy", "gcz", "divr"),          # physics.shifting (sph/shifting.py)
     "layer_shifting": ("gmx", "gmy", "gmz"),            # physics.shifting.region: wall_layer
+    "pressure_correction": ("bxx", "bxy", "bxz", "byy", "byz", "bzz"),   # physics.pressure_gradient: rkgc
 }
 
 # the Numba face of the state: every registered field (None when disabled),

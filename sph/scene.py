@@ -310,11 +310,15 @@ SCHEMA = _object(
              "continuity": _d({"enum": [None, "mass", "volume"]},
                               "mass: (9) as printed; volume: weighted by V_b; null: mass for one phase, volume "
                               "for two"),
-             # the pressure term of (8); "interface": Colagrossi & Landrini (2003), see sph/forces.py
-             "pressure_gradient": _d({"enum": ["symmetric", "interface", "difference"]},
+             # the pressure term of (8); "interface": Colagrossi & Landrini (2003), "rkgc": Zhang, Adams &
+             # Hu (2024), see sph/forces.py
+             "pressure_gradient": _d({"enum": ["symmetric", "interface", "difference", "rkgc"]},
                                      "the pressure term of (8): symmetric as printed; interface: (p_a + p_b)/"
                                      "(rho_a rho_b) (Colagrossi & Landrini 2003) for density ratios; difference: "
-                                     "no force from a uniform pressure, an experiment (sph/forces.py)"),
+                                     "no force from a uniform pressure, an experiment; rkgc: the interface form "
+                                     "with the reverse kernel-gradient correction (Zhang, Adams & Hu 2024), "
+                                     "conservative, exact for a linear pressure on a lattice, an experiment for "
+                                     "closed scenes (sph/forces.py)"),
              # particle shifting (sph/shifting.py); null: off
              "shifting": _d({"oneOf": [{"type": "null"}, _object(
                  {"coefficient": _d({"type": "number", "exclusiveMinimum": 0, "maximum": 10},

@@ -131,7 +131,7 @@ class Simulation:
         self.volume_form = True if form == "volume" else None
         # Colagrossi & Landrini (2003) pressure term (forces.momentum); None: (8) as printed
         self.interface_form = {"symmetric": None, "interface": forces.INTERFACE,
-                               "difference": forces.DIFFERENCE}[phys["pressure_gradient"]]
+                               "difference": forces.DIFFERENCE, "rkgc": forces.RKGC}[phys["pressure_gradient"]]
         dd = phys["density_diffusion"]  # delta-SPH (see density_diffusion); None: off
         self.diffusion = 2.0 * float(dd["delta"]) * self.h if dd else None
         hydro = bool(dd and dd.get("hydrostatic", True))  # Fourtakas et al. (2019) by default
@@ -197,6 +197,8 @@ class Simulation:
             terms.append("viscous_local")
         if self.wall_stress_layer:
             terms.append("wall_stress_layer")
+        if self.interface_form == forces.RKGC:
+            terms.append("pressure_correction")
         if shift:
             terms.append("shifting")
             if shift["region"] == "wall_layer":

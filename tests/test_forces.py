@@ -211,9 +211,8 @@ def test_sheared_lattice_ratio_is_the_average_over_row_slides(dim):
             < continuum_ratio(dim))
 
 
-def _residue(sim):
-    """sum_b V_b grad_a W_ab per particle, by numpy over every pair (periodic box, minimum image):
-    the zeroth-order error of the SPH gradient on the particles' arrangement."""
+def _pairs(sim):
+    """(r_ab, V_b F_ab) for every pair by numpy (periodic box, minimum image; 0 beyond 2h and for a = b)."""
     pos = positions(sim)
     L = sim.grid.length[: sim.dim]
     d = pos[:, None, :] - pos[None, :, :]
@@ -222,18 +221,35 @@ def _residue(sim):
     kind = kernel.CUBIC_SPLINE
     F = kernel.sigma(sim.dim, kind) / sim.h ** (sim.dim + 2) * kernel.shape_derivative_over_q_on(r / sim.h, kind)
     np.fill_diagonal(F, 0.0)
-    return np.einsum("ab,abk->ak", F * (sim.mass / sim.rho)[None, :], d)
+    return d, F * (sim.mass / sim.rho)[None, :]
+
+
+def _residue(sim):
+    """sum_b V_b grad_a W_ab per particle: the zeroth-order error of the SPH gradient on the
+    particles' arrangement."""
+    d, VF = _pairs(sim)
+    return np.einsum("ab,abk->ak", VF, d)
+
+
+def _rkgc_residue(sim):
+    """sum_b V_b (B_a + B_b) grad_a W_ab, B_a = (-sum_b V_b F_ab r_ab (x) r_ab)^-1: the RKGC form's
+    zeroth-order error (``forces.momentum``), the uniform pressure's force over -p/rho."""
+    d, VF = _pairs(sim)
+    B = np.linalg.inv(-np.einsum("ab,abk,abl->akl", VF, d, d))
+    return np.einsum("akl,al->ak", B, _residue(sim)) + np.einsum("ab,bkl,abl->ak", VF, B, d)
 
 
 @pytest.mark.interpreted
-@pytest.mark.parametrize("form", ["symmetric", "interface", "difference"])
+@pytest.mark.parametrize("form", ["symmetric", "interface", "difference", "rkgc"])
 def test_a_uniform_pressure_on_a_jittered_arrangement(form):
     """Issue 21 item 2, the instrument: 100 Pa everywhere, particles jittered by up to 0.15 r0, at
     rest. The difference form exerts no force to round-off; the two antisymmetric forms exert
     exactly -2 p/rho sum_b V_b grad_a W_ab (the arrangement's zeroth-order error, which only moving
     the particles can remove: for pair forces p g_ab with g_ab = -g_ba, sum_b g_ab = 0 for every a
     is a condition on the arrangement, not on the formula). With a non-uniform pressure the
-    antisymmetric forms conserve momentum to round-off and the difference form does not."""
+    antisymmetric forms conserve momentum to round-off and the difference form does not. The RKGC
+    form (Zhang, Adams & Hu 2024) exerts -p/rho sum_b V_b (B_a + B_b) grad_a W_ab: the correction
+    matrices do not remove the residue on an arrangement not relaxed for them."""
     sim = block(2, 16, periodic=True, pressure_gradient=form)
     rng = np.random.default_rng(11)
     L = sim.grid.length[0]
@@ -246,6 +262,8 @@ def test_a_uniform_pressure_on_a_jittered_arrangement(form):
     a = np.stack([sim.ax, sim.ay], axis=1)
     scale = p0 / (sim.rho[0] * sim.r0)           # the force of a pressure difference p0 across r0
     residue = -2.0 * p0 / sim.rho[:, None] * _residue(sim)
+    if form == "rkgc":
+        residue = -p0 / sim.rho[:, None] * _rkgc_residue(sim)
     if form == "difference":
         assert np.abs(a).max() < 1e-10 * scale
     else:
@@ -260,3 +278,29 @@ def test_a_uniform_pressure_on_a_jittered_arrangement(form):
         assert total > 1e-3 * gross
     else:
         assert total < 1e-12 * gross
+
+
+@pytest.mark.interpreted
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_rkgc_form_is_exact_for_a_linear_pressure_on_a_lattice(dim):
+    """Issue 21 item 2: on a lattice a linear pressure's SPH gradient is off by the lattice moment
+    M - I (1 % at h = 1.3 r0) in the interface form; the RKGC form weighs it by M^-1 and is exact
+    where the neighbourhood's matrices agree (particles 4h inside a block without walls)."""
+    n = 16 if dim == 2 else 14
+    grad = np.array([300.0, -200.0, 100.0][:dim])    # Pa/m
+    result = {}
+    for form in ("interface", "rkgc"):
+        sim = block(dim, n, pressure_gradient=form)
+        pos = positions(sim)
+        p = 1000.0 + pos @ grad
+        sim.rho[:] = eos.tait_density(p, sim.phase_rho0[0], sim.phase_B[0], sim.phase_gamma[0])
+        sim.mass[:] = sim.rho * sim.r0 ** dim                 # equal volumes: V_b = r0^dim
+        sim.evaluate_rates()                                  # sorts the particles: positions again
+        pos = positions(sim)
+        a = np.stack([c for c in (sim.ax, sim.ay, sim.az) if c is not None], axis=1)
+        inside = np.all((pos > 4 * sim.h) & (pos < n * sim.r0 - 4 * sim.h), axis=1)
+        assert inside.sum() >= 4 ** dim
+        exact = -grad[None, :] / sim.rho[inside, None]
+        result[form] = np.abs(a[inside] - exact).max() / np.abs(exact).max()
+    assert result["rkgc"] < 1e-9
+    assert result["interface"] > 5e-3                  # the lattice moment's error is real

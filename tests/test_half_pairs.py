@@ -93,6 +93,8 @@ def test_more_chunks_than_threads_with_two_phases_les_and_open_boundaries(monkey
     ("laminar_channel", ["physics.les.model=smagorinsky", "physics.lattice_correction=local"], 50),
     # the difference pressure form (antisymmetric pp_ab) and artificial viscosity
     ("dam_break", ["physics.pressure_gradient=difference", "physics.artificial_viscosity={alpha: 0.1}"], 50),
+    # the RKGC pressure form (a pair vector not along r_ab, the correction matrices' pass), in 3D with walls
+    ("turbulent_channel", ["physics.pressure_gradient=rkgc"], 30),
 ])
 def test_each_pair_once_agrees_with_the_gather(name, overrides, steps):
     """The default passes and the gather passes, from the same start: the same state to round-off

@@ -101,7 +101,7 @@ def test_every_bench_variant_runs_past_where_two_phase_blew_up():
     # with the pressure term of (8) and c0_air = c0_water the air left its band at step 26
     result = bench.run_bench(2, 3938, 40)
     assert result["steps"] == 40
-    assert set(result["optional_terms"]) == {"les", "viscous_local", "wall_model", "two_phase", "shifting"}
+    assert set(result["optional_terms"]) == {"les", "viscous_local", "wall_model", "two_phase", "shifting", "rkgc"}
     assert all(v["step_time_s"] > 0 for v in result["optional_terms"].values())
 
 
