@@ -538,3 +538,36 @@ def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
     near = np.abs(g[1].ravel() - 0.02) < r0
     expected = 1000.0 * 0.5 * np.mean((up[near] - up[near].mean()) ** 2)
     assert TC.plane_stress(both, [0.02], h, box, r0)["reynolds"][0] == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.interpreted
+def test_the_stress_budget_reads_the_pressure_pairs_of_the_rkgc_form():
+    """validation.benchmarks.turbulent_channel.plane_stress on a run with physics.pressure_gradient:
+    rkgc: its pressure pairs across a plane are the x-force the solver's pressure term exerts on the
+    particles above it (pairs among them cancel; the lid is free-slip), over the bed area; the
+    symmetric form's formula, which the budget used before, reads something else."""
+    import xarray as xr
+    from validation.benchmarks import turbulent_channel as TC
+
+    box = [0.1, 0.1, 0.06]                      # H/10, 600 particles: an interior beyond 2h of both walls
+    raw = scene.load("turbulent_channel", ["physics.pressure_gradient=rkgc", f"domain.hi={box}",
+                                           f"fluid.0.hi={box}"])
+    sim = simulation.Simulation(raw)
+    rng = np.random.default_rng(3)
+    sim.x[:] = (sim.x + rng.uniform(-0.15, 0.15, sim.n) * sim.r0) % box[0]
+    sim.y[:] = sim.y + rng.uniform(-0.15, 0.15, sim.n) * sim.r0
+    sim.rho[:] *= 1.0 + 0.002 * rng.standard_normal(sim.n)
+    ds = xr.Dataset({k: ("particle", v) for k, v in sim.fields().items()}, attrs=sim.attrs("output"))
+    read = TC._with_correction_matrices(TC._solver(sim.scene), ds)
+    assert np.abs(read["bxx"].values - 1.0).max() > 1e-3          # the interior's matrices are not I
+    solver = TC._solver(sim.scene)
+    solver.load_state(ds)
+    solver.evaluate_rates()
+    area = box[0] * box[2]
+    for Y in (0.03, 0.05):
+        above = solver.y >= Y
+        expected = -float((solver.mass[above] * solver.apx[above]).sum()) / area
+        got = TC.plane_stress(read, [Y], solver.h, (box[0], box[2]), solver.r0)["pressure_pairs"][0]
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        plain = TC.plane_stress(ds, [Y], solver.h, (box[0], box[2]), solver.r0)["pressure_pairs"][0]
+        assert abs(plain - expected) > 0.1 * abs(expected)

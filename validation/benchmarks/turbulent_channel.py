@@ -211,10 +211,15 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None, kind=
 
     In a channel at equilibrium the three make up the total stress rho u*^2 (1 - Y/H).  ``box``:
     the domain's x and z lengths (periodic, nearest image); the pressure is the absolute one (the
-    snapshot's gauge p plus ``background_pressure``); ``kind`` the run's kernel (``sph.kernel``)."""
+    snapshot's gauge p plus ``background_pressure``); ``kind`` the run's kernel (``sph.kernel``).
+    Where ``ds`` holds the correction matrices ``bxx ... bzz`` (a run with
+    ``physics.pressure_gradient: rkgc``, ``_with_correction_matrices``), the pressure pairs are
+    that form's, -(m_a m_b / (rho_a rho_b)) F (p_a B_b + p_b B_a) r_ab (``sph.forces.momentum``)."""
     x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
     m, rho, u, v = ds["mass"].values, ds["rho"].values, ds["u"].values, ds["v"].values
-    pr = (ds["p"].values + float(ds.attrs.get("background_pressure", 0.0))) / rho ** 2
+    p_abs = ds["p"].values + float(ds.attrs.get("background_pressure", 0.0))
+    pr = p_abs / rho ** 2
+    corrected = "bxx" in ds
     lx, lz = box
     w = ds["w"].values if "w" in ds else np.zeros_like(u)
     viscous = C_mu is not None and mu is not None
@@ -228,7 +233,15 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None, kind=
         dz = z[A, None] - z[None, B]
         dz -= lz * np.round(dz / lz)
         q = np.sqrt(dx ** 2 + (y[A, None] - y[None, B]) ** 2 + dz ** 2) / h
-        on_above = -(m[A, None] * m[None, B]) * (pr[A, None] + pr[None, B]) * _pressure_kernel_factor(q, h, kind) * dx
+        if corrected:
+            dy = y[A, None] - y[None, B]
+            c = {k: p_abs[A, None] * ds[k].values[None, B] + p_abs[None, B] * ds[k].values[A, None]
+                 for k in ("bxx", "bxy", "bxz")}
+            on_above = -(m[A, None] * m[None, B]) / (rho[A, None] * rho[None, B]) * _pressure_kernel_factor(
+                q, h, kind) * (c["bxx"] * dx + c["bxy"] * dy + c["bxz"] * dz)
+        else:
+            on_above = -(m[A, None] * m[None, B]) * (pr[A, None] + pr[None, B]) * _pressure_kernel_factor(
+                q, h, kind) * dx
         pairs.append(float(-on_above.sum() / (lx * lz)))
         if viscous:
             dy = y[A, None] - y[None, B]
@@ -247,6 +260,26 @@ def plane_stress(ds, planes, h: float, box, r0: float, C_mu=None, mu=None, kind=
     return out
 
 
+def _solver(scene):
+    from sph import scene as scene_mod, simulation
+
+    return simulation.Simulation(scene_mod.resolve(scene))
+
+
+def _with_correction_matrices(sim, ds) -> xr.Dataset:
+    """The snapshot as the solver sees it, with the correction matrices of the RKGC pressure term
+    (``sph.forces.correction_matrices``), which snapshots do not hold: loaded into the run's
+    solver and its rates evaluated (as ``bed_forces``), in the solver's particle order."""
+    sim.load_state(ds)
+    sim.evaluate_rates()
+    names = [k for k in ("x", "y", "z", "u", "v", "w", "rho", "mass", "nu_t") if sim.state.get(k) is not None]
+    data = {k: ("particle", np.array(sim.state[k])) for k in names}
+    data["p"] = ("particle", np.array(sim.state["p"]) - sim.p_background)     # gauge, as in snapshots
+    for k in ("bxx", "bxy", "bxz", "byy", "byz", "bzz"):
+        data[k] = ("particle", np.array(sim.state[k]))
+    return xr.Dataset(data, attrs=ds.attrs)
+
+
 def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
     """``plane_stress`` averaged over the snapshots with t0 <= t <= t1 at the planes between the
     first ``rows`` + 1 rows (y = k r0), beside the equilibrium stress rho0 u*^2 (1 - y/H)."""
@@ -260,12 +293,14 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
     lo, hi = scene["domain"]["lo"], scene["domain"]["hi"]
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
     planes = np.arange(1, rows + 1) * r0
+    sim = _solver(scene) if scene["physics"].get("pressure_gradient") == "rkgc" else None
     sums, n = None, 0
     for path in run_snapshots(run_dir):
         with xr.open_dataset(path) as ds:
             if not (t0 - 1e-9 <= float(ds.attrs["time"]) <= t1 + 1e-9):
                 continue
-            one = plane_stress(ds.load(), planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0, C_mu, mu, kind)
+            ds = ds.load() if sim is None else _with_correction_matrices(sim, ds.load())
+            one = plane_stress(ds, planes, h, (hi[0] - lo[0], hi[2] - lo[2]), r0, C_mu, mu, kind)
         sums = one if sums is None else {k: [a + b for a, b in zip(sums[k], one[k])] for k in one}
         n += 1
     if not n:
