@@ -27,10 +27,11 @@ wall model, the bulk velocity.
 
 With ``--stress`` too, the momentum flux across the planes y = k r0 between the first rows
 (``stress_budget``): the part the particle pairs' pressure forces carry and the resolved
-Reynolds stress -rho <u'v'>, beside the equilibrium rho u*^2 (1 - y/H).
+Reynolds stress -rho <u'v'>, beside the equilibrium rho u*^2 (1 - y/H), and the resolved
+stress's share of the three carriers and of the equilibrium (issue 21's target: >= 70 % of it).
 
     python -m validation.benchmarks.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
-                                           [--window T0 T1 [--stress]]
+                                           [--window T0 T1 [--stress [--rows N]]]
 """
 from __future__ import annotations
 
@@ -377,6 +378,8 @@ def main(argv=None):
     p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"))
     p.add_argument("--stress", action="store_true",
                    help="with --window: the momentum flux across the first rows' planes (stress_budget)")
+    p.add_argument("--rows", type=int, default=4,
+                   help="with --stress: the planes y = k r0 for k = 1..ROWS (default 4)")
     a = p.parse_args(argv)
     results = [run_history(r, a.u_star) for r in a.runs]
     for res in results:
@@ -397,13 +400,15 @@ def main(argv=None):
                 print(f"    {name:12s} {w['t0']:6.2f}..{w['t1']:6.2f}  {w['bulk']:.4f}  {w['u_star_wall']:.5f}"
                       f"  {w['log_law_rel_l2']:.3f}    {r['u']:.2f} {r['v']:.2f} {r['w']:.2f}")
         if a.window and a.stress:
-            b = res["stress"] = stress_budget(res["run"], *a.window, u_star=a.u_star)
+            b = res["stress"] = stress_budget(res["run"], *a.window, rows=a.rows, u_star=a.u_star)
             print(f"  stress across y = k r0 (Pa), {b['snapshots']} snapshots:   y/H  rho u*^2 (1-y/H)"
-                  f"  pressure pairs  viscous pairs  -rho u'v'")
+                  f"  pressure pairs  viscous pairs  -rho u'v'  (its share of the three, of rho u*^2 (1-y/H))")
             for k, yk in enumerate(b["y"]):
                 vp = b.get("viscous_pairs", [float("nan")] * len(b["y"]))[k]
+                carried = b["pressure_pairs"][k] + b["reynolds"][k] + (vp if vp == vp else 0.0)
                 print(f"    {yk / res['depth']:.3f}  {b['equilibrium'][k]:.4f}  {b['pressure_pairs'][k]:.4f}"
-                      f"  {vp:.4f}  {b['reynolds'][k]:.4f}")
+                      f"  {vp:.4f}  {b['reynolds'][k]:.4f}  ({b['reynolds'][k] / carried:.0%},"
+                      f" {b['reynolds'][k] / b['equilibrium'][k]:.0%})")
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1))
 
