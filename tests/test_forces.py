@@ -263,7 +263,9 @@ def test_a_uniform_pressure_on_a_jittered_arrangement(form):
     scale = p0 / (sim.rho[0] * sim.r0)           # the force of a pressure difference p0 across r0
     residue = -2.0 * p0 / sim.rho[:, None] * _residue(sim)
     if form == "rkgc":
+        plain = np.abs(residue).max()
         residue = -p0 / sim.rho[:, None] * _rkgc_residue(sim)
+        assert np.abs(residue).max() > plain          # not smaller than (8)'s (measured: 1.12 times)
     if form == "difference":
         assert np.abs(a).max() < 1e-10 * scale
     else:
