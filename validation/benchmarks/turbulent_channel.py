@@ -294,7 +294,7 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
     lo, hi = scene["domain"]["lo"], scene["domain"]["hi"]
     depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
     planes = np.arange(1, rows + 1) * r0
-    sim = _solver(scene) if scene["physics"].get("pressure_gradient") == "rkgc" else None
+    sim = _solver(scene) if scene.get("physics", {}).get("pressure_gradient") == "rkgc" else None
     sums, n = None, 0
     for path in run_snapshots(run_dir):
         with xr.open_dataset(path) as ds:
