@@ -428,7 +428,7 @@ def correction_matrices(P, z, L, C, bxx, rn):
     None), within 2h of a wall: there the fluid's sum lacks the wall's side, whose pressure the wall
     treatment supplies from the uncorrected sum (``boundaries.wall_forces``), and M^-1 would
     amplify the missing side.  A gather over the link cells, from the positions the momentum pass
-    uses."""
+    uses; its pairs count in ``P.pairs`` as every pass's do."""
     x = P.x                           # one per statement: see ``walls.geometry``
     y = P.y
     rho = P.rho
@@ -438,6 +438,7 @@ def correction_matrices(P, z, L, C, bxx, rn):
     bxz = P.bxz
     byz = P.byz
     bzz = P.bzz
+    pairs = P.pairs
     cell = L.cell
     first = L.first
     rlo = L.rlo
@@ -458,10 +459,14 @@ def correction_matrices(P, z, L, C, bxx, rn):
             zi = component(z, i)
             c = cell[i]
             m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+            npair = 0
             for r in range(first[c], first[c + 1]):
                 for j in range(rlo[r], rhi[r]):
                     dx, dy, dz, r2 = pair_offset(xi, yi, zi, j, x, y, z, shift[r, 0], shift[r, 1], shift[r, 2])
-                    if r2 >= s2 or r2 == 0.0:
+                    if r2 >= s2:
+                        continue
+                    npair += 1                # counted as every pass counts (the module's docstring)
+                    if r2 == 0.0:
                         continue
                     VF = mass[j] / rho[j] * coef * kernel.shape_derivative_over_q(math.sqrt(r2) * inv_h, kind)
                     m00 -= VF * dx * dx
@@ -471,6 +476,7 @@ def correction_matrices(P, z, L, C, bxx, rn):
                         m02 -= VF * dx * dz
                         m12 -= VF * dy * dz
                         m22 -= VF * dz * dz
+            pairs[i] += npair
             if z is None:
                 m22 = 1.0
             B = renormalised(identity, (m00, m01, m02, m11, m12, m22))      # I M^-1
