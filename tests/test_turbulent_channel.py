@@ -359,6 +359,42 @@ def test_the_window_statistics_split_a_history_into_halves_and_score_them():
         TC.window_statistics(history, 20.0, 30.0, H)
 
 
+def test_the_rows_reynolds_stress_and_its_correlation():
+    """snapshot_profile's -<u'v'> per row (about the row's own means) and window_statistics' score of it
+    against 1 - y/H and its correlation coefficient: v' = -u' in every row gives -u'v' = u'^2 and a
+    correlation of 1; v' independent of u' gives a correlation near 0 (500 particles a row)."""
+    import xarray as xr
+
+    from validation.benchmarks import turbulent_channel as TC
+
+    r0 = 0.01
+    rng = np.random.default_rng(4)
+    y = np.repeat((np.arange(10) + 0.5) * r0, 500)
+    for coupled in (True, False):
+        xi = rng.standard_normal(y.size)
+        u = TC.log_law(y) + U_STAR * xi
+        v = -U_STAR * xi if coupled else U_STAR * rng.standard_normal(y.size)
+        ds = xr.Dataset({c: ("particle", a) for c, a in (("y", y), ("u", u), ("v", v), ("rho", np.full(y.size, 1e3)))},
+                        attrs={"time": 0.0, "step": 0})
+        prof = TC.snapshot_profile(ds, r0, 1.3 * r0, H)
+        rows = [xi[y == yk] for yk in np.unique(y)]
+        w = TC.window_statistics([prof], 0.0, 0.0, H)
+        if coupled:
+            assert prof["row_uv"] == pytest.approx([np.var(x) for x in rows], rel=1e-9)
+            assert w["uv_correlation"] == pytest.approx([1.0] * 10, rel=1e-9)
+            expected = _uv_score(np.array(w["uv"]), np.array(w["row_y"]))
+            assert w["uv_rel_l2"] == pytest.approx(expected, rel=1e-9)
+        else:
+            assert np.abs(w["uv_correlation"]).max() < 0.2
+
+
+def _uv_score(uv, y):
+    from validation import metrics
+
+    outer = (y / H > 0.1) & (y / H < 0.6)
+    return metrics.relative_l2(uv[outer], 1.0 - y[outer] / H)
+
+
 def _running_averages(y, times, t0, signal):
     """OpenFOAM-style running averages from t0 (u_mean, u_rms, ... at each time) of a pointwise
     signal(t, y) -> (u, v, w) sampled finely, on a 2 x len(y) x 2 grid."""

@@ -66,16 +66,18 @@ def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU
     fluid = y <= depth + 0.5 * r0
     rows = np.floor(y[fluid] / r0).astype(int)
     nrow = int(round(depth / r0))
-    means, heights, rms = [], [], []
+    means, heights, rms, uv = [], [], [], []
     for k in range(nrow):
         m = rows == k
         if not m.any():
             means.append(float("nan")); heights.append(float("nan")); rms.append([float("nan")] * 3)
+            uv.append(float("nan"))
             continue
         uk, vk, wk = u[fluid][m], v[fluid][m], w[fluid][m]
         means.append(float(uk.mean()))
         heights.append(float(y[fluid][m].mean()))
         rms.append([float(np.sqrt(np.mean((c - c.mean()) ** 2)) / u_star) for c in (uk, vk, wk)])
+        uv.append(float(-np.mean((uk - uk.mean()) * (vk - vk.mean())) / u_star ** 2))
     layer = y < h
     speeds = np.hypot(u[layer], w[layer])
     stars = np.array([wall_law.u_star(float(s), max(float(d), law_floor), nu) for s, d in zip(speeds, y[layer])])
@@ -85,7 +87,7 @@ def snapshot_profile(ds, r0: float, h: float, depth: float, u_star=U_STAR, nu=NU
             "first_row_log_law": float(log_law(y1, u_star, nu)) if np.isfinite(y1) else float("nan"),
             "u_star_wall": float(stars.mean()) if stars.size else float("nan"),
             "layer_particles": int(layer.sum()),
-            "rows": means, "row_y": heights, "row_rms": rms,
+            "rows": means, "row_y": heights, "row_rms": rms, "row_uv": uv,
             "rho_range": [float(ds["rho"].values.min()), float(ds["rho"].values.max())]}
 
 
@@ -167,22 +169,33 @@ def window_statistics(history: list[dict], t0: float, t1: float, depth: float,
     y = np.nanmean([s["row_y"] for s in snaps], axis=0)
     u = np.nanmean([s["rows"] for s in snaps], axis=0)
     rms = np.sqrt(np.nanmean(np.square([s["row_rms"] for s in snaps]), axis=0))       # rows x 3, in u*
+    uv = np.nanmean([s["row_uv"] for s in snaps], axis=0) if all("row_uv" in s for s in snaps) else None
     return {"t0": snaps[0]["time"], "t1": snaps[-1]["time"], "snapshots": len(snaps),
             "bulk": float(np.mean([s["bulk"] for s in snaps])),
             "u_star_wall": float(np.mean([s["u_star_wall"] for s in snaps])),
-            **_scores(y, u, rms, depth, u_star, nu)}
+            **_scores(y, u, rms, depth, u_star, nu, uv)}
 
 
-def _scores(y, u, rms, depth, u_star, nu) -> dict:
+def _scores(y, u, rms, depth, u_star, nu, uv=None) -> dict:
     """Rows at heights y with mean u and RMS (rows x 3, in u*): u+ against the log law over
-    30 < y+ < 0.6 Re_tau and the RMS against Nezu & Nakagawa over 0.1 < y/H < 0.6 (relative L2)."""
+    30 < y+ < 0.6 Re_tau and the RMS against Nezu & Nakagawa over 0.1 < y/H < 0.6 (relative L2).
+    With ``uv``, the rows' -<u'v'>/u*^2: against 1 - y/H over the same rows (a uniform channel's
+    total shear stress, which the Reynolds stress carries where the viscous stress is negligible,
+    y+ > ~50), and its correlation coefficient -<u'v'>/(u' v') per row (about 0.4-0.5 in the log
+    and outer layers of wall turbulence, e.g. Pope 2000, Turbulent Flows, ch. 7; 0 for noise)."""
     y_plus = y * u_star / nu
     log = (y_plus > 30.0) & (y_plus < 0.6 * depth * u_star / nu)
     outer = (y / depth > 0.1) & (y / depth < 0.6)
     nn = metrics.nezu_nakagawa_rms(y[outer] / depth)
-    return {"row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
-            "log_law_rel_l2": float(metrics.relative_l2(u[log], log_law(y[log], u_star, nu))),
-            "rms_rel_l2": {c: float(metrics.relative_l2(rms[outer, k], nn[c])) for k, c in enumerate("uvw")}}
+    out = {"row_y": y.tolist(), "u_plus": (u / u_star).tolist(), "rms": rms.tolist(),
+           "log_law_rel_l2": float(metrics.relative_l2(u[log], log_law(y[log], u_star, nu))),
+           "rms_rel_l2": {c: float(metrics.relative_l2(rms[outer, k], nn[c])) for k, c in enumerate("uvw")}}
+    if uv is not None:
+        out["uv"] = uv.tolist()
+        out["uv_rel_l2"] = float(metrics.relative_l2(uv[outer], 1.0 - y[outer] / depth))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out["uv_correlation"] = (uv / (rms[:, 0] * rms[:, 1])).tolist()
+    return out
 
 
 def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_star=U_STAR, nu=NU) -> dict:
@@ -394,11 +407,17 @@ def main(argv=None):
         if a.window:
             res["window"] = window_halves(res["history"], *a.window, res["depth"], a.u_star)
             print(f"  window {a.window[0]:g}..{a.window[1]:g} s:        U_b     u*_wall  log law   "
-                  f"u' v' w' against Nezu & Nakagawa (rel. L2)")
+                  f"u' v' w' against Nezu & Nakagawa, -u'v' against 1 - y/H (rel. L2)")
             for name, w in res["window"].items():
                 r = w["rms_rel_l2"]
                 print(f"    {name:12s} {w['t0']:6.2f}..{w['t1']:6.2f}  {w['bulk']:.4f}  {w['u_star_wall']:.5f}"
-                      f"  {w['log_law_rel_l2']:.3f}    {r['u']:.2f} {r['v']:.2f} {r['w']:.2f}")
+                      f"  {w['log_law_rel_l2']:.3f}    {r['u']:.2f} {r['v']:.2f} {r['w']:.2f}  {w['uv_rel_l2']:.2f}")
+            w = res["window"]["whole"]
+            print("    rows:  y/H   u+    u'/u* v'/u* w'/u*  -u'v'/u*^2  -u'v'/(u' v')")
+            for k, yk in enumerate(w["row_y"]):
+                r = w["rms"][k]
+                print(f"         {yk / res['depth']:.2f}  {w['u_plus'][k]:5.2f}   {r[0]:.2f}  {r[1]:.2f}  {r[2]:.2f}"
+                      f"     {w['uv'][k]:5.2f}       {w['uv_correlation'][k]:5.2f}")
         if a.window and a.stress:
             b = res["stress"] = stress_budget(res["run"], *a.window, rows=a.rows, u_star=a.u_star)
             print(f"  stress across y = k r0 (Pa), {b['snapshots']} snapshots:   y/H  rho u*^2 (1-y/H)"
