@@ -14,6 +14,9 @@ particles:
   # Hayfield & Agertz 2010; Dehnen & Aly 2012), the error whose mean part in shear the pressure pairs
   # carry between rows. Considered and not taken: Wendland C2 at 2.2 r0 (particles.kernel), the
   # difference form of the pressure gradient with shifting everywhere, shifting everywhere, the wall
-  # layer's remedy at this h (its images' restoring is weaker than the drift).
+  # layer's remedy at this h (its images' restoring is weaker than the drift), the RKGC pressure term
+  # (physics.pressure_gradient: rkgc; the identity within 2h of a wall, so nothing at this h in a
+  # channel of H/8-H/10, and noise where it acts at 1.3 r0), less delta-SPH (density_diffusion.delta
+  # 0.02: a better log law, the same share).
   # Measured: docs/findings/turbulent_channel.md
   h_over_spacing: 1.8
