@@ -388,6 +388,72 @@ def test_the_rows_reynolds_stress_and_its_correlation():
             assert np.abs(w["uv_correlation"]).max() < 0.2
 
 
+def _slab(rng, u_of_x, v_of_x, r0=0.01, length=0.4, width=0.1, jitter=0.3):
+    """One snapshot of a jittered lattice slab r0 thick at y = H/2 (u, v given as functions of x
+    and the sample index), as snapshot_spectrum reads it."""
+    import xarray as xr
+
+    gx, gz = np.meshgrid((np.arange(int(length / r0)) + 0.5) * r0, (np.arange(int(width / r0)) + 0.5) * r0)
+    x = (gx.ravel() + jitter * r0 * rng.uniform(-1, 1, gx.size)) % length
+    z = np.clip(gz.ravel() + jitter * r0 * rng.uniform(-1, 1, gz.size), 0.0, width - 1e-9)
+    y = 0.5 * H + 0.3 * r0 * rng.uniform(-1, 1, x.size)
+    data = {"x": x, "y": y, "z": z, "u": 0.15 + u_of_x(x), "v": v_of_x(x)}
+    return xr.Dataset({c: ("particle", a) for c, a in data.items()}, attrs={"time": 0.0, "step": 0})
+
+
+def test_the_spectrum_along_x_puts_a_wave_in_its_mode_and_noise_everywhere():
+    """snapshot_spectrum on a jittered slab: a wave of length L/2 with v' = -u' puts its variance
+    and its -u'v' into the mode n = 2 (to within the jitter's leakage) and so into the waves >= H;
+    uncorrelated samples spread it evenly, and their share of the waves >= H is large_scale_share's
+    noise expectation, (1 + 2 L/H) / N."""
+    from validation.benchmarks import turbulent_channel as TC
+
+    rng = np.random.default_rng(7)
+    L = 0.4
+    wave = lambda x: 0.01 * np.sin(2 * np.pi * 2 * x / L + 0.3)
+    sp = TC.snapshot_spectrum(_slab(rng, wave, lambda x: -wave(x)), 0.01, L, 0.5 * H)
+    assert len(sp["power"]) == 21 and sp["samples_per_strip"] == 40
+    assert sp["power"][2] == pytest.approx(sp["variance"], rel=0.02)
+    assert sp["cospectrum"][2] == pytest.approx(sp["uv"], rel=0.02)
+    assert sp["uv"] == pytest.approx(sp["variance"], rel=1e-12)
+    ls = TC.large_scale_share(sp, L, H)
+    assert ls["share"] == pytest.approx(1.0, abs=0.02) and ls["uv_share"] == pytest.approx(1.0, abs=0.02)
+
+    noisy = [TC.snapshot_spectrum(_slab(rng, lambda x: 0.01 * rng.standard_normal(x.size),
+                                        lambda x: 0.01 * rng.standard_normal(x.size)), 0.01, L, 0.5 * H)
+             for _ in range(200)]
+    mean = {"power": np.mean([s["power"] for s in noisy], axis=0), "variance": np.mean([s["variance"] for s in noisy]),
+            "cospectrum": np.mean([s["cospectrum"] for s in noisy], axis=0), "uv": 1.0, "samples_per_strip": 40.0}
+    flat = mean["power"][1:] / mean["variance"]
+    assert flat == pytest.approx(np.full(20, 2.0 / 40), rel=0.1)
+    ls = TC.large_scale_share(mean, L, H)
+    assert ls["noise"] == pytest.approx(9 / 40)
+    assert ls["share"] == pytest.approx(ls["noise"], rel=0.05)
+
+
+def test_the_twins_spectrum_reads_its_grid_as_samples():
+    """foam_window_spectrum on a sampled grid (time, x, y, z) whose row nearest H/2 carries a wave
+    of length L/4 along x with v' = -u' at every z: its variance and -u'v' in the mode n = 4 alone,
+    every written time in the window read (the row at H/4 carries noise, which must not be read)."""
+    import xarray as xr
+
+    from validation.benchmarks import turbulent_channel as TC
+
+    rng = np.random.default_rng(3)
+    L, times = 0.4, np.array([1.0, 2.0, 3.0, 4.0])
+    x, y, z = (np.arange(40) + 0.5) * 0.01, np.array([0.025, 0.055]), (np.arange(10) + 0.5) * 0.01
+    u = rng.standard_normal((4, 40, 2, 10))
+    u[:, :, 1, :] = np.sin(2 * np.pi * 4 * x / L)[None, :, None] * (1.0 + times)[:, None, None]
+    fields = xr.Dataset({"u": (("time", "x", "y", "z"), 0.15 + u), "v": (("time", "x", "y", "z"), -u)},
+                        coords={"time": times, "x": x, "y": y, "z": z})
+    sp = TC.foam_window_spectrum(fields, 2.0, 4.0, L, H)
+    assert sp["snapshots"] == 3 and sp["samples_per_strip"] == 40
+    assert sp["variance"] == pytest.approx(np.mean(0.5 * (1.0 + times[1:]) ** 2), rel=1e-9)
+    assert sp["power"][4] == pytest.approx(sp["variance"], rel=1e-9)
+    assert sp["cospectrum"][4] == pytest.approx(sp["uv"], rel=1e-9)
+    assert sp["large_scale"]["share"] == pytest.approx(1.0, rel=1e-9)
+
+
 def _uv_score(uv, y):
     from validation import metrics
 
@@ -507,14 +573,16 @@ def _run_folder(run):
 
 def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window(tmp_path):
     """validation.benchmarks.turbulent_channel.page on a run folder of three snapshots (rows on the log law,
-    noise of 1 u*): three figures (history, window, who carries the shear), the window's table with both
-    halves and its length in H/u*."""
+    noise of 1 u*): four figures (history, window, who carries the shear, the spectrum along x), the
+    window's table with both halves and its length in H/u*."""
     from validation.benchmarks import turbulent_channel as TC
 
     run = _run_folder(tmp_path / "run")
     figures, text = TC.page([run], 1.0, 2.0, tmp_path)
-    assert [f.name for f in figures] == ["history.png", "particle_window.png", "stress_budget.png"]
+    assert [f.name for f in figures] == ["history.png", "particle_window.png", "stress_budget.png", "spectrum.png"]
     assert all(f.exists() for f in figures)
+    # the spectrum's table: uncorrelated samples (20 a strip) hold about their own share of the long waves
+    assert "Eddies or particle noise" in text and "<td>45%</td>" in text
     assert "first half" in text and "second half" in text and "0.08 H/u*" in text
     # the stress table: four planes, nothing from the pressure at p = 0
     assert "Who carries the shear stress" in text and text.count("0.0000</td>") >= 4
@@ -523,7 +591,7 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
     (tmp_path / "two").mkdir()
     figures, text = TC.page([run, run], 1.0, 2.0, tmp_path / "two", labels=[None, "long"], windows=[(1.0, 2.0), (0.0, 2.0)])
     assert [f.name for f in figures] == ["history.png", "particle_window.png", "history_long.png",
-                                         "particle_window_long.png", "stress_budget.png"]
+                                         "particle_window_long.png", "stress_budget.png", "spectrum.png"]
     assert "1-2 s (0.08 H/u*); 0-2 s (0.16 H/u*)" in text
     assert "<td>0.00-1.00</td>" in text and "<td>1.00-2.00</td>" in text
 

@@ -30,8 +30,12 @@ With ``--stress`` too, the momentum flux across the planes y = k r0 between the 
 Reynolds stress -rho <u'v'>, beside the equilibrium rho u*^2 (1 - y/H), and the resolved
 stress's share of the three carriers and of the equilibrium (issue 21's target: >= 70 % of it).
 
+With ``--spectrum`` too, the spectrum of u along x at y/H 0.5 over the window
+(``window_spectrum``) and the share of u'^2 in waves at least H long beside what particle
+noise would put there.
+
     python -m validation.benchmarks.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
-                                           [--window T0 T1 [--stress [--rows N]]]
+                                           [--window T0 T1 [--stress [--rows N]] [--spectrum]]
 """
 from __future__ import annotations
 
@@ -206,6 +210,89 @@ def window_halves(history: list[dict], t0: float, t1: float, depth: float, u_sta
             "second_half": window_statistics(history, mid, t1, depth, u_star, nu, after_t0=True)}
 
 
+def snapshot_spectrum(ds, r0: float, length: float, height: float, width=None) -> dict:
+    """The one-dimensional spectrum of u and co-spectrum of -u'v' along x in the slab
+    |y - height| < width/2 (default r0) of one snapshot: u' and v' the velocities less the slab's
+    means, and per strip r0 wide in z the Fourier coefficients of the particles' samples,
+    u_n = (1/N) sum_p u'_p exp(-i k_n x_p), k_n = 2 pi n / ``length`` (periodic in x),
+    n = 0 .. length/(2 r0). ``power`` is the strips' mean of |u_0|^2 and of 2 |u_n|^2 for n > 0
+    (one-sided: the mode's part of the variance on a lattice, by Parseval), ``cospectrum`` the
+    same of -Re(u_n conj(v_n)), ``variance`` and ``uv`` the slab's mean u'^2 and -u'v', all in
+    m^2/s^2.
+
+    A spectrum straight from the particles, no interpolation. Uncorrelated samples (particle
+    noise) put var/N into every mode, so their spectrum is flat; eddies put it into the long
+    waves (``large_scale_share``)."""
+    x, y, z, u, v = (ds[c].values for c in ("x", "y", "z", "u", "v"))
+    width = r0 if width is None else width
+    slab = np.abs(y - height) < 0.5 * width
+    x, z = x[slab], z[slab]
+    du, dv = u[slab] - u[slab].mean(), v[slab] - v[slab].mean()
+    n = np.arange(int(length / (2.0 * r0)) + 1)
+    k = 2.0 * np.pi * n / length
+    strips = np.floor(z / r0).astype(int)
+    power, co, used = np.zeros(n.size), np.zeros(n.size), 0
+    for s in np.unique(strips):
+        m = strips == s
+        if m.sum() < 2:
+            continue
+        phase = np.exp(-1j * np.outer(k, x[m])) / m.sum()
+        cu, cv = phase @ du[m], phase @ dv[m]
+        power += np.abs(cu) ** 2
+        co -= (cu * np.conj(cv)).real
+        used += 1
+    power, co = power / max(used, 1), co / max(used, 1)
+    power[1:] *= 2.0
+    co[1:] *= 2.0
+    empty = not du.size
+    return {"time": float(ds.attrs["time"]), "k": k.tolist(), "power": power.tolist(), "cospectrum": co.tolist(),
+            "variance": float("nan") if empty else float(np.mean(du ** 2)),
+            "uv": float("nan") if empty else float(-np.mean(du * dv)),
+            "samples_per_strip": float(du.size / max(used, 1))}
+
+
+def large_scale_share(spectrum: dict, length: float, longest: float) -> dict:
+    """The share of u'^2 and of -u'v' in the waves of length >= ``longest`` (n <= length/longest,
+    the mean over z included), beside the share of u'^2 that uncorrelated samples would put there:
+    (1 + 2 n_max)/N of N samples per strip (each mode var/N; the n > 0 ones counted twice)."""
+    n_max = int(round(length / longest))
+    long_waves = slice(0, n_max + 1)
+    return {"share": float(np.sum(spectrum["power"][long_waves]) / spectrum["variance"]),
+            "uv_share": float(np.sum(spectrum["cospectrum"][long_waves]) / spectrum["uv"]),
+            "noise": float((1 + 2 * n_max) / spectrum["samples_per_strip"])}
+
+
+def window_spectrum(run_dir, t0: float, t1: float, height_over_depth=0.5, longest_over_depth=1.0) -> dict:
+    """``snapshot_spectrum`` at y = ``height_over_depth`` H averaged over the snapshots with
+    t0 <= t <= t1 (the spectra, variance and -u'v' as means), with its ``large_scale_share`` of
+    the waves at least ``longest_over_depth`` H long (issue 21 item 4: the spectrum of u along x
+    at y/H 0.5)."""
+    run_dir = Path(run_dir)
+    scene = json.loads((run_dir / "run.json").read_text())["scene"]
+    r0 = scene["particles"]["spacing"]
+    depth = scene["fluid"][0]["hi"][1] - scene["fluid"][0]["lo"][1]
+    length = scene["domain"]["hi"][0] - scene["domain"]["lo"][0]
+    spectra = []
+    for path in run_snapshots(run_dir):
+        with xr.open_dataset(path) as ds:
+            if t0 - 1e-9 <= float(ds.attrs["time"]) <= t1 + 1e-9:
+                spectra.append(snapshot_spectrum(ds.load(), r0, length, height_over_depth * depth))
+    if not spectra:
+        raise ValueError(f"no snapshot of {run_dir} in {t0:g}..{t1:g} s")
+    return _spectra_mean(spectra, t0, t1, height_over_depth, depth, length, longest_over_depth)
+
+
+def _spectra_mean(spectra, t0, t1, height_over_depth, depth, length, longest_over_depth) -> dict:
+    """The snapshots' spectra averaged (spectra, variance and -u'v' as means), with their
+    ``large_scale_share``."""
+    mean = {"k": spectra[0]["k"],
+            **{c: np.mean([s[c] for s in spectra], axis=0).tolist() for c in ("power", "cospectrum")},
+            **{c: float(np.mean([s[c] for s in spectra])) for c in ("variance", "uv", "samples_per_strip")}}
+    return {"t0": t0, "t1": t1, "snapshots": len(spectra), "y_over_depth": height_over_depth,
+            "depth": depth, "length": length, **mean,
+            "large_scale": large_scale_share(mean, length, longest_over_depth * depth)}
+
+
 def _pressure_kernel_factor(q, h, kind):
     """F(q) in 3D of the run's kernel, grad_a W_ab = F r_ab (sph/kernel.py), vectorised."""
     return kernel.shape_derivative_over_q_on(q, kind) * kernel.sigma(3, kind) / h ** 5
@@ -367,6 +454,30 @@ def foam_window_halves(fields, t0: float, t1: float, depth: float, u_star=U_STAR
     return out
 
 
+def foam_window_spectrum(fields, t0: float, t1: float, length: float, depth: float,
+                         height_over_depth=0.5, longest_over_depth=1.0) -> dict:
+    """``window_spectrum`` of the twin: ``fields`` sampled on a grid (dims time, x, y, z; its x
+    spacing uniform over the periodic ``length``), the row nearest y = ``height_over_depth`` H,
+    each written time with t0 <= t <= t1 read as a snapshot of samples at the grid's points
+    (strips one x spacing wide in z)."""
+    y = fields["y"].values
+    row = fields.isel(y=int(np.argmin(np.abs(y - height_over_depth * depth))))
+    times = [t for t in row["time"].values if t0 - 1e-9 <= t <= t1 + 1e-9]
+    if not times:
+        raise ValueError(f"no written time of the twin in {t0:g}..{t1:g} s")
+    dx = length / row.sizes["x"]
+    gx, gz = np.meshgrid(row["x"].values, row["z"].values, indexing="ij")
+    spectra = []
+    for t in times:
+        snap = row.sel(time=t)
+        ds = xr.Dataset({"x": ("particle", gx.ravel()), "y": ("particle", np.full(gx.size, float(row["y"]))),
+                         "z": ("particle", gz.ravel()),
+                         **{c: ("particle", snap[c].transpose("x", "z").values.ravel()) for c in "uv"}},
+                        attrs={"time": float(t), "step": 0})
+        spectra.append(snapshot_spectrum(ds, dx, length, float(row["y"])))
+    return _spectra_mean(spectra, t0, t1, height_over_depth, depth, length, longest_over_depth)
+
+
 def foam_u_star(log_path, t0: float, t1: float, depth: float) -> float:
     """The twin's friction velocity over t0 <= t <= t1 from pimpleFoam's log: meanVelocityForce
     holds the bulk velocity with a streamwise pressure gradient G (kinematic, m/s2, printed each
@@ -383,17 +494,52 @@ def foam_u_star(log_path, t0: float, t1: float, depth: float) -> float:
     return math.sqrt(abs(float(np.mean(grads))) * depth)
 
 
+def _print_spectrum(sp: dict, u_star) -> None:
+    """The CLI's lines of one ``window_spectrum``."""
+    ls = sp["large_scale"]
+    print(f"  spectrum of u along x at y/H {sp['y_over_depth']:g}, {sp['snapshots']} snapshots,"
+          f" u'^2 = {sp['variance'] / u_star ** 2:.2f} u*^2, {sp['samples_per_strip']:.0f} samples a strip:"
+          f" waves >= H hold {ls['share']:.0%} of it (uncorrelated samples: {ls['noise']:.0%})"
+          f" and {ls['uv_share']:.0%} of -u'v' = {sp['uv'] / u_star ** 2:.2f} u*^2")
+    print("    n  k H   share of u'^2  of -u'v'")
+    for n, (kk, pw, cs) in enumerate(zip(sp["k"], sp["power"], sp["cospectrum"])):
+        print(f"    {n:2d} {kk * sp['depth']:5.1f}  {pw / sp['variance']:.3f}          {cs / sp['uv']:6.3f}")
+
+
+def _twin_spectrum(case_dir, t0: float, t1: float) -> dict:
+    """``foam_window_spectrum`` of a finished twin (``python -m validation.foam run
+    turbulent_channel``), its cells' own values (``interpolation="cell"``: cellPoint would average
+    neighbouring cells and filter the short waves) at the centres of the row of cells just above
+    y = H/2 (a uniform mesh)."""
+    from validation.foam.read import sample_case
+    from validation.foam.run import read_parameters
+
+    par = read_parameters(case_dir)
+    depth, ny = float(par["H"]), int(par["ny"])
+    length, width = 4.0 * depth, depth                  # the case's box, system/blockMeshDict
+    row = (ny // 2 + 0.5) * depth / ny
+    grid = {"x": [0.0, length, int(par["nx"])], "y": [row - 1e-6, row + 1e-6, 1], "z": [0.0, width, int(par["nz"])]}
+    fields = sample_case(case_dir, grid, times="all", interpolation="cell")
+    return {"run": str(case_dir), "scene": "twin", "spectrum": foam_window_spectrum(fields, t0, t1, length, depth)}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("runs", nargs="+")
+    p.add_argument("runs", nargs="*")
     p.add_argument("--u-star", type=float, default=U_STAR)
     p.add_argument("--json")
     p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"))
     p.add_argument("--stress", action="store_true",
                    help="with --window: the momentum flux across the first rows' planes (stress_budget)")
+    p.add_argument("--spectrum", action="store_true",
+                   help="with --window: the spectrum of u along x at y/H 0.5 (window_spectrum)")
+    p.add_argument("--twin", metavar="CASE_DIR",
+                   help="with --window: the spectrum of a finished OpenFOAM twin too (foam_window_spectrum)")
     p.add_argument("--rows", type=int, default=4,
                    help="with --stress: the planes y = k r0 for k = 1..ROWS (default 4)")
     a = p.parse_args(argv)
+    if not a.runs and not a.twin:
+        p.error("give run folders, --twin, or both")
     results = [run_history(r, a.u_star) for r in a.runs]
     for res in results:
         print(f"{res['run']}  ({res['scene']}, r0 = {res['r0']}, {res['particles']} particles)")
@@ -428,6 +574,15 @@ def main(argv=None):
                 print(f"    {yk / res['depth']:.3f}  {b['equilibrium'][k]:.4f}  {b['pressure_pairs'][k]:.4f}"
                       f"  {vp:.4f}  {b['reynolds'][k]:.4f}  ({b['reynolds'][k] / carried:.0%},"
                       f" {b['reynolds'][k] / b['equilibrium'][k]:.0%})")
+        if a.window and a.spectrum:
+            res["spectrum"] = window_spectrum(res["run"], *a.window)
+            _print_spectrum(res["spectrum"], a.u_star)
+    if a.twin:
+        if not a.window:
+            p.error("--twin needs --window")
+        results.append(_twin_spectrum(a.twin, *a.window))
+        print(f"{a.twin}  (the OpenFOAM twin)")
+        _print_spectrum(results[-1]["spectrum"], a.u_star)
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1))
 
@@ -587,6 +742,8 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
                  fig_window(own, fig_dir / "particle_window_long.png", u_star=u_star, nu=nu,
                             twins=[t for t in drawn if any(_same_window(t, r["t0"], r["t1"]) for r in own)])]
     made.append(fig_stress(budgets, fig_dir / "stress_budget.png"))
+    spectra = _spectra(own or profile)
+    made.append(fig_spectrum(spectra, fig_dir / "spectrum.png"))
     figures = [f for f in made if f is not None]
     for r in records:
         for part, w in (r.get("window") or {}).items():
@@ -623,7 +780,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             + (" The twin (OpenFOAM, its averaging window on the sampling grid's rows): its running averages "
                "at the written time nearest the middle give the first half, the whole and the first the "
                "second; its u* from the pressure gradient that holds its bulk velocity, u*^2 = G H."
-               if foam else "") + f"</p>{table}" + _stress_section(budgets))
+               if foam else "") + f"</p>{table}" + _stress_section(budgets) + _spectrum_section(spectra))
     return figures, text
 
 
@@ -724,3 +881,79 @@ def _stress_section(budgets) -> str:
             "above). At equilibrium they sum to "
             "rho u*^2 (1 - y/H); a bulk velocity that still rises or falls shifts that. In a resolved LES the "
             "Reynolds stress would carry nearly all of it above the first rows.</p>" + html_table(head, rows))
+
+
+# ---------------------------------------------------------------- eddies or particle noise: the spectrum
+def _spectra(records) -> list[tuple[dict, dict]]:
+    """(record, ``window_spectrum`` over its window t0..t1 at y/H 0.5) for each SPH run with a window."""
+    out = []
+    for r in records:
+        if "window" not in r:
+            continue
+        try:
+            out.append((r, window_spectrum(r["run"], r["t0"], r["t1"])))
+        except (ValueError, KeyError, OSError):
+            continue
+    return out
+
+
+def fig_spectrum(spectra, path) -> Path | None:
+    """What fluctuates at y/H 0.5: each run's share of u'^2 (left) and of -u'v' (right) in each
+    mode k_n of x, against k H, with the level 2/N a mode of uncorrelated samples holds (dashed;
+    particle noise is flat there, eddies hold the long waves). Issue 21 item 4."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+
+    from validation.report import style
+
+    if not spectra:
+        return None
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.6))
+    entries = []
+    for k, (r, sp) in enumerate(spectra):
+        colour = style.SOLVER_COLOUR["sph"] if k == 0 else style.OTHER[(k - 1) % len(style.OTHER)]
+        kh = np.asarray(sp["k"][1:]) * sp["depth"]
+        line, = left.semilogx(kh, np.asarray(sp["power"][1:]) / sp["variance"], "o-", ms=3, color=colour)
+        left.axhline(2.0 / sp["samples_per_strip"], color=colour, ls="--", lw=0.8)
+        right.semilogx(kh, np.asarray(sp["cospectrum"][1:]) / sp["uv"], "o-", ms=3, color=colour)
+        right.axhline(2.0 / sp["samples_per_strip"], color=colour, ls="--", lw=0.8)
+        entries.append((line, _label(r)))
+    for ax, what in ((left, "u'^2"), (right, "-u'v'")):
+        ax.axvline(2 * np.pi, color="0.5", lw=0.8)
+        ax.set_xticks([2, 5, 10, 20, 50])
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlim(0.8 * (2 * np.pi / 4), None)
+        ax.set_xlabel("k H (waves longer than H left of the grey line)", fontsize=8)
+        ax.set_ylabel(f"share of {what} in the mode", fontsize=8)
+        ax.tick_params(labelsize=7)
+    left.set_title("u along x at y/H 0.5 (dashed: uncorrelated samples)", fontsize=9)
+    right.set_title("-u'v' along x at y/H 0.5", fontsize=9)
+    fig.legend([e[0] for e in entries], [e[1] for e in entries], loc="lower center", ncol=2, fontsize=7.5,
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(entries) - 1) // 2), 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def _spectrum_section(spectra) -> str:
+    """The page's table of ``window_spectrum``'s large-scale shares for each SPH run."""
+    from validation.report.tables import html_table
+
+    if not spectra:
+        return ""
+    rows = [[_label(r), f"{sp['t0']:g}-{sp['t1']:g}", sp["snapshots"], f"{sp['variance'] / U_STAR ** 2:.2f}",
+             f"{sp['large_scale']['share']:.0%}", f"{sp['large_scale']['uv_share']:.0%}",
+             f"{sp['large_scale']['noise']:.0%}"] for r, sp in spectra]
+    head = ["run", "t (s)", "snapshots", "u'^2 / u*^2 at y/H 0.5", "share of u'^2 in waves >= H",
+            "share of -u'v' in waves >= H", "uncorrelated samples' share"]
+    return ("<h3>Eddies or particle noise: the spectrum along x at y/H 0.5</h3><p>The Fourier modes "
+            "of u' and v' along x (periodic, 4 H long) straight from the particles of the slab "
+            "|y - H/2| < r0/2, per strip r0 wide in z, averaged over the window (<code>python -m "
+            "validation.benchmarks.turbulent_channel RUN --window T0 T1 --spectrum</code>; the figure "
+            "\"spectrum\"). Uncorrelated samples put the same share, 2/N of N samples a strip, into "
+            "every mode, so particle noise is flat and its share of the waves at least H long is the "
+            "last column; eddies put u'^2 and -u'v' into those long waves.</p>" + html_table(head, rows))

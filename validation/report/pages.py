@@ -329,6 +329,12 @@ FIGURES = {
                       "pairs' (green) and the resolved Reynolds stress -rho u'v' (blue, its share of the three "
                       "beside each bar); the black tick is the equilibrium rho u*^2 (1 - y/H). In a resolved LES "
                       "the blue bars would reach the ticks."),
+    "spectrum": ("Eddies or particle noise",
+                 "The Fourier modes along x of u' (left) and -u'v' (right) at y/H 0.5, each mode's share of the "
+                 "total over the window, against k H; the dashed lines are the share a mode of uncorrelated "
+                 "samples holds (particle noise is flat there). Eddies put most of both into the waves longer "
+                 "than H, left of the grey line (as the OpenFOAM twin does on a grid of the same spacing: "
+                 "docs/findings/turbulent_channel.md)."),
     "flux_balance": ("Flux balance",
                      "Water in and out over 5-pass windows (SPH ledgers) and their imbalance; the 1 % line is the "
                      "steadiness criterion. The shaded span is where every window balances."),
