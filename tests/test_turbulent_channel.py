@@ -454,6 +454,25 @@ def test_the_twins_spectrum_reads_its_grid_as_samples():
     assert sp["large_scale"]["share"] == pytest.approx(1.0, rel=1e-9)
 
 
+def test_the_carriers_as_viscosities_divide_each_stress_by_the_mean_shear():
+    """carrier_viscosities: on rows with u = 0.1 + 2 y (dU/dy = 2 /s) each carrier's stress over
+    rho dU/dy, their sum, and u* H / sum with H read back from the equilibrium rho u*^2 (1 - y/H)."""
+    from validation.benchmarks import turbulent_channel as TC
+
+    y = (np.arange(10) + 0.5) * 0.01
+    window = {"row_y": y.tolist(), "u_plus": ((0.1 + 2.0 * y) / U_STAR).tolist()}
+    planes = np.array([0.02, 0.05])
+    budget = {"y": planes.tolist(), "equilibrium": (1000.0 * U_STAR ** 2 * (1 - planes / H)).tolist(),
+              "pressure_pairs": [0.02, 0.01], "viscous_pairs": [0.002, 0.004], "reynolds": [0.01, 0.03]}
+    nu = TC.carrier_viscosities(budget, window)
+    assert nu["dudy"] == pytest.approx([2.0, 2.0], rel=1e-9)
+    assert nu["pressure_pairs"] == pytest.approx([1e-5, 5e-6], rel=1e-9)
+    assert nu["viscous_pairs"] == pytest.approx([1e-6, 2e-6], rel=1e-9)
+    assert nu["reynolds"] == pytest.approx([5e-6, 1.5e-5], rel=1e-9)
+    assert nu["total"] == pytest.approx([1.6e-5, 2.2e-5], rel=1e-9)
+    assert nu["re_tau"] == pytest.approx([U_STAR * H / 1.6e-5, U_STAR * H / 2.2e-5], rel=1e-9)
+
+
 def _uv_score(uv, y):
     from validation import metrics
 

@@ -28,7 +28,8 @@ wall model, the bulk velocity.
 With ``--stress`` too, the momentum flux across the planes y = k r0 between the first rows
 (``stress_budget``): the part the particle pairs' pressure forces carry and the resolved
 Reynolds stress -rho <u'v'>, beside the equilibrium rho u*^2 (1 - y/H), and the resolved
-stress's share of the three carriers and of the equilibrium (issue 21's target: >= 70 % of it).
+stress's share of the three carriers and of the equilibrium (issue 21's target: >= 70 % of it),
+and each carrier as a viscosity, its stress over rho dU/dy (``carrier_viscosities``).
 
 With ``--spectrum`` too, the spectrum of u along x at y/H 0.5 over the window
 (``window_spectrum``) and the share of u'^2 in waves at least H long beside what particle
@@ -411,6 +412,30 @@ def stress_budget(run_dir, t0: float, t1: float, rows=4, u_star=U_STAR) -> dict:
             **{k: [a / n for a in vals] for k, vals in sums.items()}}
 
 
+def carrier_viscosities(budget: dict, window: dict, u_star=U_STAR, rho0=1000.0) -> dict:
+    """Each carrier of ``stress_budget`` as a viscosity, its stress over rho0 dU/dy at each plane
+    (m^2/s; dU/dy from the ``window_statistics`` rows' means, central differences interpolated
+    to the plane), their sum, and the friction Reynolds number u* H / sum that the large scales
+    would see if the carriers all acted at the particle scale (``depth`` H from the budget's
+    equilibrium, rho0 u*^2 (1 - y/H)). What the discretisation adds beside the explicit
+    viscosity, as one number comparable with nu and with an LES's subgrid nu_t."""
+    y = np.asarray(window["row_y"], float)
+    u = np.asarray(window["u_plus"], float) * u_star
+    ok = np.isfinite(y) & np.isfinite(u)
+    shear = np.interp(budget["y"], y[ok], np.gradient(u[ok], y[ok]))
+    out = {"dudy": shear.tolist()}
+    total = np.zeros(len(budget["y"]))
+    for key, _, _ in CARRIERS:
+        stress = np.nan_to_num(np.asarray(budget.get(key, np.zeros(total.size)), float))
+        out[key] = (stress / (rho0 * shear)).tolist()
+        total += stress
+    out["total"] = (total / (rho0 * shear)).tolist()
+    eq = np.asarray(budget["equilibrium"], float)
+    depth = np.asarray(budget["y"], float) / (1.0 - eq / (rho0 * u_star ** 2))
+    out["re_tau"] = (u_star * depth / np.asarray(out["total"])).tolist()
+    return out
+
+
 def _foam_profiles(mean: dict, second: dict) -> tuple[np.ndarray, np.ndarray]:
     """x,z-mean streamwise velocity and x,z-mean variance of each component (rows x 3) from the
     pointwise time means and time-mean squares (arrays x, y, z)."""
@@ -574,6 +599,13 @@ def main(argv=None):
                 print(f"    {yk / res['depth']:.3f}  {b['equilibrium'][k]:.4f}  {b['pressure_pairs'][k]:.4f}"
                       f"  {vp:.4f}  {b['reynolds'][k]:.4f}  ({b['reynolds'][k] / carried:.0%},"
                       f" {b['reynolds'][k] / b['equilibrium'][k]:.0%})")
+            nu = res["carrier_viscosities"] = carrier_viscosities(b, res["window"]["whole"], a.u_star)
+            print(f"  the carriers as viscosities, stress / (rho dU/dy), in nu = {NU:g} m2/s:   y/H  dU/dy (1/s)"
+                  f"  pressure pairs  viscous pairs  -rho u'v'  all  (u* H / all)")
+            for k, yk in enumerate(b["y"]):
+                print(f"    {yk / res['depth']:.3f}  {nu['dudy'][k]:.3f}  {nu['pressure_pairs'][k] / NU:6.1f}"
+                      f"  {nu['viscous_pairs'][k] / NU:6.1f}  {nu['reynolds'][k] / NU:6.1f}  {nu['total'][k] / NU:6.1f}"
+                      f"  ({nu['re_tau'][k]:.0f})")
         if a.window and a.spectrum:
             res["spectrum"] = window_spectrum(res["run"], *a.window)
             _print_spectrum(res["spectrum"], a.u_star)
@@ -865,14 +897,15 @@ def _stress_section(budgets) -> str:
 
     rows = []
     for r, b in budgets:
+        nu = carrier_viscosities(b, r["window"]["whole"])
         for k, yk in enumerate(b["y"]):
             rows.append([_label(r), f"{yk / r['depth']:.3f}", f"{b['equilibrium'][k]:.4f}",
                          f"{b['pressure_pairs'][k]:.4f}", f"{b.get('viscous_pairs', [float('nan')] * 9)[k]:.4f}",
-                         f"{b['reynolds'][k]:.4f}"])
+                         f"{b['reynolds'][k]:.4f}", f"{nu['total'][k] / NU:.0f}"])
     if not rows:
         return ""
     head = ["run", "y/H", "rho u*^2 (1 - y/H) (Pa)", "pressure pairs (Pa)", "viscous pairs (Pa)",
-            "-rho u'v' (Pa)"]
+            "-rho u'v' (Pa)", "the three over rho dU/dy (nu)"]
     return ("<h3>Who carries the shear stress near the bed</h3><p>The streamwise momentum that crosses "
             "the planes y = k r0 between the first rows, per bed area, averaged over the window "
             "(<code>python -m validation.benchmarks.turbulent_channel RUN --window T0 T1 --stress</code>): the part the "
@@ -880,7 +913,10 @@ def _stress_section(budgets) -> str:
             "resolved Reynolds stress of the particles' velocities (the figure \"Who carries the shear\" "
             "above). At equilibrium they sum to "
             "rho u*^2 (1 - y/H); a bulk velocity that still rises or falls shifts that. In a resolved LES the "
-            "Reynolds stress would carry nearly all of it above the first rows.</p>" + html_table(head, rows))
+            "Reynolds stress would carry nearly all of it above the first rows, in eddies (the spectrum below). "
+            "The last column is the three together as a viscosity, their stress over rho dU/dy (dU/dy from the "
+            "window's rows), in units of nu: where they act at the particle scale, the large scales see a "
+            "friction Reynolds number u* H over it (<code>carrier_viscosities</code>).</p>" + html_table(head, rows))
 
 
 # ---------------------------------------------------------------- eddies or particle noise: the spectrum
