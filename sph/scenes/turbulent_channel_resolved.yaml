@@ -12,7 +12,8 @@ description: >
 particles:
   # a wider kernel: more neighbours lower SPH's zeroth-order error on a disordered arrangement (Read,
   # Hayfield & Agertz 2010; Dehnen & Aly 2012), the error whose mean part in shear the pressure pairs
-  # carry between rows. Considered and not taken: Wendland C2 at 2.2 r0 (particles.kernel), the
+  # carry between rows, and the rise of the kernel sum with disorder, which at 1.3 r0 makes the
+  # arrangement store a resolved vortex's energy as compression (scripts/taylor_green.py). Considered and not taken: Wendland C2 at 2.2 r0 (particles.kernel), the
   # difference form of the pressure gradient with shifting everywhere, shifting everywhere, the wall
   # layer's remedy at this h (its images' restoring is weaker than the drift), the RKGC pressure term
   # (physics.pressure_gradient: rkgc; the identity within 2h of a wall, so nothing at this h in a
