@@ -1,7 +1,7 @@
 """Where a resolved vortex's kinetic energy goes: a 3D Taylor-Green vortex in a periodic box of water.
 
     .venv/bin/python scripts/taylor_green.py [--h-over 1.3 1.8] [--spacing 0.01] [--c0 2.0] [--end 3.0]
-                                             [--set KEY.PATH=VALUE ...]
+                                             [--set KEY.PATH=VALUE ...] [--shepard SECONDS] [--kernel-sums]
 
 Issue 21: the turbulent channel's eddies die within half an H/u* (docs/findings/turbulent_channel.md).
 Here the same water (rho0 1000, nu 1e-6, c0 2 m/s, the channel's Smagorinsky term and delta-SPH 0.1)
@@ -76,7 +76,33 @@ def record(sim, c0: float) -> dict:
             "nearest_r0": nearest_mean(sim)}
 
 
-def run(r0: float, h_over: float, c0: float, end: float, every: float, extra: dict) -> list[dict]:
+def _cubic_sum(sim, weights) -> np.ndarray:
+    """sum_b weights_b W_ab of every particle (periodic box, brute force in blocks; the cubic spline)."""
+    p = np.stack([sim.x, sim.y, sim.z], axis=1)
+    h = sim.r0 * sim.scene["particles"]["h_over_spacing"]
+    out = np.empty(len(p))
+    for s in range(0, len(p), 500):
+        d = p[s:s + 500, None, :] - p[None, :, :]
+        d -= L * np.round(d / L)
+        q = np.sqrt((d ** 2).sum(-1)) / h
+        w = np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+        out[s:s + 500] = w @ weights / (np.pi * h ** 3)
+    return out
+
+
+def shepard(sim) -> None:
+    """The density re-initialised with a Shepard filter (Colagrossi & Landrini 2003, J. Comput. Phys.
+    191, 448): rho_a = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab, which is rho on any arrangement of
+    a uniform density, so the kernel sum's rise with disorder no longer enters it. Done here by the
+    script between the solver's steps (numpy, the cubic spline only): an experiment, not a solver
+    option."""
+    if sim.scene["particles"].get("kernel", "cubic_spline") != "cubic_spline":
+        raise ValueError("--shepard: the script's filter has the cubic spline only")
+    sim.rho[:] = _cubic_sum(sim, sim.mass) / _cubic_sum(sim, sim.mass / sim.rho)
+
+
+def run(r0: float, h_over: float, c0: float, end: float, every: float, extra: dict,
+        shepard_every: float | None = None) -> list[dict]:
     sim = simulation.Simulation(box(r0, h_over, c0, end, extra))
     k = 2 * np.pi / L
     sim.u[:] = AMPLITUDE * np.sin(k * sim.x) * np.cos(k * sim.y) * np.cos(k * sim.z)
@@ -84,11 +110,16 @@ def run(r0: float, h_over: float, c0: float, end: float, every: float, extra: di
     sim.w[:] = 0.0
     out = [record(sim, c0)]
     t0 = time.perf_counter()
-    for t in np.arange(every, end + 0.5 * every, every):
+    chunk = every if shepard_every is None else shepard_every
+    stops = np.arange(chunk, end + 0.5 * chunk, chunk)
+    for t in stops:
         status, bad, _ = sim.advance(float(t), 10 ** 9)
         if bad >= 0:
             raise RuntimeError(sim.failure_message(status, bad))
-        out.append(record(sim, c0))
+        if shepard_every is not None:
+            shepard(sim)
+        if abs(t / every - round(t / every)) < 1e-6:
+            out.append(record(sim, c0))
     out[-1]["wall_s"] = round(time.perf_counter() - t0, 1)
     return out
 
@@ -120,6 +151,8 @@ def main() -> None:
     a.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="a scene value over the box's, e.g. physics.les=null (JSON values)")
     a.add_argument("--kernel-sums", action="store_true", help="the jittered lattices' kernel sums instead")
+    a.add_argument("--shepard", type=float, metavar="SECONDS",
+                   help="re-initialise the density with a Shepard filter every SECONDS (shepard)")
     args = a.parse_args()
     if args.kernel_sums:
         for h in args.h_over:
@@ -130,8 +163,9 @@ def main() -> None:
         key, _, value = item.partition("=")
         extra[key] = json.loads(value)
     for h in args.h_over:
-        for row in run(args.spacing, h, args.c0, args.end, args.every, extra):
-            print(json.dumps({"h_over_r0": h, "r0": args.spacing, "c0": args.c0, **extra, **row}), flush=True)
+        for row in run(args.spacing, h, args.c0, args.end, args.every, extra, args.shepard):
+            print(json.dumps({"h_over_r0": h, "r0": args.spacing, "c0": args.c0, "shepard_s": args.shepard,
+                              **extra, **row}), flush=True)
 
 
 if __name__ == "__main__":
