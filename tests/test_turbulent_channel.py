@@ -615,6 +615,25 @@ def test_the_page_section_reads_run_folders_and_draws_the_history_and_the_window
     assert "<td>0.00-1.00</td>" in text and "<td>1.00-2.00</td>" in text
 
 
+def test_the_command_line_prints_the_window_the_budget_and_the_spectrum(tmp_path):
+    """python -m validation.benchmarks.turbulent_channel RUN --window --stress --spectrum --json, run as
+    the module it is (what is defined below main() is not there yet when main() runs): every section
+    printed and written."""
+    import json
+    import subprocess
+    import sys
+
+    run = _run_folder(tmp_path / "run")
+    out = subprocess.run([sys.executable, "-m", "validation.benchmarks.turbulent_channel", str(run), "--window",
+                          "1", "2", "--stress", "--spectrum", "--json", str(tmp_path / "r.json")],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    for text in ("window 1..2 s", "stress across", "as viscosities", "spectrum of u along x"):
+        assert text in out.stdout
+    record = json.loads((tmp_path / "r.json").read_text())[0]
+    assert {"window", "stress", "carrier_viscosities", "spectrum"} <= set(record)
+
+
 def test_the_plane_stress_of_pressure_pairs_and_the_reynolds_stress():
     """validation.benchmarks.turbulent_channel.plane_stress: one pair across y = Y, the upper particle lagging
     by s, carries m^2 (2 p / rho^2) |F| s downwards per bed area (F from sph/kernel.py), and moving

@@ -425,7 +425,7 @@ def carrier_viscosities(budget: dict, window: dict, u_star=U_STAR, rho0=1000.0) 
     shear = np.interp(budget["y"], y[ok], np.gradient(u[ok], y[ok]))
     out = {"dudy": shear.tolist()}
     total = np.zeros(len(budget["y"]))
-    for key, _, _ in CARRIERS:
+    for key in ("pressure_pairs", "viscous_pairs", "reynolds"):     # CARRIERS' keys (defined below main)
         stress = np.nan_to_num(np.asarray(budget.get(key, np.zeros(total.size)), float))
         out[key] = (stress / (rho0 * shear)).tolist()
         total += stress
