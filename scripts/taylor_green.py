@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from sph import scene, simulation
+from sph import kernel, scene, simulation
 
 L = 0.1                      # m, the box's side: the channel's depth
 AMPLITUDE = 0.01             # m/s: 1.25 u* of the channel
@@ -76,17 +76,15 @@ def record(sim, c0: float) -> dict:
             "nearest_r0": nearest_mean(sim)}
 
 
-def _cubic_sum(sim, weights) -> np.ndarray:
-    """sum_b weights_b W_ab of every particle (periodic box, brute force in blocks; the cubic spline)."""
-    p = np.stack([sim.x, sim.y, sim.z], axis=1)
-    h = sim.r0 * sim.scene["particles"]["h_over_spacing"]
-    out = np.empty(len(p))
-    for s in range(0, len(p), 500):
-        d = p[s:s + 500, None, :] - p[None, :, :]
-        d -= L * np.round(d / L)
+def kernel_sum(points, weights, h: float, period: float, kind=kernel.CUBIC_SPLINE) -> np.ndarray:
+    """sum_b weights_b W_ab at every point (3D, periodic with ``period`` on each axis, brute force in
+    blocks; W from sph/kernel.py)."""
+    out = np.empty(len(points))
+    for s in range(0, len(points), 500):
+        d = points[s:s + 500, None, :] - points[None, :, :]
+        d -= period * np.round(d / period)
         q = np.sqrt((d ** 2).sum(-1)) / h
-        w = np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
-        out[s:s + 500] = w @ weights / (np.pi * h ** 3)
+        out[s:s + 500] = kernel.shape_on(q, kind) @ weights * kernel.sigma(3, kind) / h ** 3
     return out
 
 
@@ -94,11 +92,11 @@ def shepard(sim) -> None:
     """The density re-initialised with a Shepard filter (Colagrossi & Landrini 2003, J. Comput. Phys.
     191, 448): rho_a = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab, which is rho on any arrangement of
     a uniform density, so the kernel sum's rise with disorder no longer enters it. Done here by the
-    script between the solver's steps (numpy, the cubic spline only): an experiment, not a solver
-    option."""
-    if sim.scene["particles"].get("kernel", "cubic_spline") != "cubic_spline":
-        raise ValueError("--shepard: the script's filter has the cubic spline only")
-    sim.rho[:] = _cubic_sum(sim, sim.mass) / _cubic_sum(sim, sim.mass / sim.rho)
+    script between the solver's steps (numpy): an experiment, not a solver option."""
+    p = np.stack([sim.x, sim.y, sim.z], axis=1)
+    h = sim.r0 * sim.scene["particles"]["h_over_spacing"]
+    kind = kernel.code(sim.scene["particles"].get("kernel", "cubic_spline"))
+    sim.rho[:] = kernel_sum(p, sim.mass, h, L, kind) / kernel_sum(p, sim.mass / sim.rho, h, L, kind)
 
 
 def run(r0: float, h_over: float, c0: float, end: float, every: float, extra: dict,
@@ -126,19 +124,11 @@ def run(r0: float, h_over: float, c0: float, end: float, every: float, extra: di
 
 def kernel_sums(h_over: float, jitters=(0.0, 0.1, 0.2, 0.3), n=12, seed=1) -> dict:
     """The mean cubic-spline kernel sum sum_b m W_ab of a periodic n^3 lattice (r0 = 1, m = 1: the
-    continuum's 1) whose points are moved by up to ``jitter`` r0 per axis (sph/kernel.py's 3D cubic
-    spline, sigma = 1/(pi h^3))."""
+    continuum's 1) whose points are moved by up to ``jitter`` r0 per axis."""
     rng = np.random.default_rng(seed)
     g = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3).astype(float)
-    out = {}
-    for jitter in jitters:
-        p = g + jitter * rng.uniform(-1, 1, g.shape)
-        d = p[:, None, :] - p[None, :, :]
-        d -= n * np.round(d / n)
-        q = np.sqrt((d ** 2).sum(-1)) / h_over
-        w = np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
-        out[jitter] = float((w.sum(axis=1) / (np.pi * h_over ** 3)).mean())
-    return out
+    return {jitter: float(kernel_sum(g + jitter * rng.uniform(-1, 1, g.shape), np.ones(len(g)), h_over, n).mean())
+            for jitter in jitters}
 
 
 def main() -> None:

@@ -54,6 +54,10 @@ from validation import metrics
 
 U_STAR = 0.008    # m/s, the imposed friction velocity of the scenes (issue 12)
 NU = 1.0e-6       # m^2/s, water in the scenes
+# the three carriers of the momentum flux, in the order they stack (the page's table's columns)
+CARRIERS = (("pressure_pairs", "pressure pairs (the arrangement)", "0.62"),
+            ("viscous_pairs", "viscous pairs (molecular + Smagorinsky)", "tab:green"),
+            ("reynolds", "resolved -rho u'v' (the eddies)", "#1f77b4"))
 
 
 def log_law(y, u_star=U_STAR, nu=NU, kappa=wall_law.KAPPA, B=wall_law.B_LOG):
@@ -425,7 +429,7 @@ def carrier_viscosities(budget: dict, window: dict, u_star=U_STAR, rho0=1000.0) 
     shear = np.interp(budget["y"], y[ok], np.gradient(u[ok], y[ok]))
     out = {"dudy": shear.tolist()}
     total = np.zeros(len(budget["y"]))
-    for key in ("pressure_pairs", "viscous_pairs", "reynolds"):     # CARRIERS' keys (defined below main)
+    for key, _, _ in CARRIERS:
         stress = np.nan_to_num(np.asarray(budget.get(key, np.zeros(total.size)), float))
         out[key] = (stress / (rho0 * shear)).tolist()
         total += stress
@@ -565,6 +569,8 @@ def main(argv=None):
     a = p.parse_args(argv)
     if not a.runs and not a.twin:
         p.error("give run folders, --twin, or both")
+    if a.twin and not a.window:
+        p.error("--twin needs --window")
     results = [run_history(r, a.u_star) for r in a.runs]
     for res in results:
         print(f"{res['run']}  ({res['scene']}, r0 = {res['r0']}, {res['particles']} particles)")
@@ -610,8 +616,6 @@ def main(argv=None):
             res["spectrum"] = window_spectrum(res["run"], *a.window)
             _print_spectrum(res["spectrum"], a.u_star)
     if a.twin:
-        if not a.window:
-            p.error("--twin needs --window")
         results.append(_twin_spectrum(a.twin, *a.window))
         print(f"{a.twin}  (the OpenFOAM twin)")
         _print_spectrum(results[-1]["spectrum"], a.u_star)
@@ -825,23 +829,23 @@ def _window_text(t0, t1, u_star) -> str:
     return f"{t0:g}-{t1:g} s ({(t1 - t0) * u_star / 0.1:.2f} H/u*)"
 
 
-def _stress_budgets(records, u_star) -> list[tuple[dict, dict]]:
-    """(record, ``stress_budget`` over its window t0..t1) for each SPH run whose snapshots allow one."""
+def _over_windows(records, measure) -> list[tuple[dict, dict]]:
+    """(record, measure(run folder, t0, t1)) for each SPH run with a window whose snapshots allow it."""
     out = []
     for r in records:
         if "window" not in r:
             continue
         try:
-            out.append((r, stress_budget(r["run"], r["t0"], r["t1"], u_star=u_star)))
+            out.append((r, measure(r["run"], r["t0"], r["t1"])))
         except (ValueError, KeyError, OSError):
             continue
     return out
 
 
-# the three carriers of the momentum flux, in the order they stack (the page's table's columns)
-CARRIERS = (("pressure_pairs", "pressure pairs (the arrangement)", "0.62"),
-            ("viscous_pairs", "viscous pairs (molecular + Smagorinsky)", "tab:green"),
-            ("reynolds", "resolved -rho u'v' (the eddies)", "#1f77b4"))
+def _stress_budgets(records, u_star) -> list[tuple[dict, dict]]:
+    """(record, ``stress_budget`` over its window t0..t1) for each SPH run whose snapshots allow one."""
+    return _over_windows(records, lambda run, t0, t1: stress_budget(run, t0, t1, u_star=u_star))
+
 
 
 def fig_stress(budgets, path) -> Path | None:
@@ -922,15 +926,7 @@ def _stress_section(budgets) -> str:
 # ---------------------------------------------------------------- eddies or particle noise: the spectrum
 def _spectra(records) -> list[tuple[dict, dict]]:
     """(record, ``window_spectrum`` over its window t0..t1 at y/H 0.5) for each SPH run with a window."""
-    out = []
-    for r in records:
-        if "window" not in r:
-            continue
-        try:
-            out.append((r, window_spectrum(r["run"], r["t0"], r["t1"])))
-        except (ValueError, KeyError, OSError):
-            continue
-    return out
+    return _over_windows(records, window_spectrum)
 
 
 def fig_spectrum(spectra, path) -> Path | None:
