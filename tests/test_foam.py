@@ -29,7 +29,7 @@ TINY = {
     # from rest (u0 = 0), so that the outlet has to grow the inlet's profile by itself
     "open_channel": {"nx": 10, "ny": 10, "endTime": 0.3, "writeInterval": 0.15, "u0": 0},
     "turbulent_channel": {"nx": 12, "ny": 6, "nz": 6, "endTime": 0.2, "averageStart": 0.05,
-                          "writeInterval": 0.1},
+                          "writeInterval": 0.1, "spectrumInterval": 0.05},
     "dam_break": {"nx": 24, "ny": 41, "endTime": 0.1, "writeInterval": 0.05},  # tank 0.584 m x 1.0 m
     "dam_break_obstacle": {"nx": 46, "ny": 50, "endTime": 0.05, "writeInterval": 0.025},
     "stepped_spillway": {"nx": 52, "ny": 16, "endTime": 0.02, "writeInterval": 0.01},
@@ -63,7 +63,7 @@ def runs(tmp_path_factory):
     def get(case):
         if case not in done:
             workdir = tmp_path_factory.mktemp(case)
-            record = run_case(case, workdir, TINY[case])
+            record = {**run_case(case, workdir, TINY[case]), "dir": workdir}
             done[case] = (record, sample_case(workdir, GRIDS[case]))
         return done[case]
 
@@ -199,6 +199,39 @@ def test_turbulent_channel_statistics_are_sane(runs):
     assert np.isnan(ds["u_mean"].isel(time=0)).all()  # before averaging starts
     assert float(last["u_mean"].mean()) == pytest.approx(0.16, rel=0.3)
     assert (last[["u_rms", "v_rms", "w_rms"]].to_array() >= 0).all()
+
+
+@requires_openfoam
+def test_turbulent_channel_writes_its_mid_depth_row_while_it_runs(runs):
+    """system/midDepth: from averageStart on, every spectrumInterval, one sample per cell of the
+    row just above y = H/2 (at its cells' x and z), the cells' own values: at the written times
+    the same as sample_case with interpolation "cell" at the row's centres reads, so the twin's
+    spectrum (validation.benchmarks.turbulent_channel) is the same from either."""
+    from validation.benchmarks import turbulent_channel as TC
+    from validation.foam.read import surface_samples
+
+    record, _ = runs("turbulent_channel")
+    samples = surface_samples(record["dir"], "midDepth", "row")
+    times = [t for t, _ in samples]
+    assert times == pytest.approx([0.05, 0.1, 0.15, 0.2], abs=0.02)         # the steps nearest
+    nx, ny, nz = 12, 6, 6
+    row_y = (ny // 2 + 0.5) * 0.1 / ny
+    grid = {"x": [0.0, 0.4, nx], "y": [row_y - 1e-6, row_y + 1e-6, 1], "z": [0.0, 0.1, nz]}
+    cells = sample_case(record["dir"], grid, times="all", interpolation="cell")
+    for t in (0.1, 0.2):                        # the written times (writeInterval 0.1)
+        rows = samples[int(np.argmin(np.abs(np.array(times) - t)))][1]
+        assert rows.shape == (nx * nz, 6)
+        at = cells.sel(time=t).isel(y=0)
+        for k, c in enumerate("uvw"):
+            on_grid = at[c].sel(x=xr.DataArray(rows[:, 0]), z=xr.DataArray(rows[:, 2]), method="nearest")
+            assert rows[:, 3 + k] == pytest.approx(on_grid.values, rel=1e-6, abs=1e-9)
+    own = TC.foam_mid_depth_spectrum(record["dir"], 0.1, 0.2)
+    assert own["times"] == pytest.approx([0.1, 0.15, 0.2], abs=1e-12) 
+    assert own["samples_per_strip"] == 2 * nx       # strips one x cell wide: two z cells of this mesh
+    both = TC.foam_mid_depth_spectrum(record["dir"], 0.2, 0.2)
+    last = TC.foam_window_spectrum(cells, 0.2, 0.2, 0.4, 0.1)
+    assert both["power"] == pytest.approx(last["power"], rel=1e-6, abs=1e-15)
+    assert both["uv"] == pytest.approx(last["uv"], rel=1e-6, abs=1e-15)
 
 
 @requires_openfoam

@@ -454,6 +454,52 @@ def test_the_twins_spectrum_reads_its_grid_as_samples():
     assert sp["large_scale"]["share"] == pytest.approx(1.0, rel=1e-9)
 
 
+def _mid_depth_case(case, times, wave):
+    """A twin's case folder: system/caseParameters (H, nx 40, ny 10, nz 10, spectrumInterval 0.5)
+    and postProcessing/midDepth/<time>/U_row.raw, one row per cell of the mid-depth row, with
+    u = 0.15 + wave(t, x) and v = -wave(t, x), as system/midDepth writes them."""
+    (case / "system").mkdir(parents=True)
+    (case / "system" / "caseParameters").write_text("H 0.1;\nnx 40;\nny 10;\nnz 10;\nspectrumInterval 0.5;\n")
+    gx, gz = np.meshgrid((np.arange(40) + 0.5) * 0.01, (np.arange(10) + 0.5) * 0.01, indexing="ij")
+    x, z = gx.ravel(), gz.ravel()
+    for t in times:
+        folder = case / "postProcessing" / "midDepth" / f"{t:.8g}"
+        folder.mkdir(parents=True)
+        rows = np.column_stack([x, np.full(x.size, 0.0500001), z, 0.15 + wave(t, x), -wave(t, x), np.zeros(x.size)])
+        np.savetxt(folder / "U_row.raw", rows, header=f"U  FACE_DATA {x.size}\nx  y  z  U_x  U_y  U_z")
+    return case
+
+
+def test_the_twins_mid_depth_samples_give_its_spectrum_and_join_the_page(tmp_path, monkeypatch):
+    """foam_mid_depth_spectrum on the samples a twin wrote while it ran, at the steps nearest each
+    0.5 s (a wave of length L/2 along x with v' = -u'): the samples counted at their multiples of
+    0.5 s, the variance and -u'v' in the mode n = 2 alone; the page draws the twin whose window is
+    an SPH run's in the spectrum figure and lists it in the spectrum table."""
+    from validation.benchmarks import turbulent_channel as TC
+
+    L = 0.4
+    wave = lambda t, x: (1.0 + t) * 0.01 * np.sin(2 * np.pi * 2 * x / L)      # noqa: E731
+    case = _mid_depth_case(tmp_path / "twin", [0.4996, 1.0003, 1.4991, 2.0004, 2.5002], wave)
+    sp = TC.foam_mid_depth_spectrum(case, 1.0, 2.0)
+    assert sp["times"] == pytest.approx([1.0, 1.5, 2.0], abs=1e-12)
+    assert sp["samples_per_strip"] == 40 and sp["snapshots"] == 3
+    assert sp["variance"] == pytest.approx(np.mean([0.5 * (1e-2 * (1 + t)) ** 2 for t in (1.0003, 1.4991, 2.0004)]),
+                                           rel=1e-6)
+    assert sp["power"][2] == pytest.approx(sp["variance"], rel=1e-6)
+    assert sp["cospectrum"][2] == pytest.approx(sp["uv"], rel=1e-6)
+    with pytest.raises(ValueError, match="no mid-depth sample"):
+        TC.foam_mid_depth_spectrum(case, 3.0, 4.0)
+    drawn = []
+    monkeypatch.setattr(TC, "fig_spectrum", lambda spectra, path, twins=(): drawn.append(
+        ([r.get("label") for r, _ in spectra], [r["label"] for r, _ in twins])))
+    run = _run_folder(tmp_path / "sph")
+    twin = {"label": "the twin", "log": case / "log.pimpleFoam", "start": 1.0, "end": 2.0}
+    _, text = TC.page([run], 1.0, 2.0, tmp_path, labels=["sph"], foam=[twin, {**twin, "label": "other", "end": 2.5}])
+    assert drawn == [(["sph"], ["the twin"])]
+    table = text[text.index("Eddies or particle noise"):]
+    assert "<td>the twin</td>" in table and "<td>other</td>" not in table
+
+
 def test_the_carriers_as_viscosities_divide_each_stress_by_the_mean_shear():
     """carrier_viscosities: on rows with u = 0.1 + 2 y (dU/dy = 2 /s) each carrier's stress over
     rho dU/dy, their sum, and u* H / sum with H read back from the equilibrium rho u*^2 (1 - y/H)."""

@@ -33,10 +33,12 @@ and each carrier as a viscosity, its stress over rho dU/dy (``carrier_viscositie
 
 With ``--spectrum`` too, the spectrum of u along x at y/H 0.5 over the window
 (``window_spectrum``) and the share of u'^2 in waves at least H long beside what particle
-noise would put there.
+noise would put there; with ``--twin CASE_DIR`` the same of a finished OpenFOAM twin (its
+mid-depth row of cells as it wrote it while it ran, ``foam_mid_depth_spectrum``, or else its
+written times).
 
     python -m validation.benchmarks.turbulent_channel RUN_DIR [RUN_DIR ...] [--u-star 0.008] [--json OUT]
-                                           [--window T0 T1 [--stress [--rows N]] [--spectrum]]
+                                           [--window T0 T1 [--stress [--rows N]] [--spectrum] [--twin CASE_DIR]]
 """
 from __future__ import annotations
 
@@ -535,14 +537,46 @@ def _print_spectrum(sp: dict, u_star) -> None:
         print(f"    {n:2d} {kk * sp['depth']:5.1f}  {pw / sp['variance']:.3f}          {cs / sp['uv']:6.3f}")
 
 
+def foam_mid_depth_spectrum(case_dir, t0: float, t1: float, longest_over_depth=1.0) -> dict:
+    """``window_spectrum`` of the twin from the samples it wrote while it ran: the cell values of
+    its row of cells just above y = H/2 every ``spectrumInterval`` (the case's
+    ``system/midDepth``), each sample with t0 <= t <= t1 a snapshot (strips one cell wide in z).
+    A ``runTime`` function object writes at the step nearest each multiple of its interval, so
+    each sample counts at that multiple (its time in ``times``)."""
+    from validation.foam.read import surface_samples
+    from validation.foam.run import read_parameters
+
+    par = read_parameters(case_dir)
+    depth = float(par["H"])
+    length = 4.0 * depth                                # the case's box, system/blockMeshDict
+    dx = length / int(par["nx"])
+    interval = float(par.get("spectrumInterval", 0.0))
+    spectra, times = [], []
+    for t, rows in surface_samples(case_dir, "midDepth", "row"):
+        t = round(t / interval) * interval if interval > 0 else t
+        if t0 - 1e-9 <= t <= t1 + 1e-9:
+            ds = xr.Dataset({c: ("particle", rows[:, k]) for k, c in enumerate(("x", "y", "z", "u", "v"))},
+                            attrs={"time": t, "step": 0})
+            spectra.append(snapshot_spectrum(ds, dx, length, float(rows[0, 1])))
+            times.append(t)
+    if not spectra:
+        raise ValueError(f"{case_dir}: no mid-depth sample (postProcessing/midDepth) in {t0:g}..{t1:g} s")
+    return {**_spectra_mean(spectra, t0, t1, 0.5, depth, length, longest_over_depth), "times": times}
+
+
 def _twin_spectrum(case_dir, t0: float, t1: float) -> dict:
-    """``foam_window_spectrum`` of a finished twin (``python -m validation.foam run
-    turbulent_channel``), its cells' own values (``interpolation="cell"``: cellPoint would average
-    neighbouring cells and filter the short waves) at the centres of the row of cells just above
-    y = H/2 (a uniform mesh)."""
+    """The spectrum of a finished twin (``python -m validation.foam run turbulent_channel``): from
+    the mid-depth samples it wrote while it ran (``foam_mid_depth_spectrum``), or else from its
+    written times (``foam_window_spectrum``), its cells' own values (``interpolation="cell"``:
+    cellPoint would average neighbouring cells and filter the short waves) at the centres of the
+    row of cells just above y = H/2 (a uniform mesh)."""
     from validation.foam.read import sample_case
     from validation.foam.run import read_parameters
 
+    try:
+        return {"run": str(case_dir), "scene": "twin", "spectrum": foam_mid_depth_spectrum(case_dir, t0, t1)}
+    except ValueError:
+        pass
     par = read_parameters(case_dir)
     depth, ny = float(par["H"]), int(par["ny"])
     length, width = 4.0 * depth, depth                  # the case's box, system/blockMeshDict
@@ -779,7 +813,8 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
                             twins=[t for t in drawn if any(_same_window(t, r["t0"], r["t1"]) for r in own)])]
     made.append(fig_stress(budgets, fig_dir / "stress_budget.png"))
     spectra = _spectra(own or profile)
-    made.append(fig_spectrum(spectra, fig_dir / "spectrum.png"))
+    twin_spectra = _twin_spectra(twins, own or profile)
+    made.append(fig_spectrum(spectra, fig_dir / "spectrum.png", twins=twin_spectra))
     figures = [f for f in made if f is not None]
     for r in records:
         for part, w in (r.get("window") or {}).items():
@@ -816,7 +851,7 @@ def page(run_dirs, start: float, end: float, fig_dir, u_star=U_STAR, nu=NU, labe
             + (" The twin (OpenFOAM, its averaging window on the sampling grid's rows): its running averages "
                "at the written time nearest the middle give the first half, the whole and the first the "
                "second; its u* from the pressure gradient that holds its bulk velocity, u*^2 = G H."
-               if foam else "") + f"</p>{table}" + _stress_section(budgets) + _spectrum_section(spectra))
+               if foam else "") + f"</p>{table}" + _stress_section(budgets) + _spectrum_section(spectra + twin_spectra))
     return figures, text
 
 
@@ -929,10 +964,25 @@ def _spectra(records) -> list[tuple[dict, dict]]:
     return _over_windows(records, window_spectrum)
 
 
-def fig_spectrum(spectra, path) -> Path | None:
+def _twin_spectra(twins, records) -> list[tuple[dict, dict]]:
+    """({label}, ``foam_mid_depth_spectrum``) of each twin (``page``'s (dict, window) pairs) whose
+    window is one of ``records``' and whose case wrote its mid-depth samples."""
+    out = []
+    for f, twin in twins:
+        if not any(_same_window(twin, r["t0"], r["t1"]) for r in records):
+            continue
+        try:
+            out.append(({"label": f["label"]}, foam_mid_depth_spectrum(Path(f["log"]).parent, twin["t0"], twin["t1"])))
+        except (ValueError, KeyError, OSError):
+            continue
+    return out
+
+
+def fig_spectrum(spectra, path, twins=()) -> Path | None:
     """What fluctuates at y/H 0.5: each run's share of u'^2 (left) and of -u'v' (right) in each
     mode k_n of x, against k H, with the level 2/N a mode of uncorrelated samples holds (dashed;
-    particle noise is flat there, eddies hold the long waves). Issue 21 item 4."""
+    particle noise is flat there, eddies hold the long waves); ``twins``: the twin's the same way
+    (``_twin_spectra``), in OpenFOAM's colours. Issue 21 item 4."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -940,12 +990,14 @@ def fig_spectrum(spectra, path) -> Path | None:
 
     from validation.report import style
 
-    if not spectra:
+    twins = list(twins)
+    if not spectra and not twins:
         return None
+    colours = [style.SOLVER_COLOUR["sph"] if k == 0 else style.OTHER[(k - 1) % len(style.OTHER)]
+               for k in range(len(spectra))] + [style.shade("foam", k, len(twins)) for k in range(len(twins))]
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.6))
     entries = []
-    for k, (r, sp) in enumerate(spectra):
-        colour = style.SOLVER_COLOUR["sph"] if k == 0 else style.OTHER[(k - 1) % len(style.OTHER)]
+    for (r, sp), colour in zip(list(spectra) + twins, colours):
         kh = np.asarray(sp["k"][1:]) * sp["depth"]
         line, = left.semilogx(kh, np.asarray(sp["power"][1:]) / sp["variance"], "o-", ms=3, color=colour)
         left.axhline(2.0 / sp["samples_per_strip"], color=colour, ls="--", lw=0.8)
@@ -988,4 +1040,7 @@ def _spectrum_section(spectra) -> str:
             "validation.benchmarks.turbulent_channel RUN --window T0 T1 --spectrum</code>; the figure "
             "\"spectrum\"). Uncorrelated samples put the same share, 2/N of N samples a strip, into "
             "every mode, so particle noise is flat and its share of the waves at least H long is the "
-            "last column; eddies put u'^2 and -u'v' into those long waves.</p>" + html_table(head, rows))
+            "last column; eddies put u'^2 and -u'v' into those long waves. The twin's: the same modes "
+            "of its row of cells just above H/2, each cell's own value, sampled every 0.5 s while it "
+            "ran (<code>foam_cases/turbulent_channel/system/midDepth</code>), its cells the samples."
+            "</p>" + html_table(head, rows))

@@ -287,6 +287,25 @@ functions
 """
 
 
+def surface_samples(case_dir: str | Path, function: str, surface: str, field: str = "U") -> list[tuple[float, np.ndarray]]:
+    """A ``surfaces`` function object's samples written during the run, raw format:
+    ``postProcessing/<function>/<time>/<field>_<surface>.raw``, one ``x y z`` row per face and the
+    field's components after them; (time, array of rows) for each written time, in time order
+    (``foam_cases/turbulent_channel/system/midDepth``: the twin's row of cells at mid-depth).
+    Empty if the case wrote none."""
+    folder = Path(case_dir) / "postProcessing" / function
+    out = []
+    for time_dir in folder.iterdir() if folder.is_dir() else ():
+        path = time_dir / f"{field}_{surface}.raw"
+        try:
+            t = float(time_dir.name)
+        except ValueError:
+            continue
+        if path.is_file():
+            out.append((t, np.loadtxt(path, comments="#", ndmin=2)))
+    return sorted(out, key=lambda s: s[0])
+
+
 def _empty_span(case_dir: Path) -> float | None:
     """The z thickness of a 2D mesh (one with an ``empty`` patch), else None."""
     patches = FoamFile(case_dir / "constant" / "polyMesh" / "boundary")[None]

@@ -333,8 +333,8 @@ FIGURES = {
                  "The Fourier modes along x of u' (left) and -u'v' (right) at y/H 0.5, each mode's share of the "
                  "total over the window, against k H; the dashed lines are the share a mode of uncorrelated "
                  "samples holds (particle noise is flat there). Eddies put most of both into the waves longer "
-                 "than H, left of the grey line (as the OpenFOAM twin does on a grid of the same spacing: "
-                 "docs/findings/turbulent_channel.md)."),
+                 "than H, left of the grey line, as the OpenFOAM twin does (its row of cells at mid-depth, in "
+                 "OpenFOAM's colours, where the profile's twin wrote it)."),
     "flux_balance": ("Flux balance",
                      "Water in and out over 5-pass windows (SPH ledgers) and their imbalance; the 1 % line is the "
                      "steadiness criterion. The shaded span is where every window balances."),
