@@ -18,6 +18,6 @@ particles:
   # layer's remedy at this h (its images' restoring is weaker than the drift), the RKGC pressure term
   # (physics.pressure_gradient: rkgc; the identity within 2h of a wall, so nothing at this h in a
   # channel of H/8-H/10, and noise where it acts at 1.3 r0), less delta-SPH (density_diffusion.delta
-  # 0.02: a better log law, the same share).
+  # 0.02: with the paper's kernel a better log law and the same share, with this kernel a smaller share).
   # Measured: docs/findings/turbulent_channel.md
   h_over_spacing: 1.8
