@@ -226,7 +226,7 @@ def test_turbulent_channel_writes_its_mid_depth_row_while_it_runs(runs):
             on_grid = at[c].sel(x=xr.DataArray(rows[:, 0]), z=xr.DataArray(rows[:, 2]), method="nearest")
             assert rows[:, 3 + k] == pytest.approx(on_grid.values, rel=1e-6, abs=1e-9)
     own = TC.foam_mid_depth_spectrum(record["dir"], 0.1, 0.2)
-    assert own["times"] == pytest.approx([0.1, 0.15, 0.2], abs=1e-12) 
+    assert own["times"] == pytest.approx([0.1, 0.15, 0.2], abs=1e-12)
     assert own["samples_per_strip"] == 2 * nx       # strips one x cell wide: two z cells of this mesh
     both = TC.foam_mid_depth_spectrum(record["dir"], 0.2, 0.2)
     last = TC.foam_window_spectrum(cells, 0.2, 0.2, 0.4, 0.1)

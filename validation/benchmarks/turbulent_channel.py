@@ -537,6 +537,15 @@ def _print_spectrum(sp: dict, u_star) -> None:
         print(f"    {n:2d} {kk * sp['depth']:5.1f}  {pw / sp['variance']:.3f}          {cs / sp['uv']:6.3f}")
 
 
+def _twin_box(case_dir) -> tuple[dict, float, float]:
+    """(the twin's caseParameters, its depth H, its periodic length 4 H: system/blockMeshDict; its
+    width is H)."""
+    from validation.foam.run import read_parameters
+
+    par = read_parameters(case_dir)
+    return par, float(par["H"]), 4.0 * float(par["H"])
+
+
 def foam_mid_depth_spectrum(case_dir, t0: float, t1: float, longest_over_depth=1.0) -> dict:
     """``window_spectrum`` of the twin from the samples it wrote while it ran: the cell values of
     its row of cells just above y = H/2 every ``spectrumInterval`` (the case's
@@ -544,11 +553,8 @@ def foam_mid_depth_spectrum(case_dir, t0: float, t1: float, longest_over_depth=1
     A ``runTime`` function object writes at the step nearest each multiple of its interval, so
     each sample counts at that multiple (its time in ``times``)."""
     from validation.foam.read import surface_samples
-    from validation.foam.run import read_parameters
 
-    par = read_parameters(case_dir)
-    depth = float(par["H"])
-    length = 4.0 * depth                                # the case's box, system/blockMeshDict
+    par, depth, length = _twin_box(case_dir)
     dx = length / int(par["nx"])
     interval = float(par.get("spectrumInterval", 0.0))
     spectra, times = [], []
@@ -571,17 +577,13 @@ def _twin_spectrum(case_dir, t0: float, t1: float) -> dict:
     cellPoint would average neighbouring cells and filter the short waves) at the centres of the
     row of cells just above y = H/2 (a uniform mesh)."""
     from validation.foam.read import sample_case
-    from validation.foam.run import read_parameters
 
-    try:
+    if (Path(case_dir) / "postProcessing" / "midDepth").is_dir():
         return {"run": str(case_dir), "scene": "twin", "spectrum": foam_mid_depth_spectrum(case_dir, t0, t1)}
-    except ValueError:
-        pass
-    par = read_parameters(case_dir)
-    depth, ny = float(par["H"]), int(par["ny"])
-    length, width = 4.0 * depth, depth                  # the case's box, system/blockMeshDict
+    par, depth, length = _twin_box(case_dir)
+    ny = int(par["ny"])
     row = (ny // 2 + 0.5) * depth / ny
-    grid = {"x": [0.0, length, int(par["nx"])], "y": [row - 1e-6, row + 1e-6, 1], "z": [0.0, width, int(par["nz"])]}
+    grid = {"x": [0.0, length, int(par["nx"])], "y": [row - 1e-6, row + 1e-6, 1], "z": [0.0, depth, int(par["nz"])]}
     fields = sample_case(case_dir, grid, times="all", interpolation="cell")
     return {"run": str(case_dir), "scene": "twin", "spectrum": foam_window_spectrum(fields, t0, t1, length, depth)}
 
